@@ -1,0 +1,284 @@
+//! Rigid transforms between the frames topograsp works in.
+//!
+//! * camera frame: what a depth camera writes;
+//! * table frame: z up, the table at z = 0, the scene centre at the origin (thesis eq. 4.1);
+//! * grasp frame: haf_grasping's frame for one gripper roll (see [`GraspFrame`]).
+//!
+//! Angles are radians and lengths metres; degrees exist only at the command line.
+
+use serde::{Deserialize, Serialize};
+
+/// A rigid transform `p' = R p + t` (rotation then translation), kept in `f64`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RigidTransform {
+    /// Row-major 3 x 3 rotation matrix.
+    pub rotation: [[f64; 3]; 3],
+    /// Translation added after the rotation, metres.
+    pub translation: [f64; 3],
+}
+
+impl Default for RigidTransform {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+impl RigidTransform {
+    /// The identity.
+    pub fn identity() -> Self {
+        Self {
+            rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            translation: [0.0; 3],
+        }
+    }
+
+    /// A pure translation.
+    pub fn translation(t: [f64; 3]) -> Self {
+        Self {
+            translation: t,
+            ..Self::identity()
+        }
+    }
+
+    /// A pure rotation.
+    pub fn rotation(r: [[f64; 3]; 3]) -> Self {
+        Self {
+            rotation: r,
+            translation: [0.0; 3],
+        }
+    }
+
+    /// Rotation about the x axis by `angle_rad`: (y, z) -> (y cos - z sin, y sin + z cos).
+    pub fn rot_x(angle_rad: f64) -> Self {
+        let (s, c) = angle_rad.sin_cos();
+        Self::rotation([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    }
+
+    /// Rotation about the y axis by `angle_rad`: (z, x) -> (z cos - x sin, z sin + x cos).
+    pub fn rot_y(angle_rad: f64) -> Self {
+        let (s, c) = angle_rad.sin_cos();
+        Self::rotation([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    }
+
+    /// Rotation about the z axis by `angle_rad`: (x, y) -> (x cos - y sin, x sin + y cos).
+    pub fn rot_z(angle_rad: f64) -> Self {
+        let (s, c) = angle_rad.sin_cos();
+        Self::rotation([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    }
+
+    /// `self` after `first`: the transform that applies `first`, then `self`.
+    pub fn after(&self, first: &RigidTransform) -> RigidTransform {
+        let a = &self.rotation;
+        let b = &first.rotation;
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+            }
+        }
+        let t = self.apply(first.translation);
+        RigidTransform {
+            rotation: r,
+            translation: t,
+        }
+    }
+
+    /// The inverse transform (`R^T (p - t)`).
+    pub fn inverse(&self) -> RigidTransform {
+        let r = &self.rotation;
+        let rt = [
+            [r[0][0], r[1][0], r[2][0]],
+            [r[0][1], r[1][1], r[2][1]],
+            [r[0][2], r[1][2], r[2][2]],
+        ];
+        let t = self.translation;
+        let mut nt = [0.0; 3];
+        for i in 0..3 {
+            nt[i] = -(rt[i][0] * t[0] + rt[i][1] * t[1] + rt[i][2] * t[2]);
+        }
+        RigidTransform {
+            rotation: rt,
+            translation: nt,
+        }
+    }
+
+    /// Applies the rotation only (for direction vectors).
+    pub fn rotate(&self, v: [f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        [
+            r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
+            r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
+            r[2][0] * v[0] + r[2][1] * v[1] + r[2][2] * v[2],
+        ]
+    }
+
+    /// Applies the transform to a point.
+    pub fn apply(&self, p: [f64; 3]) -> [f64; 3] {
+        let q = self.rotate(p);
+        [
+            q[0] + self.translation[0],
+            q[1] + self.translation[1],
+            q[2] + self.translation[2],
+        ]
+    }
+
+    /// Applies the transform to an `f32` point, computing in `f64`.
+    pub fn apply_f32(&self, p: [f32; 3]) -> [f32; 3] {
+        let q = self.apply([p[0] as f64, p[1] as f64, p[2] as f64]);
+        [q[0] as f32, q[1] as f32, q[2] as f32]
+    }
+}
+
+/// A camera pose as the thesis gives it (eq. 4.1): the camera's position `d` in the table
+/// frame and its roll, pitch and yaw; `p_table = R (p_camera - d)` with
+/// `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct CameraPose {
+    /// Translation `d` (dx, dy, dz), metres.
+    pub translation_m: [f64; 3],
+    /// Roll (about x), radians.
+    pub roll_rad: f64,
+    /// Pitch (about y), radians.
+    pub pitch_rad: f64,
+    /// Yaw (about z), radians.
+    pub yaw_rad: f64,
+}
+
+impl CameraPose {
+    /// The transform from camera to table coordinates, `p' = R (p - d)`.
+    pub fn table_from_camera(&self) -> RigidTransform {
+        table_from_camera(self.translation_m, self.roll_rad, self.pitch_rad, self.yaw_rad)
+    }
+}
+
+/// `p_table = R (p_camera - d)` with `R = Rz(yaw) Ry(pitch) Rx(roll)` (thesis eq. 4.1).
+pub fn table_from_camera(d_m: [f64; 3], roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> RigidTransform {
+    let r = RigidTransform::rot_z(yaw_rad)
+        .after(&RigidTransform::rot_y(pitch_rad))
+        .after(&RigidTransform::rot_x(roll_rad));
+    r.after(&RigidTransform::translation([-d_m[0], -d_m[1], -d_m[2]]))
+}
+
+/// haf_grasping's grasp frame for one roll angle, applied to each point in this order:
+/// 1. `p - centre`;
+/// 2. rotate about z by `b`, then about x by `a`, where for the approach vector (ax, ay, az):
+///    if ax = ay = 0 then b = 0 and a = 0 (az >= 0) or pi (az < 0); otherwise
+///    b = pi/2 - atan2(ay, ax) and a = pi/2 - atan2(az, sqrt(ax^2 + ay^2));
+/// 3. z += `z_offset_m` (0.15 m in production);
+/// 4. rotate about z by the roll angle.
+///
+/// (haf_grasping's step 5, scaling x by a gripper-opening factor, is 1 by default and not a rigid
+/// transform; it is left to callers.)
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GraspFrame {
+    /// The grasp-search centre in the input frame, metres.
+    pub centre_m: [f64; 3],
+    /// The approach vector in the input frame (need not be unit length). Straight down in
+    /// haf_grasping's convention is `[0, 0, 1]`: the gripper approaches along -z of the
+    /// grasp frame, which is the input frame unchanged.
+    pub approach: [f64; 3],
+    /// Lift added to z after the approach rotation, metres.
+    pub z_offset_m: f64,
+    /// Gripper roll about the grasp frame's z axis, radians.
+    pub roll_rad: f64,
+}
+
+impl Default for GraspFrame {
+    fn default() -> Self {
+        Self {
+            centre_m: [0.0; 3],
+            approach: [0.0, 0.0, 1.0],
+            z_offset_m: 0.0,
+            roll_rad: 0.0,
+        }
+    }
+}
+
+impl GraspFrame {
+    /// The angles (a about x, b about z) of step 2, radians.
+    pub fn approach_angles_rad(&self) -> (f64, f64) {
+        let [ax, ay, az] = self.approach;
+        if ax == 0.0 && ay == 0.0 {
+            let a = if az >= 0.0 { 0.0 } else { std::f64::consts::PI };
+            (a, 0.0)
+        } else {
+            let b = std::f64::consts::FRAC_PI_2 - ay.atan2(ax);
+            let a = std::f64::consts::FRAC_PI_2 - az.atan2((ax * ax + ay * ay).sqrt());
+            (a, b)
+        }
+    }
+
+    /// The transform from the input frame to this grasp frame.
+    pub fn grasp_from_input(&self) -> RigidTransform {
+        let (a, b) = self.approach_angles_rad();
+        let c = self.centre_m;
+        RigidTransform::rot_z(self.roll_rad)
+            .after(&RigidTransform::translation([0.0, 0.0, self.z_offset_m]))
+            .after(&RigidTransform::rot_x(a))
+            .after(&RigidTransform::rot_z(b))
+            .after(&RigidTransform::translation([-c[0], -c[1], -c[2]]))
+    }
+
+    /// The transform from this grasp frame back to the input frame.
+    pub fn input_from_grasp(&self) -> RigidTransform {
+        self.grasp_from_input().inverse()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+        (0..3).all(|k| (a[k] - b[k]).abs() < 1e-12)
+    }
+
+    #[test]
+    fn rotations_follow_the_documented_sign_convention() {
+        assert!(close(RigidTransform::rot_z(FRAC_PI_2).apply([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
+        assert!(close(RigidTransform::rot_x(FRAC_PI_2).apply([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
+        assert!(close(RigidTransform::rot_y(FRAC_PI_2).apply([0.0, 0.0, 1.0]), [1.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn table_from_camera_subtracts_then_rotates() {
+        // yaw 90 degrees: p' = Rz(90) (p - d)
+        let t = table_from_camera([1.0, 2.0, 3.0], 0.0, 0.0, FRAC_PI_2);
+        assert!(close(t.apply([2.0, 2.0, 3.0]), [0.0, 1.0, 0.0]));
+        // roll is applied first, yaw last: R = Rz Ry Rx
+        let t = table_from_camera([0.0; 3], FRAC_PI_2, 0.0, FRAC_PI_2);
+        // Rx(90) maps y to z; Rz(90) leaves z alone.
+        assert!(close(t.apply([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
+        let back = t.inverse();
+        assert!(close(back.apply(t.apply([0.3, -0.2, 0.7])), [0.3, -0.2, 0.7]));
+    }
+
+    #[test]
+    fn grasp_frame_straight_down_is_shift_lift_roll() {
+        let f = GraspFrame {
+            centre_m: [0.5, 0.1, 0.0],
+            approach: [0.0, 0.0, 1.0],
+            z_offset_m: 0.15,
+            roll_rad: FRAC_PI_2,
+        };
+        // p - c = (0.1, 0, 0.02); lift: z = 0.17; roll 90: (0, 0.1, 0.17)
+        assert!(close(f.grasp_from_input().apply([0.6, 0.1, 0.02]), [0.0, 0.1, 0.17]));
+        assert!(close(
+            f.input_from_grasp().apply([0.0, 0.1, 0.17]),
+            [0.6, 0.1, 0.02]
+        ));
+        let down = GraspFrame { approach: [0.0, 0.0, -1.0], ..f };
+        assert_eq!(down.approach_angles_rad(), (std::f64::consts::PI, 0.0));
+    }
+
+    #[test]
+    fn grasp_frame_side_approach_angles() {
+        // approach along +x: b = pi/2 - 0, a = pi/2 - atan2(0, 1) = pi/2
+        let f = GraspFrame { approach: [1.0, 0.0, 0.0], ..GraspFrame::default() };
+        let (a, b) = f.approach_angles_rad();
+        assert!((a - FRAC_PI_2).abs() < 1e-12 && (b - FRAC_PI_2).abs() < 1e-12);
+        // x is rotated about z by 90 (to y), then about x by 90 (to z).
+        assert!(close(f.grasp_from_input().apply([1.0, 0.0, 0.0]), [0.0, 0.0, 1.0]));
+    }
+}

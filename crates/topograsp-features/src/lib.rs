@@ -1,0 +1,1 @@
+//! Topographic features (HAF, SHAF, CF, DICF, BCF): definitions, files, fast extraction, HAF generation

@@ -1,0 +1,87 @@
+//! Small I/O helpers shared by every topograsp crate.
+//!
+//! * [`write_atomic`]: write a file through a temporary file in the same folder that is renamed
+//!   into place, so a reader never sees a half-written file, even if the process is killed.
+//! * [`npy`]: read and write NumPy `.npy` arrays (format 1.0, little-endian `f32`/`f64`,
+//!   C order), so grid datasets and feature matrices open in Python with `numpy.load`.
+//!
+//! ```
+//! let dir = tempfile::tempdir().unwrap();
+//! let path = dir.path().join("hello.txt");
+//! topograsp_io::write_atomic(&path, |w| {
+//!     use std::io::Write;
+//!     writeln!(w, "hello")
+//! })
+//! .unwrap();
+//! assert_eq!(std::fs::read_to_string(&path).unwrap(), "hello\n");
+//! ```
+
+pub mod npy;
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+
+/// Writes `path` atomically: `fill` writes into a temporary file in the same folder, which is
+/// flushed, synced and renamed over `path` only when `fill` succeeds. On any error the
+/// temporary file is removed and `path` is left as it was.
+pub fn write_atomic<F>(path: &Path, fill: F) -> io::Result<()>
+where
+    F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+{
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir)?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".topograsp-")
+        .suffix(".tmp")
+        .tempfile_in(dir)?;
+    let (file, tmp_path) = tmp.into_parts();
+    let mut w = BufWriter::with_capacity(1 << 16, file);
+    fill(&mut w)?;
+    w.flush()?;
+    let file = w.into_inner().map_err(|e| e.into_error())?;
+    file.sync_all()?;
+    drop(file);
+    tmp_path.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Writes `bytes` to `path` atomically (see [`write_atomic`]).
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic(path, |w| w.write_all(bytes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_write_leaves_old_file_and_no_temp() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
+        write_bytes_atomic(&path, b"old").unwrap();
+        let err = write_atomic(&path, |w| {
+            w.write_all(b"new, half")?;
+            Err(io::Error::other("boom"))
+        })
+        .unwrap_err();
+        assert_eq!(err.to_string(), "boom");
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("a.txt")]);
+    }
+
+    #[test]
+    fn creates_missing_parent_folders() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x/y/z.bin");
+        write_bytes_atomic(&path, &[1, 2, 3]).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), vec![1, 2, 3]);
+    }
+}

@@ -1,0 +1,24 @@
+//! Learning for topograsp: datasets, scaling, classifiers, splits, metrics and significance tests.
+//!
+//! No geometry lives here: a [`Dataset`] is a dense row-major matrix of features with binary
+//! labels (+1 = the grasp succeeds, -1 = it fails) and a group id per row (an original scene and
+//! its flipped copies share one, so that splits can keep them together).
+//!
+//! ```
+//! use topograsp_learn::{Dataset, MatRef};
+//! let data = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 2, vec![-1, 1]).unwrap();
+//! assert_eq!(data.n_rows(), 2);
+//! assert_eq!(data.row(1), &[2.0, 3.0]);
+//! let m: MatRef = data.features();
+//! assert_eq!(m.n_cols, 2);
+//! ```
+
+pub mod dataset;
+pub mod error;
+pub mod model;
+pub mod scale;
+
+pub use dataset::{Dataset, MatRef};
+pub use error::{LearnError, Result};
+pub use model::Model;
+pub use scale::Scaler;

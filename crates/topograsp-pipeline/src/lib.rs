@@ -1,0 +1,1 @@
+//! The staged, cached, resumable grasp-evaluation experiment and its reports

@@ -1,0 +1,1 @@
+//! Grasp search over a scene's point cloud with a trained model

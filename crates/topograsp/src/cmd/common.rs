@@ -1,0 +1,69 @@
+//! Helpers shared by the subcommands: parsing of comma lists, output formats, progress bars.
+
+use std::io::IsTerminal;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// True when `err` (or a cause) is a broken pipe: the reader of stdout went away.
+pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// Parses `N` comma-separated numbers, e.g. `"0.1,0,-0.2"`; `what` names the option in errors.
+pub fn parse_floats<const N: usize>(text: &str, what: &str) -> Result<[f64; N]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        bail!(
+            "{what}: expected {N} comma-separated numbers, got {} in {text:?}",
+            parts.len()
+        );
+    }
+    let mut out = [0.0; N];
+    for (k, p) in parts.iter().enumerate() {
+        out[k] = p
+            .parse::<f64>()
+            .with_context(|| format!("{what}: {p:?} (value {} of {text:?}) is not a number", k + 1))?;
+        if !out[k].is_finite() {
+            bail!("{what}: {p:?} is not a finite number");
+        }
+    }
+    Ok(out)
+}
+
+/// A clap value parser for `X,Y,Z`.
+pub fn vec3(text: &str) -> Result<[f64; 3], String> {
+    parse_floats::<3>(text, "expected X,Y,Z").map_err(|e| format!("{e:#}"))
+}
+
+/// A progress bar on stderr, hidden when stderr is not a terminal.
+pub fn progress(len: u64, what: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({eta} left)")
+            .expect("static template is valid")
+            .progress_chars("=> "),
+    );
+    pb.set_message(what.to_string());
+    pb
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_floats_reports_what_is_wrong() {
+        assert_eq!(parse_floats::<3>("1, 2,3", "--center").unwrap(), [1.0, 2.0, 3.0]);
+        let e = parse_floats::<3>("1,2", "--center").unwrap_err().to_string();
+        assert_eq!(e, "--center: expected 3 comma-separated numbers, got 2 in \"1,2\"");
+        let e = format!("{:#}", parse_floats::<2>("1,x", "--at").unwrap_err());
+        assert!(e.starts_with("--at: \"x\" (value 2 of \"1,x\") is not a number"), "{e}");
+    }
+}

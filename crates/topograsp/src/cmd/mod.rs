@@ -1,0 +1,10 @@
+//! One module per group of subcommands; each owns its argument structs and handlers.
+
+pub mod common;
+pub mod eval;
+pub mod features;
+pub mod grasp;
+pub mod grid;
+pub mod learners;
+pub mod run;
+pub mod synth;

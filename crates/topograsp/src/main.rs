@@ -1,0 +1,96 @@
+//! `topograsp`: learn where to grasp unknown objects from the topography of a point cloud.
+//!
+//! One exit path: `main` -> [`run`] -> `Result<ExitCode>`. Exit status 0 = success, 1 = a
+//! requested check failed or some inputs of a batch were skipped, 2 = an error (its cause chain
+//! is printed to stderr). A closed stdout (e.g. `| head`) is not an error.
+
+mod cmd;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Learn where to grasp unknown objects from the topography of a point cloud.
+///
+/// A depth camera's point cloud becomes height grids (1 cm cells, highest point per cell),
+/// grids become features (HAF, SHAF, CF, DICF, BCF), and a classifier decides whether the centre
+/// of a 14 x 14 cm patch is a good place to close a two-finger gripper. Start with
+/// `topograsp demo`.
+#[derive(Debug, Parser)]
+#[command(name = "topograsp", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Build one height grid of a point cloud (PCD or PLY) in the grasp frame.
+    Grid(cmd::grid::GridArgs),
+    /// Build a labelled grid dataset from folders of point clouds (or a synth dataset).
+    Grids(cmd::grid::GridsArgs),
+    /// Draw a height grid or a cloud's top view as a PNG with a colour scale.
+    Show(cmd::grid::ShowArgs),
+    /// Extract features from grids, or generate HAF definitions.
+    #[command(subcommand)]
+    Features(cmd::features::FeaturesCommand),
+    /// Generate a simulated, labelled depth-camera dataset.
+    Synth(cmd::synth::SynthArgs),
+    /// List the learners with their parameters, defaults and meanings.
+    Learners(cmd::learners::LearnersArgs),
+    /// Train a model on a feature file.
+    Train(cmd::eval::TrainArgs),
+    /// Evaluate a model on a labelled feature file.
+    Evaluate(cmd::eval::EvaluateArgs),
+    /// Cross-validate a learner on a feature file.
+    Cv(cmd::eval::CvArgs),
+    /// Compare two models on one test set (McNemar's exact test).
+    Compare(cmd::eval::CompareArgs),
+    /// Predict labels and scores for every instance of a feature file.
+    Predict(cmd::eval::PredictArgs),
+    /// Write a commented experiment file to start from.
+    Init(cmd::run::InitArgs),
+    /// Run an experiment file: grids, features, models, results and a report.
+    Run(cmd::run::RunArgs),
+    /// Generate the thesis dataset and run the thesis's whole experiment matrix.
+    Demo(cmd::run::DemoArgs),
+    /// Find the best grasps in a scene's point cloud.
+    Grasp(cmd::grasp::GraspArgs),
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Grid(a) => cmd::grid::grid(a),
+        Command::Grids(a) => cmd::grid::grids(a),
+        Command::Show(a) => cmd::grid::show(a),
+        Command::Features(c) => cmd::features::features(c),
+        Command::Synth(a) => cmd::synth::synth(a),
+        Command::Learners(a) => cmd::learners::learners(a),
+        Command::Train(a) => cmd::eval::train(a),
+        Command::Evaluate(a) => cmd::eval::evaluate(a),
+        Command::Cv(a) => cmd::eval::cv(a),
+        Command::Compare(a) => cmd::eval::compare(a),
+        Command::Predict(a) => cmd::eval::predict(a),
+        Command::Init(a) => cmd::run::init(a),
+        Command::Run(a) => cmd::run::run(a),
+        Command::Demo(a) => cmd::run::demo(a),
+        Command::Grasp(a) => cmd::grasp::grasp(a),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(err) => {
+            if cmd::common::is_broken_pipe(&err) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("error: {err}");
+            for cause in err.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(2)
+        }
+    }
+}
