@@ -147,12 +147,22 @@ pub struct CameraPose {
 impl CameraPose {
     /// The transform from camera to table coordinates, `p' = R (p - d)`.
     pub fn table_from_camera(&self) -> RigidTransform {
-        table_from_camera(self.translation_m, self.roll_rad, self.pitch_rad, self.yaw_rad)
+        table_from_camera(
+            self.translation_m,
+            self.roll_rad,
+            self.pitch_rad,
+            self.yaw_rad,
+        )
     }
 }
 
 /// `p_table = R (p_camera - d)` with `R = Rz(yaw) Ry(pitch) Rx(roll)` (thesis eq. 4.1).
-pub fn table_from_camera(d_m: [f64; 3], roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> RigidTransform {
+pub fn table_from_camera(
+    d_m: [f64; 3],
+    roll_rad: f64,
+    pitch_rad: f64,
+    yaw_rad: f64,
+) -> RigidTransform {
     let r = RigidTransform::rot_z(yaw_rad)
         .after(&RigidTransform::rot_y(pitch_rad))
         .after(&RigidTransform::rot_x(roll_rad));
@@ -236,9 +246,18 @@ mod tests {
 
     #[test]
     fn rotations_follow_the_documented_sign_convention() {
-        assert!(close(RigidTransform::rot_z(FRAC_PI_2).apply([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
-        assert!(close(RigidTransform::rot_x(FRAC_PI_2).apply([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
-        assert!(close(RigidTransform::rot_y(FRAC_PI_2).apply([0.0, 0.0, 1.0]), [1.0, 0.0, 0.0]));
+        assert!(close(
+            RigidTransform::rot_z(FRAC_PI_2).apply([1.0, 0.0, 0.0]),
+            [0.0, 1.0, 0.0]
+        ));
+        assert!(close(
+            RigidTransform::rot_x(FRAC_PI_2).apply([0.0, 1.0, 0.0]),
+            [0.0, 0.0, 1.0]
+        ));
+        assert!(close(
+            RigidTransform::rot_y(FRAC_PI_2).apply([0.0, 0.0, 1.0]),
+            [1.0, 0.0, 0.0]
+        ));
     }
 
     #[test]
@@ -251,7 +270,10 @@ mod tests {
         // Rx(90) maps y to z; Rz(90) leaves z alone.
         assert!(close(t.apply([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
         let back = t.inverse();
-        assert!(close(back.apply(t.apply([0.3, -0.2, 0.7])), [0.3, -0.2, 0.7]));
+        assert!(close(
+            back.apply(t.apply([0.3, -0.2, 0.7])),
+            [0.3, -0.2, 0.7]
+        ));
     }
 
     #[test]
@@ -263,22 +285,34 @@ mod tests {
             roll_rad: FRAC_PI_2,
         };
         // p - c = (0.1, 0, 0.02); lift: z = 0.17; roll 90: (0, 0.1, 0.17)
-        assert!(close(f.grasp_from_input().apply([0.6, 0.1, 0.02]), [0.0, 0.1, 0.17]));
+        assert!(close(
+            f.grasp_from_input().apply([0.6, 0.1, 0.02]),
+            [0.0, 0.1, 0.17]
+        ));
         assert!(close(
             f.input_from_grasp().apply([0.0, 0.1, 0.17]),
             [0.6, 0.1, 0.02]
         ));
-        let down = GraspFrame { approach: [0.0, 0.0, -1.0], ..f };
+        let down = GraspFrame {
+            approach: [0.0, 0.0, -1.0],
+            ..f
+        };
         assert_eq!(down.approach_angles_rad(), (std::f64::consts::PI, 0.0));
     }
 
     #[test]
     fn grasp_frame_side_approach_angles() {
         // approach along +x: b = pi/2 - 0, a = pi/2 - atan2(0, 1) = pi/2
-        let f = GraspFrame { approach: [1.0, 0.0, 0.0], ..GraspFrame::default() };
+        let f = GraspFrame {
+            approach: [1.0, 0.0, 0.0],
+            ..GraspFrame::default()
+        };
         let (a, b) = f.approach_angles_rad();
         assert!((a - FRAC_PI_2).abs() < 1e-12 && (b - FRAC_PI_2).abs() < 1e-12);
         // x is rotated about z by 90 (to y), then about x by 90 (to z).
-        assert!(close(f.grasp_from_input().apply([1.0, 0.0, 0.0]), [0.0, 0.0, 1.0]));
+        assert!(close(
+            f.grasp_from_input().apply([1.0, 0.0, 0.0]),
+            [0.0, 0.0, 1.0]
+        ));
     }
 }

@@ -44,7 +44,11 @@ impl Cloud {
     /// The cloud with `transform` applied to every point.
     pub fn transformed(&self, transform: &RigidTransform) -> Cloud {
         Cloud {
-            points: self.points.iter().map(|&p| transform.apply_f32(p)).collect(),
+            points: self
+                .points
+                .iter()
+                .map(|&p| transform.apply_f32(p))
+                .collect(),
         }
     }
 

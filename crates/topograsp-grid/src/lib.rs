@@ -62,13 +62,20 @@ impl HeightGrid {
 
     /// The `size_rows x size_cols` sub-grid whose top-left cell is (`top`, `left`), or `None`
     /// when it does not fit.
-    pub fn window(&self, top: usize, left: usize, size_rows: usize, size_cols: usize) -> Option<HeightGrid> {
+    pub fn window(
+        &self,
+        top: usize,
+        left: usize,
+        size_rows: usize,
+        size_cols: usize,
+    ) -> Option<HeightGrid> {
         if top + size_rows > self.rows || left + size_cols > self.cols {
             return None;
         }
         let mut out = HeightGrid::zeros(size_rows, size_cols, self.resolution_m);
         for i in 0..size_rows {
-            let src = &self.cells[(top + i) * self.cols + left..(top + i) * self.cols + left + size_cols];
+            let src =
+                &self.cells[(top + i) * self.cols + left..(top + i) * self.cols + left + size_cols];
             out.cells[i * size_cols..(i + 1) * size_cols].copy_from_slice(src);
         }
         Some(out)

@@ -161,9 +161,16 @@ pub fn decode<T: NpyElement>(bytes: &[u8]) -> Result<NpyArray<T>, String> {
         return Err("fortran_order is not False (expected C order)".into());
     }
     let shape_txt = dict_value(header, "shape").ok_or("header has no 'shape'")?;
-    let shape_txt = shape_txt.trim().trim_start_matches('(').trim_end_matches(')');
+    let shape_txt = shape_txt
+        .trim()
+        .trim_start_matches('(')
+        .trim_end_matches(')');
     let mut shape = Vec::new();
-    for part in shape_txt.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+    for part in shape_txt
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
         shape.push(
             part.parse::<usize>()
                 .map_err(|_| format!("shape entry {part:?} is not a whole number"))?,
@@ -216,7 +223,9 @@ mod tests {
         let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
         assert_eq!((10 + hlen) % 64, 0);
         let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
-        assert!(header.starts_with("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3, 4), }"));
+        assert!(
+            header.starts_with("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3, 4), }")
+        );
         let back: NpyArray<f32> = decode(&bytes).unwrap();
         assert_eq!(back.shape, vec![2, 3, 4]);
         assert_eq!(back.data, data);
@@ -225,7 +234,9 @@ mod tests {
     #[test]
     fn one_dimensional_shape_has_trailing_comma() {
         let bytes = encode(&[3], &[1.0f64, 2.0, 3.0]);
-        assert!(std::str::from_utf8(&bytes[10..74]).unwrap().contains("'shape': (3,)"));
+        assert!(std::str::from_utf8(&bytes[10..74])
+            .unwrap()
+            .contains("'shape': (3,)"));
         let back: NpyArray<f64> = decode(&bytes).unwrap();
         assert_eq!(back.data, vec![1.0, 2.0, 3.0]);
     }

@@ -82,7 +82,9 @@ impl Dataset {
     /// group and features are named `f1..fd`. Labels must be +1 or -1.
     pub fn new(x: Vec<f64>, n_features: usize, y: Vec<i8>) -> Result<Self> {
         if n_features == 0 {
-            return Err(LearnError::Shape("a dataset needs at least one feature".into()));
+            return Err(LearnError::Shape(
+                "a dataset needs at least one feature".into(),
+            ));
         }
         if x.len() != y.len() * n_features {
             return Err(LearnError::Shape(format!(

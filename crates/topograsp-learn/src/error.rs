@@ -9,7 +9,9 @@ pub type Result<T, E = LearnError> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 pub enum LearnError {
     /// The training data has rows of one class only.
-    #[error("the training data holds only one class ({label:+}); a classifier needs both +1 and -1")]
+    #[error(
+        "the training data holds only one class ({label:+}); a classifier needs both +1 and -1"
+    )]
     OneClass {
         /// The only label present.
         label: i8,

@@ -16,9 +16,11 @@
 pub mod dataset;
 pub mod error;
 pub mod model;
+pub mod params;
 pub mod scale;
 
 pub use dataset::{Dataset, MatRef};
 pub use error::{LearnError, Result};
 pub use model::Model;
+pub use params::{ParamInfo, Params};
 pub use scale::Scaler;

@@ -24,9 +24,12 @@ pub fn parse_floats<const N: usize>(text: &str, what: &str) -> Result<[f64; N]> 
     }
     let mut out = [0.0; N];
     for (k, p) in parts.iter().enumerate() {
-        out[k] = p
-            .parse::<f64>()
-            .with_context(|| format!("{what}: {p:?} (value {} of {text:?}) is not a number", k + 1))?;
+        out[k] = p.parse::<f64>().with_context(|| {
+            format!(
+                "{what}: {p:?} (value {} of {text:?}) is not a number",
+                k + 1
+            )
+        })?;
         if !out[k].is_finite() {
             bail!("{what}: {p:?} is not a finite number");
         }
@@ -60,10 +63,21 @@ mod tests {
 
     #[test]
     fn parse_floats_reports_what_is_wrong() {
-        assert_eq!(parse_floats::<3>("1, 2,3", "--center").unwrap(), [1.0, 2.0, 3.0]);
-        let e = parse_floats::<3>("1,2", "--center").unwrap_err().to_string();
-        assert_eq!(e, "--center: expected 3 comma-separated numbers, got 2 in \"1,2\"");
+        assert_eq!(
+            parse_floats::<3>("1, 2,3", "--center").unwrap(),
+            [1.0, 2.0, 3.0]
+        );
+        let e = parse_floats::<3>("1,2", "--center")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "--center: expected 3 comma-separated numbers, got 2 in \"1,2\""
+        );
         let e = format!("{:#}", parse_floats::<2>("1,x", "--at").unwrap_err());
-        assert!(e.starts_with("--at: \"x\" (value 2 of \"1,x\") is not a number"), "{e}");
+        assert!(
+            e.starts_with("--at: \"x\" (value 2 of \"1,x\") is not a number"),
+            "{e}"
+        );
     }
 }
