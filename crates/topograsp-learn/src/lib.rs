@@ -22,5 +22,5 @@ pub mod scale;
 pub use dataset::{Dataset, MatRef};
 pub use error::{LearnError, Result};
 pub use model::Model;
-pub use params::{ParamInfo, Params};
+pub use params::{Learner, ParamInfo, Params};
 pub use scale::Scaler;

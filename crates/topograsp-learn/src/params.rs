@@ -43,6 +43,16 @@ pub trait Params: Clone + Default {
     }
 }
 
+/// A learner: parameters that fit a model. Implemented by every learner's parameter struct;
+/// `fit` validates the parameters and the data (see [`crate::Dataset::check_trainable`]) first.
+pub trait Learner: Params {
+    /// The fitted model.
+    type Fitted: crate::Model + Clone + serde::Serialize + serde::de::DeserializeOwned;
+
+    /// Fits a model on `data`.
+    fn fit(&self, data: &crate::Dataset) -> Result<Self::Fitted>;
+}
+
 /// Splits `name=value`; the error names the text.
 pub fn split_pair(text: &str) -> Result<(String, String)> {
     match text.split_once('=') {
