@@ -339,8 +339,14 @@ impl SynthConfig {
         check_positive("rule.scene_half_m", r.scene_half_m)?;
         check_positive("rule.finger_half_length_m", r.finger_half_length_m)?;
         check_positive("rule.finger_half_width_m", r.finger_half_width_m)?;
-        if !(r.finger_clearance_m.is_finite() && r.finger_clearance_m >= 0.0) {
-            return Err(bad("rule.finger_clearance_m", "must be >= 0".into()));
+        if !(r.finger_clearance_m.is_finite() && r.finger_clearance_m > r.finger_half_length_m) {
+            return Err(bad(
+                "rule.finger_clearance_m",
+                format!(
+                    "{} must exceed rule.finger_half_length_m ({}) so a finger never stands on the object itself",
+                    r.finger_clearance_m, r.finger_half_length_m
+                ),
+            ));
         }
         if !(r.edge_margin_m.is_finite() && r.edge_margin_m >= 0.0) {
             return Err(bad("rule.edge_margin_m", "must be >= 0".into()));
