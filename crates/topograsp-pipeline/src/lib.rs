@@ -1,1 +1,10 @@
-//! The staged, cached, resumable grasp-evaluation experiment and its reports
+//! The staged, cached, resumable grasp-evaluation experiment and its reports.
+
+pub mod cache;
+pub mod config;
+pub mod error;
+pub mod report;
+pub mod results;
+
+pub use config::Experiment;
+pub use error::{PipelineError, Result};

@@ -1,0 +1,56 @@
+//! The pipeline's error type.
+
+use std::path::PathBuf;
+
+/// Result alias of this crate.
+pub type Result<T, E = PipelineError> = std::result::Result<T, E>;
+
+/// What can stop an experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The experiment file is not valid: the message names the key and what was expected.
+    #[error("{path}: {message}")]
+    Config {
+        /// The experiment file.
+        path: PathBuf,
+        /// What was wrong (key, value, expected, did-you-mean).
+        message: String,
+    },
+    /// A stage failed on one input; artifacts written before stay valid.
+    #[error("stage {stage} failed on {input}: {message}")]
+    Stage {
+        /// The stage (`clouds`, `grids`, `features`, `models`, `results`, `report`).
+        stage: &'static str,
+        /// The input it was working on (a folder, a file, a run label).
+        input: String,
+        /// The cause.
+        message: String,
+    },
+    /// An I/O error with the file it concerns.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl PipelineError {
+    /// A stage error; `message` is anything printable (typically a lower layer's error).
+    pub fn stage(stage: &'static str, input: impl Into<String>, message: impl ToString) -> Self {
+        PipelineError::Stage {
+            stage,
+            input: input.into(),
+            message: message.to_string(),
+        }
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        PipelineError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,476 @@
+//! The results of an experiment: one [`RunResult`] per (feature set, learner), written as
+//! `results.json` (everything), `results.csv` (one row per run) and a terminal summary.
+//!
+//! Timing fields all end in `_seconds`; everything else is deterministic (same inputs and seed
+//! give the same values), which is how tests compare runs.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{PipelineError, Result};
+
+/// Metrics of one model on one test set (or of pooled out-of-fold predictions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scores {
+    /// TP / (TP + FP); 0 when nothing was predicted positive.
+    pub precision: f64,
+    /// TP / (TP + FN); 0 when there are no positives.
+    pub recall: f64,
+    /// Harmonic mean of precision and recall; 0 when both are 0.
+    pub f1: f64,
+    /// (TP + TN) / n.
+    pub accuracy: f64,
+    /// Area under the ROC curve (ties counted half).
+    pub auroc: f64,
+    /// `[[TN, FP], [FN, TP]]`: rows = truth, negatives first.
+    pub confusion_matrix: [[u64; 2]; 2],
+}
+
+/// Mean and standard deviation over cross-validation folds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FoldSummary {
+    /// Number of folds.
+    pub folds: usize,
+    /// Metrics of each fold.
+    pub per_fold: Vec<Scores>,
+    /// Mean of precision, recall, f1, accuracy, auroc over folds.
+    pub mean: [f64; 5],
+    /// Sample standard deviation of the same (0 for one fold).
+    pub std: [f64; 5],
+}
+
+/// One (feature set, learner) run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// `<feature set>/<learner label>`, unique in an experiment.
+    pub id: String,
+    /// Feature set display name (FD in the thesis's tables).
+    pub feature_set: String,
+    /// Feature set spec (`haf,shaf`).
+    pub feature_spec: String,
+    /// Number of attributes (#At).
+    pub n_features: usize,
+    /// Learner name (CLS).
+    pub learner: String,
+    /// Learner label in tables.
+    pub label: String,
+    /// Every parameter's effective value.
+    pub params: Vec<(String, String)>,
+    /// Scaling.
+    pub scale: String,
+    /// Protocol, e.g. `separate`, `holdout p=0.5`, `kfold k=2`.
+    pub protocol: String,
+    /// Training instances (per model; for k-fold, of the whole data).
+    pub n_train: usize,
+    /// Test instances scored.
+    pub n_test: usize,
+    /// Metrics on the test instances (pooled over folds for k-fold).
+    pub scores: Scores,
+    /// ROC curve points `[fpr, tpr]`, from (0, 0) to (1, 1).
+    pub roc: Vec<[f64; 2]>,
+    /// Per-fold metrics for k-fold protocols.
+    pub folds: Option<FoldSummary>,
+    /// Training time, summed over folds.
+    pub build_seconds: f64,
+    /// Prediction time of all test instances.
+    pub predict_seconds: f64,
+    /// Prediction time per instance.
+    pub predict_per_instance_seconds: f64,
+    /// Cache keys of the model(s) and of this result.
+    pub model_keys: Vec<String>,
+    /// Cache key of the results artifact.
+    pub result_key: String,
+}
+
+/// McNemar's exact test between the best run and another run on the same test instances.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct McNemarRow {
+    /// The other run.
+    pub other: String,
+    /// Instances the best run got right and the other wrong.
+    pub best_only_right: u64,
+    /// Instances the other run got right and the best wrong.
+    pub other_only_right: u64,
+    /// Two-sided exact p-value.
+    pub p_value: f64,
+}
+
+/// McNemar tests of the best run against every other.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct McNemarTable {
+    /// The best run (highest accuracy, then F1, then AUROC, then first in the matrix).
+    pub best: String,
+    /// One row per other run.
+    pub rows: Vec<McNemarRow>,
+}
+
+/// How a stage's artifact was obtained in this run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CacheStatus {
+    /// Found valid in the cache.
+    Reused,
+    /// Not in the cache: computed.
+    Computed,
+    /// Found damaged: computed again (a warning was printed).
+    Recomputed,
+    /// Taken from outside the cache (a saved grid dataset, an earlier run's state).
+    Loaded,
+}
+
+impl CacheStatus {
+    /// The word used in logs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CacheStatus::Reused => "reused",
+            CacheStatus::Computed => "computed",
+            CacheStatus::Recomputed => "recomputed",
+            CacheStatus::Loaded => "loaded",
+        }
+    }
+}
+
+/// One artifact's fate in this run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CacheEvent {
+    /// Stage (`clouds`, `grids`, `features`, `models`, `results`).
+    pub stage: String,
+    /// What the artifact is (`train`, `test/HAF`, `HAF/knn fold 1`...).
+    pub item: String,
+    /// Its key.
+    pub key: String,
+    /// What happened.
+    pub status: CacheStatus,
+}
+
+/// Size of one data set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct DataSize {
+    /// Instances (grids, with flipped copies).
+    pub instances: usize,
+    /// Instances labelled +1.
+    pub positives: usize,
+    /// Instances labelled -1.
+    pub negatives: usize,
+    /// Distinct groups (scenes, or chunks for synth data).
+    pub groups: usize,
+    /// Input files skipped because they could not be read.
+    pub skipped: usize,
+}
+
+/// Everything `results.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Results {
+    /// `topograsp`.
+    pub tool: String,
+    /// The tool's version.
+    pub version: String,
+    /// The experiment as checked (paths resolved).
+    pub experiment: serde_json::Value,
+    /// The entry point (`pcd`, `grids`, `features`, `model`).
+    pub from: String,
+    /// Training data size (for k-fold protocols: the whole data).
+    pub train: DataSize,
+    /// Test data size (`None` for split protocols).
+    pub test: Option<DataSize>,
+    /// One entry per (feature set, learner), in matrix order.
+    pub runs: Vec<RunResult>,
+    /// McNemar's test of the best run against each other run.
+    pub mcnemar: Option<McNemarTable>,
+    /// Wall-clock time of each stage in this run, in stage order.
+    pub stage_seconds: Vec<(String, f64)>,
+    /// Wall-clock time of the whole run.
+    pub total_seconds: f64,
+    /// Every artifact: reused, computed or recomputed.
+    pub cache: Vec<CacheEvent>,
+}
+
+impl Results {
+    /// Writes `results.json` atomically.
+    pub fn write_json(&self, path: &Path) -> Result<()> {
+        let bytes = serde_json::to_vec_pretty(self).expect("results serialise");
+        topograsp_io::write_atomic(path, |w| {
+            w.write_all(&bytes)?;
+            w.write_all(b"\n")
+        })
+        .map_err(|e| PipelineError::io(path, e))
+    }
+
+    /// Reads a `results.json`.
+    pub fn read_json(path: &Path) -> Result<Results> {
+        let bytes = std::fs::read(path).map_err(|e| PipelineError::io(path, e))?;
+        serde_json::from_slice(&bytes).map_err(|e| PipelineError::Stage {
+            stage: "report",
+            input: path.display().to_string(),
+            message: format!("not a results.json: {e}"),
+        })
+    }
+
+    /// Writes `results.csv` atomically: a header, then one row per run.
+    pub fn write_csv(&self, path: &Path) -> Result<()> {
+        let text = self.csv();
+        topograsp_io::write_bytes_atomic(path, text.as_bytes())
+            .map_err(|e| PipelineError::io(path, e))
+    }
+
+    /// The CSV text.
+    pub fn csv(&self) -> String {
+        let mut out = String::from(
+            "id,feature_set,feature_spec,n_features,learner,label,params,scale,protocol,\
+             n_train,n_test,precision,recall,f1,accuracy,auroc,tn,fp,fn,tp,\
+             build_seconds,predict_seconds,predict_per_instance_seconds\n",
+        );
+        for r in &self.runs {
+            let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            let c = r.scores.confusion_matrix;
+            let fields = [
+                csv_field(&r.id),
+                csv_field(&r.feature_set),
+                csv_field(&r.feature_spec),
+                r.n_features.to_string(),
+                csv_field(&r.learner),
+                csv_field(&r.label),
+                csv_field(&params.join(";")),
+                csv_field(&r.scale),
+                csv_field(&r.protocol),
+                r.n_train.to_string(),
+                r.n_test.to_string(),
+                r.scores.precision.to_string(),
+                r.scores.recall.to_string(),
+                r.scores.f1.to_string(),
+                r.scores.accuracy.to_string(),
+                r.scores.auroc.to_string(),
+                c[0][0].to_string(),
+                c[0][1].to_string(),
+                c[1][0].to_string(),
+                c[1][1].to_string(),
+                r.build_seconds.to_string(),
+                r.predict_seconds.to_string(),
+                r.predict_per_instance_seconds.to_string(),
+            ];
+            out.push_str(&fields.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The terminal summary: the thesis-style table, one line per run.
+    pub fn summary_table(&self) -> String {
+        let header = [
+            "FD",
+            "#At",
+            "CLS",
+            "P",
+            "R",
+            "F1",
+            "A",
+            "AUROC",
+            "build s",
+            "predict s",
+        ];
+        let mut rows: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
+        for r in &self.runs {
+            rows.push(vec![
+                r.feature_set.clone(),
+                r.n_features.to_string(),
+                r.label.clone(),
+                format!("{:.3}", r.scores.precision),
+                format!("{:.3}", r.scores.recall),
+                format!("{:.3}", r.scores.f1),
+                format!("{:.3}", r.scores.accuracy),
+                format!("{:.3}", r.scores.auroc),
+                format!("{:.3}", r.build_seconds),
+                format!("{:.3}", r.predict_seconds),
+            ]);
+        }
+        let widths: Vec<usize> = (0..header.len())
+            .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+            .collect();
+        let mut out = String::new();
+        for (i, r) in rows.iter().enumerate() {
+            let cells: Vec<String> = r
+                .iter()
+                .enumerate()
+                .map(|(c, s)| {
+                    if c == 0 || c == 2 {
+                        format!("{s:<w$}", w = widths[c])
+                    } else {
+                        format!("{s:>w$}", w = widths[c])
+                    }
+                })
+                .collect();
+            out.push_str(cells.join("  ").trim_end());
+            out.push('\n');
+            if i == 0 {
+                let total: usize = widths.iter().sum::<usize>() + 2 * (widths.len() - 1);
+                out.push_str(&"-".repeat(total));
+                out.push('\n');
+            }
+        }
+        if let Some(m) = &self.mcnemar {
+            out.push_str(&format!("best run: {}\n", m.best));
+        }
+        out
+    }
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Removes every timing field (keys ending in `_seconds`) and the `cache` section from a
+/// results JSON value, leaving what must be identical between runs of the same experiment.
+pub fn without_timing(mut v: serde_json::Value) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !k.ends_with("_seconds") && k != "cache" && k != "from");
+                for x in m.values_mut() {
+                    strip(x);
+                }
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) fn sample_run(fs: &str, learner: &str, acc: f64) -> RunResult {
+        RunResult {
+            id: format!("{fs}/{learner}"),
+            feature_set: fs.into(),
+            feature_spec: fs.to_ascii_lowercase(),
+            n_features: 7,
+            learner: learner.into(),
+            label: learner.into(),
+            params: vec![
+                ("k".into(), "3".into()),
+                ("weights".into(), "uniform".into()),
+            ],
+            scale: "minmax".into(),
+            protocol: "separate".into(),
+            n_train: 100,
+            n_test: 40,
+            scores: Scores {
+                precision: 0.5,
+                recall: 0.25,
+                f1: 1.0 / 3.0,
+                accuracy: acc,
+                auroc: 0.75,
+                confusion_matrix: [[20, 4], [12, 4]],
+            },
+            roc: vec![[0.0, 0.0], [0.25, 0.5], [1.0, 1.0]],
+            folds: None,
+            build_seconds: 0.5,
+            predict_seconds: 0.25,
+            predict_per_instance_seconds: 0.25 / 40.0,
+            model_keys: vec!["k1".into()],
+            result_key: "r1".into(),
+        }
+    }
+
+    pub(crate) fn sample() -> Results {
+        Results {
+            tool: "topograsp".into(),
+            version: "0.1.0".into(),
+            experiment: serde_json::json!({"seed": 1}),
+            from: "pcd".into(),
+            train: DataSize {
+                instances: 100,
+                positives: 40,
+                negatives: 60,
+                groups: 25,
+                skipped: 0,
+            },
+            test: Some(DataSize::default()),
+            runs: vec![
+                sample_run("HAF", "knn", 0.6),
+                sample_run("CF, \"x\"", "tree", 0.7),
+            ],
+            mcnemar: Some(McNemarTable {
+                best: "CF/tree".into(),
+                rows: vec![McNemarRow {
+                    other: "HAF/knn".into(),
+                    best_only_right: 5,
+                    other_only_right: 1,
+                    p_value: 0.21875,
+                }],
+            }),
+            stage_seconds: vec![("grids".into(), 1.0)],
+            total_seconds: 2.0,
+            cache: vec![CacheEvent {
+                stage: "grids".into(),
+                item: "train".into(),
+                key: "abc".into(),
+                status: CacheStatus::Computed,
+            }],
+        }
+    }
+
+    #[test]
+    fn json_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("results.json");
+        let r = sample();
+        r.write_json(&p).unwrap();
+        assert_eq!(Results::read_json(&p).unwrap(), r);
+    }
+
+    #[test]
+    fn csv_has_one_row_per_run_and_quotes_when_needed() {
+        let text = sample().csv();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[0].split(',').count(), 23);
+        assert!(lines[1].starts_with(
+            "HAF/knn,HAF,haf,7,knn,knn,k=3;weights=uniform,minmax,separate,100,40,0.5,0.25,"
+        ));
+        assert!(lines[1].contains(",0.6,0.75,20,4,12,4,0.5,0.25,0.00625"));
+        assert!(
+            lines[2].starts_with("\"CF, \"\"x\"\"/tree\",\"CF, \"\"x\"\"\""),
+            "{}",
+            lines[2]
+        );
+    }
+
+    #[test]
+    fn summary_is_aligned_and_names_the_best() {
+        let s = sample().summary_table();
+        let lines: Vec<&str> = s.lines().collect();
+        assert!(lines[0].starts_with("FD"));
+        assert!(lines[1].chars().all(|c| c == '-'));
+        assert!(lines[2].contains("0.600"));
+        assert_eq!(lines.last().unwrap(), &"best run: CF/tree");
+        // right-aligned numeric columns end at the same place
+        assert_eq!(lines[2].len(), lines[3].len());
+    }
+
+    #[test]
+    fn without_timing_drops_seconds_and_cache_only() {
+        let v = serde_json::to_value(sample()).unwrap();
+        let s = without_timing(v);
+        let text = s.to_string();
+        assert!(!text.contains("_seconds"));
+        assert!(!text.contains("\"cache\""));
+        assert!(text.contains("\"accuracy\":0.6"));
+        let mut other = sample();
+        other.runs[0].build_seconds = 99.0;
+        other.total_seconds = 5.0;
+        assert_eq!(s, without_timing(serde_json::to_value(other).unwrap()));
+        let mut other = sample();
+        other.runs[0].scores.accuracy = 0.61;
+        assert_ne!(s, without_timing(serde_json::to_value(other).unwrap()));
+    }
+}
