@@ -15,9 +15,12 @@
 
 pub mod dataset;
 pub mod error;
+pub mod forest;
+pub mod knn;
 pub mod model;
 pub mod params;
 pub mod scale;
+pub mod tree;
 
 pub use dataset::{Dataset, MatRef};
 pub use error::{LearnError, Result};

@@ -1,0 +1,756 @@
+//! `knn`: exact k-nearest-neighbour classification with Euclidean distance.
+//!
+//! | parameter   | default | range                       | meaning |
+//! |-------------|---------|-----------------------------|---------|
+//! | `k`         | 3       | 1..=rows of the training set | neighbours that vote |
+//! | `weights`   | uniform | uniform \| distance          | each neighbour's vote: 1, or 1/distance |
+//! | `algorithm` | auto    | auto \| brute \| kd_tree     | search method; `auto` = k-d tree up to 16 features, else brute force |
+//!
+//! **Exactness and ties.** Whatever the algorithm, the neighbours of a query are the `k` training
+//! rows with the smallest exact squared Euclidean distance, computed in `f64` from direct
+//! differences, ties broken by the lower training row index (scikit-learn's order). So `brute` and
+//! `kd_tree` return identical neighbours, and permuting the training rows changes nothing except
+//! among rows at exactly equal distance.
+//!
+//! **Brute force** is a blocked `f32` matrix product (`||q||² + ||t||² - 2 q·t`, on data centred on
+//! the training mean, by the `matrixmultiply` crate's SIMD kernels), parallel over blocks of query
+//! rows. The product only *selects candidates*: with a rigorous rounding-error bound `e_j` for
+//! each approximate distance, every training row whose lower bound `d̃_j - e_j` is not above the
+//! k-th smallest upper bound is rechecked exactly in `f64`. No cancellation error can therefore
+//! change an answer.
+//!
+//! **k-d tree** (median splits on the widest dimension, tight bounding boxes, leaves of up to 16
+//! rows) for low dimension, where it is much faster than brute force.
+//!
+//! `predict_proba` is the (weighted) fraction of +1 neighbours; `decision_function` is
+//! `proba - 0.5`, so an exact tie (possible for even `k`) predicts -1 as scikit-learn does.
+//! With `weights = distance`, neighbours at distance 0 (if any) get weight 1 and all others 0.
+
+use crate::params::{bad_value, parse_choice, parse_usize, unknown_param, ParamInfo, Params};
+use crate::{Dataset, LearnError, Learner, MatRef, Model, Result};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// How a neighbour's vote is weighted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum KnnWeights {
+    /// Every neighbour counts 1.
+    #[default]
+    Uniform,
+    /// A neighbour counts 1 / distance.
+    Distance,
+}
+
+/// How neighbours are searched (all give identical answers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum KnnAlgorithm {
+    /// k-d tree up to [`KD_TREE_MAX_DIM`] features, brute force above.
+    #[default]
+    Auto,
+    /// Blocked matrix product with exact recheck.
+    Brute,
+    /// k-d tree.
+    KdTree,
+}
+
+/// `algorithm = auto` uses the k-d tree up to this many features.
+pub const KD_TREE_MAX_DIM: usize = 16;
+
+/// Parameters of `knn` (see the module table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KnnParams {
+    /// Neighbours that vote (default 3).
+    pub k: usize,
+    /// Vote weighting (default uniform).
+    pub weights: KnnWeights,
+    /// Search method (default auto).
+    pub algorithm: KnnAlgorithm,
+}
+
+impl Default for KnnParams {
+    fn default() -> Self {
+        Self {
+            k: 3,
+            weights: KnnWeights::Uniform,
+            algorithm: KnnAlgorithm::Auto,
+        }
+    }
+}
+
+impl Params for KnnParams {
+    const LEARNER: &'static str = "knn";
+
+    fn describe() -> Vec<ParamInfo> {
+        vec![
+            ParamInfo {
+                name: "k",
+                default: "3".into(),
+                range: "1..=training rows",
+                meaning: "number of nearest neighbours that vote",
+            },
+            ParamInfo {
+                name: "weights",
+                default: "uniform".into(),
+                range: "uniform | distance",
+                meaning: "a neighbour's vote: 1, or 1/distance",
+            },
+            ParamInfo {
+                name: "algorithm",
+                default: "auto".into(),
+                range: "auto | brute | kd_tree",
+                meaning: "search method (same answers); auto = k-d tree up to 16 features",
+            },
+        ]
+    }
+
+    fn set(&mut self, name: &str, value: &str) -> Result<()> {
+        match name {
+            "k" => {
+                self.k = parse_usize(Self::LEARNER, name, value, "a whole number >= 1", |v| {
+                    v >= 1
+                })?
+            }
+            "weights" => {
+                self.weights =
+                    match parse_choice(Self::LEARNER, name, value, &["uniform", "distance"])? {
+                        "uniform" => KnnWeights::Uniform,
+                        _ => KnnWeights::Distance,
+                    }
+            }
+            "algorithm" => {
+                self.algorithm =
+                    match parse_choice(Self::LEARNER, name, value, &["auto", "brute", "kd_tree"])? {
+                        "auto" => KnnAlgorithm::Auto,
+                        "brute" => KnnAlgorithm::Brute,
+                        _ => KnnAlgorithm::KdTree,
+                    }
+            }
+            _ => return Err(unknown_param::<Self>(name)),
+        }
+        Ok(())
+    }
+
+    fn values(&self) -> Vec<(String, String)> {
+        vec![
+            ("k".into(), self.k.to_string()),
+            (
+                "weights".into(),
+                match self.weights {
+                    KnnWeights::Uniform => "uniform",
+                    KnnWeights::Distance => "distance",
+                }
+                .into(),
+            ),
+            (
+                "algorithm".into(),
+                match self.algorithm {
+                    KnnAlgorithm::Auto => "auto",
+                    KnnAlgorithm::Brute => "brute",
+                    KnnAlgorithm::KdTree => "kd_tree",
+                }
+                .into(),
+            ),
+        ]
+    }
+}
+
+impl Learner for KnnParams {
+    type Fitted = KnnModel;
+
+    fn fit(&self, data: &Dataset) -> Result<KnnModel> {
+        data.check_trainable()?;
+        if self.k == 0 {
+            return Err(bad_value(Self::LEARNER, "k", "0", "a whole number >= 1"));
+        }
+        if self.k > data.n_rows() {
+            return Err(LearnError::Param(format!(
+                "learner knn: k = {} is more than the {} training rows",
+                self.k,
+                data.n_rows()
+            )));
+        }
+        let d = data.n_features();
+        let use_kd = match self.algorithm {
+            KnnAlgorithm::Auto => d <= KD_TREE_MAX_DIM,
+            KnnAlgorithm::Brute => false,
+            KnnAlgorithm::KdTree => true,
+        };
+        let x = data.features().data.to_vec();
+        let kd = use_kd.then(|| KdTree::build(&x, d));
+        Ok(KnnModel {
+            n_features: d,
+            k: self.k,
+            weights: self.weights,
+            x,
+            y: data.labels().to_vec(),
+            kd,
+        })
+    }
+}
+
+/// A fitted `knn`: the training rows (and a k-d tree when chosen).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KnnModel {
+    n_features: usize,
+    k: usize,
+    weights: KnnWeights,
+    x: Vec<f64>,
+    y: Vec<i8>,
+    kd: Option<KdTree>,
+}
+
+/// Exact squared Euclidean distance by direct differences (the reference every path agrees on).
+#[inline]
+fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        let t = x - y;
+        s += t * t;
+    }
+    s
+}
+
+/// The `k` best `(squared distance, index)` pairs seen so far, sorted ascending.
+struct Best {
+    k: usize,
+    items: Vec<(f64, u32)>,
+}
+
+impl Best {
+    fn new(k: usize) -> Self {
+        Self {
+            k,
+            items: Vec::with_capacity(k + 1),
+        }
+    }
+
+    /// The current k-th distance (infinity while fewer than k are held).
+    #[inline]
+    fn worst(&self) -> f64 {
+        if self.items.len() < self.k {
+            f64::INFINITY
+        } else {
+            self.items[self.k - 1].0
+        }
+    }
+
+    #[inline]
+    fn offer(&mut self, d: f64, i: u32) {
+        let key = (d, i);
+        if self.items.len() == self.k {
+            let last = self.items[self.k - 1];
+            if (key.0, key.1) >= (last.0, last.1) {
+                return;
+            }
+            self.items.pop();
+        }
+        let pos = self
+            .items
+            .partition_point(|&(dd, ii)| (dd, ii) < (key.0, key.1));
+        self.items.insert(pos, key);
+    }
+}
+
+/// Query rows per block of the brute-force product.
+const QUERY_BLOCK: usize = 128;
+
+impl KnnModel {
+    /// Number of neighbours that vote.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// Whether the model searches with a k-d tree (else brute force).
+    pub fn uses_kd_tree(&self) -> bool {
+        self.kd.is_some()
+    }
+
+    /// The `k` nearest training rows of every query row: `(training row index, squared
+    /// distance)`, nearest first, ties by lower index.
+    pub fn kneighbors(&self, x: MatRef<'_>) -> Result<Vec<Vec<(usize, f64)>>> {
+        x.check_cols(self.n_features)?;
+        x.check_finite()?;
+        let n_q = x.n_rows();
+        let lists: Vec<Vec<(f64, u32)>> = match &self.kd {
+            Some(tree) => (0..n_q)
+                .into_par_iter()
+                .with_min_len(16)
+                .map(|q| tree.query(&self.x, self.n_features, x.row(q), self.k))
+                .collect(),
+            None => self.brute(x),
+        };
+        Ok(lists
+            .into_iter()
+            .map(|l| l.into_iter().map(|(d, i)| (i as usize, d)).collect())
+            .collect())
+    }
+
+    fn brute(&self, x: MatRef<'_>) -> Vec<Vec<(f64, u32)>> {
+        let d = self.n_features;
+        let n_t = self.y.len();
+        // Centre on the training mean: distances are unchanged and the norms (hence the
+        // rounding-error bound of the f32 product) are smaller.
+        let mut mean = vec![0.0f64; d];
+        for row in self.x.chunks_exact(d) {
+            for (m, v) in mean.iter_mut().zip(row) {
+                *m += v;
+            }
+        }
+        for m in &mut mean {
+            *m /= n_t as f64;
+        }
+        let big = self.x.iter().chain(x.data).any(|v| v.abs() > 1e30);
+        if big {
+            // Values out of f32 range: plain exact scan.
+            return (0..x.n_rows())
+                .into_par_iter()
+                .map(|q| {
+                    let mut best = Best::new(self.k);
+                    for (j, t) in self.x.chunks_exact(d).enumerate() {
+                        best.offer(sq_dist(x.row(q), t), j as u32);
+                    }
+                    best.items
+                })
+                .collect();
+        }
+        let t32: Vec<f32> = self
+            .x
+            .chunks_exact(d)
+            .flat_map(|row| row.iter().zip(&mean).map(|(v, m)| (v - m) as f32))
+            .collect();
+        let t_norm2: Vec<f64> = t32
+            .chunks_exact(d)
+            .map(|r| r.iter().map(|&v| (v as f64) * (v as f64)).sum())
+            .collect();
+        let t_norm: Vec<f64> = t_norm2.iter().map(|v| v.sqrt()).collect();
+        // |f32 dot - exact dot of the f64 rows| <= C * |q| * |t| with C covering the conversion
+        // of both operands (2u + u^2 each product) and any summation order of d products
+        // (gamma_d = d u / (1 - d u)); doubled for safety, plus a term for the f64 arithmetic.
+        let u = f32::EPSILON as f64 / 2.0;
+        let du = (d as f64 + 3.0) * u;
+        let c_dot = 2.0 * du / (1.0 - du);
+        let k = self.k;
+        let n_q = x.n_rows();
+        let blocks: Vec<usize> = (0..n_q).step_by(QUERY_BLOCK).collect();
+        let per_block: Vec<Vec<Vec<(f64, u32)>>> = blocks
+            .par_iter()
+            .map(|&start| {
+                let m = QUERY_BLOCK.min(n_q - start);
+                let mut q32 = vec![0.0f32; m * d];
+                for r in 0..m {
+                    let row = x.row(start + r);
+                    for c in 0..d {
+                        let v = row[c] - mean[c];
+                        q32[r * d + c] = v as f32;
+                    }
+                }
+                let mut g = vec![0.0f32; m * n_t];
+                // SAFETY: the slices hold m*d, n_t*d and m*n_t elements laid out with the
+                // strides given (A row-major m x d; B = T^T, d x n_t, from row-major T; C
+                // row-major m x n_t), so every access is in bounds.
+                unsafe {
+                    matrixmultiply::sgemm(
+                        m,
+                        d,
+                        n_t,
+                        1.0,
+                        q32.as_ptr(),
+                        d as isize,
+                        1,
+                        t32.as_ptr(),
+                        1,
+                        d as isize,
+                        0.0,
+                        g.as_mut_ptr(),
+                        n_t as isize,
+                        1,
+                    );
+                }
+                let mut out = Vec::with_capacity(m);
+                let mut cand: Vec<u32> = Vec::new();
+                let mut uppers: Vec<f64> = Vec::with_capacity(k + 1);
+                for r in 0..m {
+                    let qrow32 = &q32[r * d..(r + 1) * d];
+                    let qn2: f64 = qrow32.iter().map(|&v| (v as f64) * (v as f64)).sum();
+                    let qn = qn2.sqrt();
+                    let grow = &g[r * n_t..(r + 1) * n_t];
+                    // Pass 1: the k-th smallest upper bound.
+                    uppers.clear();
+                    let approx = |j: usize| qn2 + t_norm2[j] - 2.0 * grow[j] as f64;
+                    let err = |j: usize| 2.0 * c_dot * qn * t_norm[j] + 1e-12 * (qn2 + t_norm2[j]);
+                    for j in 0..n_t {
+                        let up = approx(j) + err(j);
+                        if uppers.len() < k {
+                            let p = uppers.partition_point(|&v| v < up);
+                            uppers.insert(p, up);
+                        } else if up < uppers[k - 1] {
+                            uppers.pop();
+                            let p = uppers.partition_point(|&v| v < up);
+                            uppers.insert(p, up);
+                        }
+                    }
+                    let tau = uppers[k - 1];
+                    // Pass 2: every row that may be among the k nearest, rechecked exactly.
+                    cand.clear();
+                    for j in 0..n_t {
+                        if approx(j) - err(j) <= tau {
+                            cand.push(j as u32);
+                        }
+                    }
+                    let qrow = x.row(start + r);
+                    let mut best = Best::new(k);
+                    for &j in &cand {
+                        let j = j as usize;
+                        best.offer(sq_dist(qrow, &self.x[j * d..(j + 1) * d]), j as u32);
+                    }
+                    out.push(best.items);
+                }
+                out
+            })
+            .collect();
+        per_block.into_iter().flatten().collect()
+    }
+
+    fn proba_of(&self, neighbours: &[(f64, u32)]) -> f64 {
+        match self.weights {
+            KnnWeights::Uniform => {
+                let pos = neighbours
+                    .iter()
+                    .filter(|&&(_, i)| self.y[i as usize] > 0)
+                    .count();
+                pos as f64 / neighbours.len() as f64
+            }
+            KnnWeights::Distance => {
+                let zero: Vec<_> = neighbours.iter().filter(|n| n.0 == 0.0).collect();
+                if !zero.is_empty() {
+                    let pos = zero.iter().filter(|n| self.y[n.1 as usize] > 0).count();
+                    return pos as f64 / zero.len() as f64;
+                }
+                let (mut pos, mut all) = (0.0, 0.0);
+                for &(d2, i) in neighbours {
+                    let w = 1.0 / d2.sqrt();
+                    all += w;
+                    if self.y[i as usize] > 0 {
+                        pos += w;
+                    }
+                }
+                pos / all
+            }
+        }
+    }
+
+    fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        x.check_cols(self.n_features)?;
+        x.check_finite()?;
+        let lists: Vec<Vec<(f64, u32)>> = match &self.kd {
+            Some(tree) => (0..x.n_rows())
+                .into_par_iter()
+                .with_min_len(16)
+                .map(|q| tree.query(&self.x, self.n_features, x.row(q), self.k))
+                .collect(),
+            None => self.brute(x),
+        };
+        Ok(lists.iter().map(|l| self.proba_of(l)).collect())
+    }
+}
+
+impl Model for KnnModel {
+    fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        Ok(self.probas(x)?.into_iter().map(|p| p - 0.5).collect())
+    }
+
+    fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.probas(x)?))
+    }
+}
+
+/// Rows per k-d tree leaf.
+const LEAF_SIZE: usize = 16;
+
+/// A k-d tree over the training rows: nodes in a flat array, tight bounding boxes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct KdTree {
+    /// Training row indices; each node covers a contiguous range.
+    perm: Vec<u32>,
+    nodes: Vec<KdNode>,
+    /// Per node `2 * d` values: the box's lows then highs.
+    boxes: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct KdNode {
+    start: u32,
+    end: u32,
+    /// Children (0 = leaf; the root is node 0 and never a child).
+    left: u32,
+    right: u32,
+}
+
+impl KdTree {
+    fn build(x: &[f64], d: usize) -> Self {
+        let n = x.len() / d;
+        let mut tree = KdTree {
+            perm: (0..n as u32).collect(),
+            nodes: Vec::new(),
+            boxes: Vec::new(),
+        };
+        tree.build_node(x, d, 0, n);
+        tree
+    }
+
+    fn build_node(&mut self, x: &[f64], d: usize, start: usize, end: usize) -> u32 {
+        let id = self.nodes.len() as u32;
+        self.nodes.push(KdNode {
+            start: start as u32,
+            end: end as u32,
+            left: 0,
+            right: 0,
+        });
+        let mut lo = vec![f64::INFINITY; d];
+        let mut hi = vec![f64::NEG_INFINITY; d];
+        for &i in &self.perm[start..end] {
+            let row = &x[i as usize * d..(i as usize + 1) * d];
+            for c in 0..d {
+                lo[c] = lo[c].min(row[c]);
+                hi[c] = hi[c].max(row[c]);
+            }
+        }
+        let (dim, spread) = (0..d)
+            .map(|c| (c, hi[c] - lo[c]))
+            .fold((0, -1.0), |acc, v| if v.1 > acc.1 { v } else { acc });
+        self.boxes.extend_from_slice(&lo);
+        self.boxes.extend_from_slice(&hi);
+        if end - start <= LEAF_SIZE || spread <= 0.0 {
+            return id;
+        }
+        let mid = start + (end - start) / 2;
+        self.perm[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+            let va = x[a as usize * d + dim];
+            let vb = x[b as usize * d + dim];
+            va.total_cmp(&vb).then(a.cmp(&b))
+        });
+        let left = self.build_node(x, d, start, mid);
+        let right = self.build_node(x, d, mid, end);
+        self.nodes[id as usize].left = left;
+        self.nodes[id as usize].right = right;
+        id
+    }
+
+    /// Lower bound of the squared distance from `q` to node `n`'s box; summed in the same
+    /// order as [`sq_dist`] with terms that are never larger, so never above any member's
+    /// computed distance.
+    #[inline]
+    fn box_dist(&self, n: usize, q: &[f64]) -> f64 {
+        let d = q.len();
+        let b = &self.boxes[n * 2 * d..(n + 1) * 2 * d];
+        let (lo, hi) = b.split_at(d);
+        let mut s = 0.0;
+        for c in 0..d {
+            let t = if q[c] < lo[c] {
+                lo[c] - q[c]
+            } else if q[c] > hi[c] {
+                q[c] - hi[c]
+            } else {
+                0.0
+            };
+            s += t * t;
+        }
+        s
+    }
+
+    fn query(&self, x: &[f64], d: usize, q: &[f64], k: usize) -> Vec<(f64, u32)> {
+        let mut best = Best::new(k);
+        let mut stack: Vec<(f64, u32)> = vec![(0.0, 0)];
+        while let Some((bound, n)) = stack.pop() {
+            if bound > best.worst() {
+                continue;
+            }
+            let node = self.nodes[n as usize];
+            if node.left == 0 {
+                for &i in &self.perm[node.start as usize..node.end as usize] {
+                    let row = &x[i as usize * d..(i as usize + 1) * d];
+                    best.offer(sq_dist(q, row), i);
+                }
+                continue;
+            }
+            let bl = self.box_dist(node.left as usize, q);
+            let br = self.box_dist(node.right as usize, q);
+            // Push the farther child first so the nearer one is searched first.
+            if bl <= br {
+                stack.push((br, node.right));
+                stack.push((bl, node.left));
+            } else {
+                stack.push((bl, node.left));
+                stack.push((br, node.right));
+            }
+        }
+        best.items
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random(n: usize, d: usize, seed: u64) -> Dataset {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let x: Vec<f64> = (0..n * d).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let y: Vec<i8> = (0..n)
+            .map(|i| {
+                if x[i * d] + 0.3 * x[i * d + 1] > 0.0 {
+                    1
+                } else {
+                    -1
+                }
+            })
+            .collect();
+        Dataset::new(x, d, y).unwrap()
+    }
+
+    /// Neighbours by a plain exact scan (the definition).
+    fn naive(train: &Dataset, q: &[f64], k: usize) -> Vec<(usize, f64)> {
+        let mut all: Vec<(f64, usize)> = (0..train.n_rows())
+            .map(|j| (sq_dist(q, train.row(j)), j))
+            .collect();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        all.into_iter().take(k).map(|(d, j)| (j, d)).collect()
+    }
+
+    #[test]
+    fn brute_and_kd_tree_equal_an_exact_scan() {
+        for &d in &[2usize, 7, 40] {
+            let train = random(600, d, d as u64);
+            let test = random(150, d, 100 + d as u64);
+            for alg in [KnnAlgorithm::Brute, KnnAlgorithm::KdTree] {
+                let p = KnnParams {
+                    k: 5,
+                    algorithm: alg,
+                    ..Default::default()
+                };
+                let m = p.fit(&train).unwrap();
+                let got = m.kneighbors(test.features()).unwrap();
+                for q in 0..test.n_rows() {
+                    assert_eq!(got[q], naive(&train, test.row(q), 5), "d={d} {alg:?} q={q}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ties_go_to_the_lower_training_index() {
+        // Four training points at distance 1 from the origin query.
+        let train = Dataset::new(
+            vec![1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0, 5.0, 5.0],
+            2,
+            vec![1, -1, -1, 1, 1],
+        )
+        .unwrap();
+        for alg in [KnnAlgorithm::Brute, KnnAlgorithm::KdTree] {
+            let m = KnnParams {
+                k: 3,
+                algorithm: alg,
+                ..Default::default()
+            }
+            .fit(&train)
+            .unwrap();
+            let nb = m.kneighbors(MatRef::new(&[0.0, 0.0], 2).unwrap()).unwrap();
+            assert_eq!(nb[0], vec![(0, 1.0), (1, 1.0), (2, 1.0)]);
+            // Votes +1, -1, -1.
+            let p = m
+                .predict_proba(MatRef::new(&[0.0, 0.0], 2).unwrap())
+                .unwrap()
+                .unwrap();
+            assert!((p[0] - 1.0 / 3.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn distance_weights_and_exact_hits() {
+        let train = Dataset::new(vec![0.0, 1.0, 3.0], 1, vec![1, -1, -1]).unwrap();
+        let m = KnnParams {
+            k: 2,
+            weights: KnnWeights::Distance,
+            ..Default::default()
+        }
+        .fit(&train)
+        .unwrap();
+        // Query 0.25: neighbours 0 (d .25, +1) and 1 (d .75, -1): p = 4 / (4 + 4/3) = 0.75.
+        let p = m
+            .predict_proba(MatRef::new(&[0.25, 1.0], 1).unwrap())
+            .unwrap()
+            .unwrap();
+        assert!((p[0] - 0.75).abs() < 1e-12);
+        // Query exactly on row 1: only the zero-distance neighbour counts.
+        assert_eq!(p[1], 0.0);
+    }
+
+    #[test]
+    fn even_k_tie_predicts_minus_one() {
+        let train = Dataset::new(vec![0.0, 1.0], 1, vec![1, -1]).unwrap();
+        let m = KnnParams {
+            k: 2,
+            ..Default::default()
+        }
+        .fit(&train)
+        .unwrap();
+        assert_eq!(
+            m.predict(MatRef::new(&[0.4], 1).unwrap()).unwrap(),
+            vec![-1]
+        );
+    }
+
+    #[test]
+    fn errors() {
+        let train = random(10, 3, 1);
+        let m = KnnParams::default().fit(&train).unwrap();
+        assert!(matches!(
+            m.predict(MatRef::new(&[0.0; 4], 2).unwrap()),
+            Err(LearnError::FeatureCount {
+                expected: 3,
+                got: 2
+            })
+        ));
+        assert!(matches!(
+            m.predict(MatRef::new(&[0.0, f64::NAN, 0.0], 3).unwrap()),
+            Err(LearnError::NonFinite { .. })
+        ));
+        let e = KnnParams {
+            k: 11,
+            ..Default::default()
+        }
+        .fit(&train)
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "learner knn: k = 11 is more than the 10 training rows"
+        );
+    }
+
+    #[test]
+    fn brute_is_exact_on_clustered_data_with_large_offsets() {
+        // Points far from the origin and close to each other: the naive GEMM trick would
+        // cancel catastrophically; the recheck keeps the answer exact.
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let d = 30;
+        let x: Vec<f64> = (0..300 * d)
+            .map(|_| 1e4 + rng.random_range(0.0..1e-3))
+            .collect();
+        let y = (0..300).map(|i| if i % 2 == 0 { 1 } else { -1 }).collect();
+        let train = Dataset::new(x, d, y).unwrap();
+        let m = KnnParams {
+            algorithm: KnnAlgorithm::Brute,
+            ..Default::default()
+        }
+        .fit(&train)
+        .unwrap();
+        let q: Vec<f64> = (0..d).map(|_| 1e4 + rng.random_range(0.0..1e-3)).collect();
+        let got = m.kneighbors(MatRef::new(&q, d).unwrap()).unwrap();
+        assert_eq!(got[0], naive(&train, &q, 3));
+    }
+}
