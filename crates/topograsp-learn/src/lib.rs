@@ -20,6 +20,8 @@ pub mod knn;
 pub mod model;
 pub mod params;
 pub mod scale;
+pub mod svm;
+pub mod svm_rbf;
 pub mod tree;
 
 pub use dataset::{Dataset, MatRef};
