@@ -1,0 +1,185 @@
+//! PCD files (PCL's point cloud data format, v0.5 to v0.7): read and write.
+//!
+//! Reading is forgiving where real files are odd (header lines in any order, no `VERSION`
+//! line, extra spaces, comments, any extra fields) and strict about the data: every error
+//! names the file, the place (line, value or byte offset) and what was expected.
+//!
+//! * [`parse_pcd`] / [`crate::read_cloud`]: the x, y, z of every point (non-finite points
+//!   dropped and counted), the fast path;
+//! * [`parse_pcd_full`]: every field of every point, as a [`PcdCloud`] that writes back exactly;
+//! * [`encode_pcd`] / [`write_pcd`]: a [`Cloud`] as `x y z` float fields in any encoding.
+//!
+//! ```
+//! use topograsp_cloud::{Cloud, pcd::{encode_pcd, parse_pcd, PcdEncoding}};
+//! let cloud = Cloud::from_points(vec![[0.1, -0.2, 0.3], [1.0, 2.0, 3.0]]);
+//! for encoding in PcdEncoding::ALL {
+//!     let bytes = encode_pcd(&cloud, encoding);
+//!     let loaded = parse_pcd(&bytes, "memory.pcd").unwrap();
+//!     assert_eq!(loaded.cloud, cloud);
+//! }
+//! ```
+
+mod ascii;
+mod binary;
+mod header;
+mod values;
+mod write;
+
+pub use header::{
+    parse_header, FieldKind, ParsedHeader, PcdEncoding, PcdField, PcdHeader, DEFAULT_VIEWPOINT,
+};
+
+use crate::error::{CloudError, Result};
+use crate::{Cloud, LoadedCloud};
+use std::path::Path;
+use values::Axis;
+
+/// A PCD file with all of its fields: the header and the packed little-endian point records
+/// (`header.points` records of `header.point_size()` bytes, fields in header order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PcdCloud {
+    /// The header (its `encoding` is the one read; [`PcdCloud::encode`] takes its own).
+    pub header: PcdHeader,
+    /// The point records, row-major.
+    pub records: Vec<u8>,
+}
+
+impl PcdCloud {
+    /// A cloud as `x y z` 4-byte float fields, unorganized.
+    pub fn from_cloud(cloud: &Cloud) -> Self {
+        let fields = ["x", "y", "z"]
+            .iter()
+            .map(|n| PcdField::new(n, 4, FieldKind::Float))
+            .collect();
+        let header = PcdHeader::unorganized(fields, cloud.len(), PcdEncoding::Binary);
+        let mut records = Vec::with_capacity(cloud.len() * 12);
+        for p in &cloud.points {
+            for v in p {
+                records.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        Self { header, records }
+    }
+
+    /// The x, y, z of the points with finite coordinates, and how many were dropped.
+    pub fn cloud(&self) -> (Cloud, usize) {
+        let axes = Axis::records(&self.header);
+        let (points, dropped) = values::gather_xyz(&self.records, self.header.points, &axes);
+        (Cloud { points }, dropped)
+    }
+
+    /// The values of element `element` of field `name` for every point, as `f64`, or `None`
+    /// when there is no such field or element.
+    pub fn field_values(&self, name: &str, element: usize) -> Option<Vec<f64>> {
+        let k = self.header.field_index(name)?;
+        let f = &self.header.fields[k];
+        if element >= f.count {
+            return None;
+        }
+        let offset = self.header.offsets()[k] + element * f.size;
+        let ps = self.header.point_size();
+        Some(
+            (0..self.header.points)
+                .map(|i| values::read_value(&self.records[i * ps + offset..], f.kind, f.size))
+                .collect(),
+        )
+    }
+
+    /// The file's bytes in `encoding`. Binary encodings reproduce every record bit for bit;
+    /// ascii writes floats in their shortest form that reads back to the same bits (packed
+    /// `rgb`/`rgba` floats as the integer of their bits, as PCL does).
+    pub fn encode(&self, encoding: PcdEncoding) -> Vec<u8> {
+        write::encode(self, encoding)
+    }
+}
+
+/// Reads the x, y, z of a PCD file's points from its bytes; `file` names it in errors.
+pub fn parse_pcd(bytes: &[u8], file: &str) -> Result<LoadedCloud> {
+    let ph = parse_header(bytes, file)?;
+    let header = &ph.header;
+    let (points, dropped, mut warnings) = match header.encoding {
+        PcdEncoding::Ascii => ascii::parse_xyz(bytes, &ph, file)?,
+        PcdEncoding::Binary => {
+            let (records, warnings) = binary::records(bytes, &ph, file)?;
+            let (points, dropped) =
+                values::gather_xyz(records, header.points, &Axis::records(header));
+            (points, dropped, warnings)
+        }
+        PcdEncoding::BinaryCompressed => {
+            let raw = binary::decompress(bytes, &ph, file)?;
+            let (points, dropped) =
+                values::gather_xyz(&raw, header.points, &Axis::field_major(header));
+            (points, dropped, Vec::new())
+        }
+    };
+    Ok(LoadedCloud {
+        cloud: Cloud { points },
+        dropped_non_finite: dropped,
+        warnings: collect_warnings(&ph, file, &mut warnings),
+    })
+}
+
+fn collect_warnings(ph: &ParsedHeader, file: &str, data: &mut Vec<String>) -> Vec<String> {
+    let mut all = ph.warnings.clone();
+    if let Some(m) = &ph.size_mismatch {
+        all.push(format!("{file}: {m}"));
+    }
+    all.append(data);
+    all
+}
+
+/// Reads every field of a PCD file's points from its bytes: the cloud and any warnings.
+pub fn parse_pcd_full(bytes: &[u8], file: &str) -> Result<(PcdCloud, Vec<String>)> {
+    let ph = parse_header(bytes, file)?;
+    let header = &ph.header;
+    let (records, mut warnings) = match header.encoding {
+        PcdEncoding::Ascii => ascii::parse_records(bytes, &ph, file)?,
+        PcdEncoding::Binary => {
+            let (records, warnings) = binary::records(bytes, &ph, file)?;
+            (records.to_vec(), warnings)
+        }
+        PcdEncoding::BinaryCompressed => {
+            let raw = binary::decompress(bytes, &ph, file)?;
+            (binary::field_major_to_records(&raw, header), Vec::new())
+        }
+    };
+    let warnings = collect_warnings(&ph, file, &mut warnings);
+    Ok((
+        PcdCloud {
+            header: ph.header,
+            records,
+        },
+        warnings,
+    ))
+}
+
+/// Reads a PCD file with every field (see [`parse_pcd_full`]).
+pub fn read_pcd_full(path: &Path) -> Result<(PcdCloud, Vec<String>)> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| CloudError::Io {
+        file: file.clone(),
+        action: "cannot read",
+        source,
+    })?;
+    parse_pcd_full(&bytes, &file)
+}
+
+/// A cloud's PCD bytes: fields `x y z` (`F 4`), `WIDTH` = the number of points, `HEIGHT 1`.
+pub fn encode_pcd(cloud: &Cloud, encoding: PcdEncoding) -> Vec<u8> {
+    PcdCloud::from_cloud(cloud).encode(encoding)
+}
+
+/// Writes a cloud as a PCD file, atomically (a reader never sees a half-written file).
+pub fn write_pcd(path: &Path, cloud: &Cloud, encoding: PcdEncoding) -> Result<()> {
+    write_pcd_full(path, &PcdCloud::from_cloud(cloud), encoding)
+}
+
+/// Writes a [`PcdCloud`] (every field) as a PCD file, atomically.
+pub fn write_pcd_full(path: &Path, pcd: &PcdCloud, encoding: PcdEncoding) -> Result<()> {
+    let bytes = pcd.encode(encoding);
+    topograsp_io::write_bytes_atomic(path, &bytes).map_err(|source| CloudError::Io {
+        file: path.display().to_string(),
+        action: "cannot write",
+        source,
+    })
+}
