@@ -4,16 +4,41 @@
 //! Row `i` comes from x, column `j` from y; a cell holds the highest z of its points.
 //! [`IntegralImage`] answers rectangle sums in O(1), which is how every feature is computed.
 //!
+//! * [`GridConfig`] (size, resolution, [`Fill`] of empty cells) and [`build_grid`] /
+//!   [`build_grid_transformed`] (the exact binning rule is in [`build`]);
+//! * [`Flip`] mirrors of grids and clouds, and Fischinger's height "reproduction"
+//!   ([`HeightGrid::heights_scaled`]);
+//! * [`dataset`]: labelled grid datasets on disk (`grids.npy` + `index.csv` + `meta.json`) and
+//!   the parallel batch that builds them from clouds;
+//! * [`picture`]: height maps as PNG pictures with a colour scale.
+//!
 //! ```
-//! use topograsp_grid::{HeightGrid, IntegralImage};
-//! let mut g = HeightGrid::zeros(14, 14, 0.01);
-//! g.set(6, 7, 0.05);
+//! use topograsp_grid::{build_grid, Flip, GridConfig, HeightGrid, IntegralImage};
+//! let cfg = GridConfig::default(); // 14 x 14 cells of 1 cm, empty cells = 0
+//! cfg.validate().unwrap();
+//! // x = 0.005 m is in row 7, y = -0.065 m in column 0.
+//! let g = build_grid(&[[0.005, -0.065, 0.05], [0.005, -0.065, 0.02]], &cfg);
+//! assert_eq!(g.get(7, 0), 0.05);
+//! assert_eq!(g.flipped(Flip::MirrorJ).get(7, 13), 0.05);
 //! let ii = IntegralImage::new(&g);
 //! assert!((ii.rect_sum(0, 13, 0, 13) - 0.05).abs() < 1e-7);
+//! let mut h = HeightGrid::zeros(14, 14, 0.01);
+//! h.set(7, 0, 0.05);
+//! assert_eq!(g, h);
 //! ```
 
+pub mod build;
+pub mod config;
+pub mod dataset;
+mod error;
+pub mod flip;
 pub mod integral;
+pub mod picture;
 
+pub use build::{build_grid, build_grid_into, build_grid_transformed};
+pub use config::{Fill, GridConfig};
+pub use error::{GridError, Result};
+pub use flip::{reproductions, Flip};
 pub use integral::IntegralImage;
 
 use serde::{Deserialize, Serialize};

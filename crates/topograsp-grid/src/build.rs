@@ -1,0 +1,310 @@
+//! Binning points into a height grid.
+//!
+//! # The rule, exactly
+//! For a grid of `N` rows, `M` columns and cell edge `res`, a point `(x, y, z)` of the grid frame
+//! goes to row `i = floor((x + N*res/2) / res)` and column `j = floor((y + M*res/2) / res)` when
+//! `-N*res/2 < x < N*res/2` and `-M*res/2 < y < M*res/2` (strict on both sides); a cell keeps the
+//! highest `z` of its points; a cell without points gets the [`Fill`] value.
+//!
+//! # Arithmetic
+//! * Coordinates are the `f32` values of the grid frame. When a transform is given, each point is
+//!   transformed in `f64` with exactly the operations of [`RigidTransform::apply_f32`] and rounded
+//!   to `f32`, so [`build_grid_transformed`]`(p, t)` equals [`build_grid`] of
+//!   `Cloud::transformed(t)` bit for bit.
+//! * Binning is done in `f64` as `t = x * (1/res) + N/2`; a point is kept when `0 < t < N` and
+//!   lands in row `floor(t)` (likewise for y). For resolutions that are powers of two (0.25,
+//!   0.5, ...) and for `x = 0` this is exact, so a point on an inner border goes to the higher
+//!   cell and one on the outer bound is dropped. For decimal resolutions "on the border" is
+//!   decided by the `f32` value: `0.03f32` is `0.0299999993...`, below the border at 0.03.
+//! * Points with a NaN coordinate are never binned.
+
+use topograsp_cloud::RigidTransform;
+
+use crate::{Fill, GridConfig, HeightGrid};
+
+/// The grid of points already in the grid frame (see the module docs for the exact rule).
+///
+/// `cfg` should be [validated](GridConfig::validate); an invalid one never panics but gives a
+/// grid of fill values (or an empty grid when `rows` or `cols` is 0).
+pub fn build_grid(points_in_grid_frame: &[[f32; 3]], cfg: &GridConfig) -> HeightGrid {
+    let mut g = HeightGrid::zeros(cfg.rows, cfg.cols, cfg.resolution_m);
+    build_grid_into(points_in_grid_frame, None, cfg, &mut g);
+    g
+}
+
+/// The grid of `points` after `grid_from_input`, fused: no transformed copy of the cloud is
+/// made. This is the planner's hot path.
+pub fn build_grid_transformed(
+    points: &[[f32; 3]],
+    grid_from_input: &RigidTransform,
+    cfg: &GridConfig,
+) -> HeightGrid {
+    let mut g = HeightGrid::zeros(cfg.rows, cfg.cols, cfg.resolution_m);
+    build_grid_into(points, Some(grid_from_input), cfg, &mut g);
+    g
+}
+
+/// Builds into `out`, reusing its buffer (no allocation once `out` has `rows * cols` cells).
+/// `transform` = `None` means the points are already in the grid frame.
+pub fn build_grid_into(
+    points: &[[f32; 3]],
+    transform: Option<&RigidTransform>,
+    cfg: &GridConfig,
+    out: &mut HeightGrid,
+) {
+    out.rows = cfg.rows;
+    out.cols = cfg.cols;
+    out.resolution_m = cfg.resolution_m;
+    out.cells.clear();
+    out.cells.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
+    if cfg.rows > 0 && cfg.cols > 0 {
+        match transform {
+            None => bin(points, cfg, &mut out.cells, |p| p),
+            Some(t) => {
+                let r = t.rotation;
+                let tr = t.translation;
+                bin(points, cfg, &mut out.cells, move |p| {
+                    let (x, y, z) = (p[0] as f64, p[1] as f64, p[2] as f64);
+                    // The same operations, in the same order, as RigidTransform::apply_f32.
+                    [
+                        (r[0][0] * x + r[0][1] * y + r[0][2] * z + tr[0]) as f32,
+                        (r[1][0] * x + r[1][1] * y + r[1][2] * z + tr[1]) as f32,
+                        (r[2][0] * x + r[2][1] * y + r[2][2] * z + tr[2]) as f32,
+                    ]
+                })
+            }
+        }
+    }
+    apply_fill(&mut out.cells, cfg.fill);
+}
+
+#[inline(always)]
+fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
+    points: &[[f32; 3]],
+    cfg: &GridConfig,
+    cells: &mut [f32],
+    f: F,
+) {
+    let inv = 1.0 / cfg.resolution_m;
+    let (nr, nc) = (cfg.rows as f64, cfg.cols as f64);
+    let (hr, hc) = (nr / 2.0, nc / 2.0);
+    let cols = cfg.cols;
+    for &p in points {
+        let q = f(p);
+        let tx = q[0] as f64 * inv + hr;
+        let ty = q[1] as f64 * inv + hc;
+        if tx > 0.0 && tx < nr && ty > 0.0 && ty < nc {
+            // tx, ty are positive, so truncation is floor.
+            let k = tx as usize * cols + ty as usize;
+            let z = q[2];
+            if z > cells[k] {
+                cells[k] = z;
+            }
+        }
+    }
+}
+
+/// Replaces the "empty" marker (negative infinity) by the fill value.
+fn apply_fill(cells: &mut [f32], fill: Fill) {
+    let value = match fill {
+        Fill::Zero => 0.0,
+        Fill::Nan => f32::NAN,
+        Fill::Value(v) => v,
+        Fill::Min => {
+            let m = cells
+                .iter()
+                .copied()
+                .filter(|v| *v != f32::NEG_INFINITY)
+                .fold(f32::INFINITY, f32::min);
+            if m == f32::INFINITY {
+                0.0
+            } else {
+                m
+            }
+        }
+    };
+    for c in cells.iter_mut() {
+        if *c == f32::NEG_INFINITY {
+            *c = value;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 4 x 4 cells of 0.25 m: the grid covers -0.5 < x, y < 0.5; every number here is exact.
+    fn cfg4() -> GridConfig {
+        GridConfig::square(4, 0.25)
+    }
+
+    #[test]
+    fn known_cells_by_hand() {
+        let pts = [
+            [-0.4, -0.4, 1.0], // (0, 0)
+            [0.1, 0.3, 2.0],   // (2, 3)
+            [0.1, 0.3, 1.5],   // same cell, lower: ignored
+            [0.4, -0.1, -0.5], // (3, 1): a negative height is kept (it is the highest)
+            [0.2, -0.2, 0.25], // (2, 1)
+        ];
+        let g = build_grid(&pts, &cfg4());
+        let mut want = vec![0.0f32; 16];
+        want[0] = 1.0;
+        want[2 * 4 + 3] = 2.0;
+        want[3 * 4 + 1] = -0.5;
+        want[2 * 4 + 1] = 0.25;
+        assert_eq!(g.cells, want);
+        assert_eq!((g.rows, g.cols, g.resolution_m), (4, 4, 0.25));
+    }
+
+    #[test]
+    fn inner_borders_go_to_the_higher_cell() {
+        // x = -0.25, 0, 0.25 are the inner borders between rows 0|1, 1|2, 2|3.
+        let pts = [
+            [-0.25, 0.1, 1.0], // row 1, col 2
+            [0.0, 0.1, 2.0],   // row 2, col 2
+            [0.25, 0.1, 3.0],  // row 3, col 2
+            [0.1, -0.25, 4.0], // row 2, col 1
+            [0.1, 0.0, 5.0],   // row 2, col 2 -> 5 beats 2
+            [-0.1, 0.25, 6.0], // row 1, col 3
+        ];
+        let g = build_grid(&pts, &cfg4());
+        assert_eq!(g.get(1, 2), 1.0);
+        assert_eq!(g.get(2, 2), 5.0);
+        assert_eq!(g.get(3, 2), 3.0);
+        assert_eq!(g.get(2, 1), 4.0);
+        assert_eq!(g.get(1, 3), 6.0);
+        assert_eq!(g.cells.iter().filter(|v| **v != 0.0).count(), 5);
+    }
+
+    #[test]
+    fn the_outer_bound_is_strict_on_both_sides() {
+        let on_bound = [
+            [-0.5, 0.0, 1.0],
+            [0.5, 0.0, 1.0],
+            [0.0, -0.5, 1.0],
+            [0.0, 0.5, 1.0],
+            [0.5, 0.5, 1.0],
+            [-0.5, -0.5, 1.0],
+        ];
+        let g = build_grid(&on_bound, &cfg4());
+        assert!(g.cells.iter().all(|v| *v == 0.0), "{:?}", g.cells);
+        // Just inside: the largest f32 below 0.5 and the smallest above -0.5.
+        let inside_hi = 0.5f32 - f32::EPSILON / 4.0;
+        let inside_lo = -0.5f32 + f32::EPSILON / 4.0;
+        assert!(inside_hi < 0.5 && inside_lo > -0.5);
+        let g = build_grid(
+            &[[inside_hi, inside_lo, 1.0], [inside_lo, inside_hi, 2.0]],
+            &cfg4(),
+        );
+        assert_eq!(g.get(3, 0), 1.0);
+        assert_eq!(g.get(0, 3), 2.0);
+    }
+
+    #[test]
+    fn decimal_resolution_follows_the_f32_value() {
+        // 14 x 14 of 1 cm: x = 0 is the border of rows 6|7 (exact): row 7.
+        let cfg = GridConfig::default();
+        let g = build_grid(&[[0.0, 0.0, 0.5]], &cfg);
+        assert_eq!(g.get(7, 7), 0.5);
+        // 0.03f32 = 0.029999999329..., just below the 9|10 border at 0.03: row 9.
+        // 0.05f32 = 0.050000000745..., just above the 11|12 border: row 12.
+        let g = build_grid(&[[0.03, 0.05, 0.5]], &cfg);
+        assert_eq!(g.get(9, 12), 0.5);
+        // 0.07f32 = 0.0700000003 is outside (> 0.07), -0.0699999f32 inside at row 0.
+        let g = build_grid(&[[0.07, 0.0, 0.5], [-0.069999, 0.0, 0.25]], &cfg);
+        assert_eq!(g.get(0, 7), 0.25);
+        assert_eq!(g.cells.iter().filter(|v| **v != 0.0).count(), 1);
+    }
+
+    #[test]
+    fn non_square_grids_use_rows_for_x_and_cols_for_y() {
+        let cfg = GridConfig {
+            rows: 2,
+            cols: 6,
+            resolution_m: 0.5,
+            fill: Fill::Zero,
+        };
+        // x in (-0.5, 0.5), y in (-1.5, 1.5)
+        let g = build_grid(
+            &[[0.25, -1.25, 1.0], [-0.25, 1.4, 2.0], [0.6, 0.0, 9.0]],
+            &cfg,
+        );
+        assert_eq!(g.get(1, 0), 1.0);
+        assert_eq!(g.get(0, 5), 2.0);
+        assert_eq!(g.cells.iter().filter(|v| **v != 0.0).count(), 2);
+    }
+
+    #[test]
+    fn fill_policies() {
+        let pts = [[0.1, 0.1, 0.5], [-0.3, -0.3, 0.2]];
+        let mut cfg = cfg4();
+        cfg.fill = Fill::Nan;
+        let g = build_grid(&pts, &cfg);
+        assert_eq!(g.cells.iter().filter(|v| v.is_nan()).count(), 14);
+        assert_eq!(g.get(2, 2), 0.5);
+        cfg.fill = Fill::Min;
+        let g = build_grid(&pts, &cfg);
+        assert_eq!(g.get(3, 3), 0.2);
+        assert_eq!(g.get(0, 0), 0.2);
+        assert_eq!(build_grid(&[], &cfg).cells, vec![0.0; 16]);
+        cfg.fill = Fill::Value(-1.0);
+        let g = build_grid(&pts, &cfg);
+        assert_eq!(g.get(1, 3), -1.0);
+        assert_eq!(g.get(2, 2), 0.5);
+    }
+
+    #[test]
+    fn nan_points_are_skipped_and_bad_configs_do_not_panic() {
+        let pts = [
+            [f32::NAN, 0.1, 1.0],
+            [0.1, f32::NAN, 1.0],
+            [0.1, 0.1, f32::NAN],
+        ];
+        assert!(build_grid(&pts, &cfg4()).cells.iter().all(|v| *v == 0.0));
+        let bad = GridConfig { rows: 0, ..cfg4() };
+        assert!(build_grid(&pts, &bad).cells.is_empty());
+        let bad = GridConfig {
+            resolution_m: 0.0,
+            ..cfg4()
+        };
+        assert!(build_grid(&[[0.1, 0.1, 1.0]], &bad)
+            .cells
+            .iter()
+            .all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn fused_transform_equals_transform_then_bin() {
+        use topograsp_cloud::{frames::GraspFrame, Cloud};
+        let mut pts = Vec::new();
+        let mut s = 12345u64;
+        for _ in 0..5000 {
+            let mut r = || {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((s >> 33) as f64 / (1u64 << 31) as f64) as f32
+            };
+            pts.push([r() * 0.6 - 0.3 + 0.4, r() * 0.6 - 0.3 - 0.2, r() * 0.2]);
+        }
+        let frame = GraspFrame {
+            centre_m: [0.41, -0.18, 0.0],
+            approach: [0.2, -0.1, 1.0],
+            z_offset_m: 0.15,
+            roll_rad: 0.7,
+        };
+        let t = frame.grasp_from_input();
+        let cfg = GridConfig::square(56, 0.01);
+        let fused = build_grid_transformed(&pts, &t, &cfg);
+        let moved = Cloud::from_points(pts.clone()).transformed(&t);
+        let plain = build_grid(&moved.points, &cfg);
+        assert_eq!(fused, plain);
+        assert!(fused.cells.iter().filter(|v| **v != 0.0).count() > 1000);
+        // Reusing a buffer gives the same grid.
+        let mut buf = HeightGrid::zeros(3, 3, 1.0);
+        build_grid_into(&pts, Some(&t), &cfg, &mut buf);
+        assert_eq!(buf, fused);
+    }
+}

@@ -1,0 +1,814 @@
+//! Many labelled height grids on disk, and the parallel batch that builds them from clouds.
+//!
+//! # On disk (format version 1), a folder with
+//! * `grids.npy`: `float32`, shape `(n, rows, cols)`, C order (`numpy.load` reads it);
+//! * `index.csv`: header `index,label,group,flip,source`, then one line per grid in the order of
+//!   `grids.npy`: its index (0-based), label `1` or `-1`, group id (an original and its flips
+//!   share one), flip (`none`, `mirror_j`, `mirror_i`, `both`), and the source cloud's path
+//!   (RFC 4180 quoting when it holds a comma, a quote or a line break);
+//! * `meta.json`: `format_version`, `rows`, `cols`, `resolution_m`, `fill`, `count`,
+//!   `positives`, `negatives`, `groups`, `flips` (count per flip), `tool`.
+//!
+//! Each file is written atomically (temp file + rename), `meta.json` last; reading checks that
+//! the three agree and names the file and line of any disagreement.
+//!
+//! In Python: `g = numpy.load("D/grids.npy"); idx = pandas.read_csv("D/index.csv")`.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use topograsp_cloud::{Cloud, RigidTransform};
+
+use crate::{
+    build_grid_transformed, flip::flip_cells, Fill, Flip, GridConfig, GridError, HeightGrid, Result,
+};
+
+/// The on-disk format version this crate writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+const INDEX_HEADER: &str = "index,label,group,flip,source";
+
+/// Labelled grids, all of one size: grid `k` is `grids[k*rows*cols..(k+1)*rows*cols]`
+/// (row-major), with `labels[k]` (+1 grasp succeeds / -1 fails), `groups[k]`, `sources[k]` and
+/// `flips[k]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GridDataset {
+    /// Rows of every grid.
+    pub rows: usize,
+    /// Columns of every grid.
+    pub cols: usize,
+    /// Cell edge, metres.
+    pub resolution_m: f64,
+    /// `n * rows * cols` heights.
+    pub grids: Vec<f32>,
+    /// +1 or -1 per grid.
+    pub labels: Vec<i8>,
+    /// Group id per grid (an original and its flips share one; splits keep groups together).
+    pub groups: Vec<u64>,
+    /// The cloud each grid came from.
+    pub sources: Vec<String>,
+    /// The mirror applied to each grid.
+    pub flips: Vec<Flip>,
+}
+
+/// What `meta.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DatasetMeta {
+    /// [`FORMAT_VERSION`] of the writer.
+    pub format_version: u32,
+    /// Rows of every grid.
+    pub rows: usize,
+    /// Columns of every grid.
+    pub cols: usize,
+    /// Cell edge, metres.
+    pub resolution_m: f64,
+    /// The fill policy of empty cells, when the writer knew it.
+    pub fill: Option<Fill>,
+    /// Number of grids.
+    pub count: usize,
+    /// Grids labelled +1.
+    pub positives: usize,
+    /// Grids labelled -1.
+    pub negatives: usize,
+    /// Distinct group ids.
+    pub groups: usize,
+    /// Grids per flip name.
+    pub flips: BTreeMap<String, usize>,
+    /// The program that wrote it.
+    pub tool: String,
+}
+
+impl GridDataset {
+    /// An empty dataset of `rows x cols` grids.
+    pub fn new(rows: usize, cols: usize, resolution_m: f64) -> Self {
+        Self {
+            rows,
+            cols,
+            resolution_m,
+            ..Self::default()
+        }
+    }
+
+    /// Number of grids.
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+
+    /// True when there is no grid.
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+
+    /// The cells of grid `k`, row-major.
+    pub fn cells(&self, k: usize) -> &[f32] {
+        let n = self.rows * self.cols;
+        &self.grids[k * n..(k + 1) * n]
+    }
+
+    /// Grid `k` as a [`HeightGrid`].
+    pub fn grid(&self, k: usize) -> HeightGrid {
+        HeightGrid {
+            rows: self.rows,
+            cols: self.cols,
+            resolution_m: self.resolution_m,
+            cells: self.cells(k).to_vec(),
+        }
+    }
+
+    /// Appends one grid; it must have this dataset's size and the label must be +1 or -1.
+    pub fn push(
+        &mut self,
+        grid: &HeightGrid,
+        label: i8,
+        group: u64,
+        source: &str,
+        flip: Flip,
+    ) -> Result<()> {
+        if grid.rows != self.rows || grid.cols != self.cols {
+            return Err(GridError::Config(format!(
+                "grid of {}x{} cells pushed into a dataset of {}x{} grids",
+                grid.rows, grid.cols, self.rows, self.cols
+            )));
+        }
+        check_label(label)?;
+        self.grids.extend_from_slice(&grid.cells);
+        self.labels.push(label);
+        self.groups.push(group);
+        self.sources.push(source.to_string());
+        self.flips.push(flip);
+        Ok(())
+    }
+
+    /// Checks that every per-grid list has one entry per grid and every label is +1 or -1.
+    pub fn check(&self) -> Result<()> {
+        let n = self.labels.len();
+        let cells = self.rows * self.cols;
+        let bad = |what: &str, len: usize, want: usize| {
+            GridError::Config(format!("dataset {what} has {len} entries, expected {want}"))
+        };
+        if self.grids.len() != n * cells {
+            return Err(bad("grids", self.grids.len(), n * cells));
+        }
+        for (what, len) in [
+            ("groups", self.groups.len()),
+            ("sources", self.sources.len()),
+            ("flips", self.flips.len()),
+        ] {
+            if len != n {
+                return Err(bad(what, len, n));
+            }
+        }
+        self.labels.iter().try_for_each(|&l| check_label(l))
+    }
+
+    /// The summary `meta.json` holds.
+    pub fn meta(&self, fill: Option<Fill>) -> DatasetMeta {
+        let mut flips = BTreeMap::new();
+        for f in &self.flips {
+            *flips.entry(f.name().to_string()).or_insert(0) += 1;
+        }
+        let mut groups = self.groups.clone();
+        groups.sort_unstable();
+        groups.dedup();
+        DatasetMeta {
+            format_version: FORMAT_VERSION,
+            rows: self.rows,
+            cols: self.cols,
+            resolution_m: self.resolution_m,
+            fill,
+            count: self.len(),
+            positives: self.labels.iter().filter(|l| **l > 0).count(),
+            negatives: self.labels.iter().filter(|l| **l < 0).count(),
+            groups: groups.len(),
+            flips,
+            tool: format!("topograsp-grid {}", env!("CARGO_PKG_VERSION")),
+        }
+    }
+
+    /// Writes the dataset into folder `dir` (created if missing); `meta.json` records no fill.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        self.write_with_fill(dir, None)
+    }
+
+    /// Writes the dataset into folder `dir`, recording the fill policy in `meta.json`.
+    pub fn write_with_fill(&self, dir: &Path, fill: Option<Fill>) -> Result<()> {
+        self.check()?;
+        std::fs::create_dir_all(dir).map_err(|source| GridError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        topograsp_io::npy::write(
+            &dir.join("grids.npy"),
+            &[self.len(), self.rows, self.cols],
+            &self.grids,
+        )?;
+        let index = dir.join("index.csv");
+        topograsp_io::write_atomic(&index, |w| {
+            writeln!(w, "{INDEX_HEADER}")?;
+            for k in 0..self.len() {
+                writeln!(
+                    w,
+                    "{k},{},{},{},{}",
+                    self.labels[k],
+                    self.groups[k],
+                    self.flips[k].name(),
+                    csv_field(&self.sources[k])
+                )?;
+            }
+            Ok(())
+        })
+        .map_err(|source| GridError::Io {
+            path: index,
+            source,
+        })?;
+        let meta_path = dir.join("meta.json");
+        let text = serde_json::to_string_pretty(&self.meta(fill)).expect("meta serialises");
+        topograsp_io::write_bytes_atomic(&meta_path, format!("{text}\n").as_bytes()).map_err(
+            |source| GridError::Io {
+                path: meta_path,
+                source,
+            },
+        )
+    }
+
+    /// Reads `meta.json` of the dataset in `dir`.
+    pub fn read_meta(dir: &Path) -> Result<DatasetMeta> {
+        let path = dir.join("meta.json");
+        let text = std::fs::read_to_string(&path).map_err(|source| GridError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let meta: DatasetMeta = serde_json::from_str(&text).map_err(|e| GridError::Format {
+            path: path.clone(),
+            line: Some(e.line()),
+            reason: format!("not a grid dataset's meta.json: {e}"),
+        })?;
+        if meta.format_version != FORMAT_VERSION {
+            return Err(GridError::Format {
+                path,
+                line: None,
+                reason: format!(
+                    "format_version {} (this program reads version {FORMAT_VERSION})",
+                    meta.format_version
+                ),
+            });
+        }
+        Ok(meta)
+    }
+
+    /// Reads the dataset in `dir`, checking that `meta.json`, `grids.npy` and `index.csv` agree.
+    pub fn read(dir: &Path) -> Result<GridDataset> {
+        let meta = Self::read_meta(dir)?;
+        let npy_path = dir.join("grids.npy");
+        let arr = topograsp_io::npy::read::<f32>(&npy_path)?;
+        let want = [meta.count, meta.rows, meta.cols];
+        if arr.shape != want {
+            return Err(GridError::Format {
+                path: npy_path,
+                line: None,
+                reason: format!(
+                    "shape {:?}, but meta.json says {} grids of {}x{} (expected {want:?})",
+                    arr.shape, meta.count, meta.rows, meta.cols
+                ),
+            });
+        }
+        let mut ds = GridDataset::new(meta.rows, meta.cols, meta.resolution_m);
+        ds.grids = arr.data;
+        read_index(&dir.join("index.csv"), meta.count, &mut ds)?;
+        Ok(ds)
+    }
+
+    /// Fischinger's reproduction over a whole dataset: each grid is followed by one copy per
+    /// factor with its heights above `table_m` scaled (see [`HeightGrid::heights_scaled`]); the
+    /// copies keep the label, group, flip and source (suffixed `#height*FACTOR`).
+    pub fn with_reproductions(&self, table_m: f32, factors: &[f32]) -> GridDataset {
+        let mut out = GridDataset::new(self.rows, self.cols, self.resolution_m);
+        for k in 0..self.len() {
+            let g = self.grid(k);
+            out.grids.extend_from_slice(&g.cells);
+            out.labels.push(self.labels[k]);
+            out.groups.push(self.groups[k]);
+            out.sources.push(self.sources[k].clone());
+            out.flips.push(self.flips[k]);
+            for &f in factors {
+                out.grids
+                    .extend_from_slice(&g.heights_scaled(table_m, f).cells);
+                out.labels.push(self.labels[k]);
+                out.groups.push(self.groups[k]);
+                out.sources.push(format!("{}#height*{f}", self.sources[k]));
+                out.flips.push(self.flips[k]);
+            }
+        }
+        out
+    }
+}
+
+fn check_label(label: i8) -> Result<()> {
+    if label == 1 || label == -1 {
+        Ok(())
+    } else {
+        Err(GridError::Config(format!(
+            "label {label}: expected +1 (grasp succeeds) or -1"
+        )))
+    }
+}
+
+/// A CSV field, quoted when needed (RFC 4180).
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) || s.starts_with(' ') || s.ends_with(' ') {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Splits CSV text into records of fields (RFC 4180 quotes), each with its 1-based first line.
+fn csv_records(text: &str) -> std::result::Result<Vec<(usize, Vec<String>)>, (usize, String)> {
+    let mut out = Vec::new();
+    let mut fields = Vec::new();
+    let mut field = String::new();
+    let mut line = 1usize;
+    let mut start_line = 1usize;
+    let mut chars = text.chars().peekable();
+    let mut in_quotes = false;
+    let mut any = false;
+    while let Some(c) = chars.next() {
+        any = true;
+        if in_quotes {
+            match c {
+                '"' if chars.peek() == Some(&'"') => {
+                    chars.next();
+                    field.push('"');
+                }
+                '"' => in_quotes = false,
+                '\n' => {
+                    line += 1;
+                    field.push(c);
+                }
+                _ => field.push(c),
+            }
+            continue;
+        }
+        match c {
+            '"' if field.is_empty() => in_quotes = true,
+            ',' => fields.push(std::mem::take(&mut field)),
+            '\r' if chars.peek() == Some(&'\n') => {}
+            '\n' => {
+                fields.push(std::mem::take(&mut field));
+                out.push((start_line, std::mem::take(&mut fields)));
+                line += 1;
+                start_line = line;
+                any = false;
+            }
+            _ => field.push(c),
+        }
+    }
+    if in_quotes {
+        return Err((start_line, "a quoted field is not closed".into()));
+    }
+    if any {
+        fields.push(field);
+        out.push((start_line, fields));
+    }
+    Ok(out)
+}
+
+fn read_index(path: &Path, count: usize, ds: &mut GridDataset) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let err = |line: usize, reason: String| GridError::Format {
+        path: path.to_path_buf(),
+        line: Some(line),
+        reason,
+    };
+    let records = csv_records(&text).map_err(|(l, r)| err(l, r))?;
+    let mut it = records.into_iter();
+    match it.next() {
+        Some((_, h)) if h.join(",") == INDEX_HEADER => {}
+        Some((l, h)) => {
+            return Err(err(
+                l,
+                format!("header {:?}, expected {INDEX_HEADER:?}", h.join(",")),
+            ))
+        }
+        None => {
+            return Err(err(
+                1,
+                format!("empty file, expected the header {INDEX_HEADER:?}"),
+            ))
+        }
+    }
+    for (line, rec) in it {
+        if rec.len() == 1 && rec[0].is_empty() {
+            continue;
+        }
+        let k = ds.labels.len();
+        if rec.len() != 5 {
+            return Err(err(
+                line,
+                format!("{} fields, expected 5 ({INDEX_HEADER})", rec.len()),
+            ));
+        }
+        if rec[0].trim().parse::<usize>().ok() != Some(k) {
+            return Err(err(line, format!("index {:?}, expected {k}", rec[0])));
+        }
+        let label = match rec[1].trim() {
+            "1" | "+1" => 1,
+            "-1" => -1,
+            other => return Err(err(line, format!("label {other:?}, expected 1 or -1"))),
+        };
+        let group = rec[2].trim().parse::<u64>().map_err(|_| {
+            err(
+                line,
+                format!("group {:?}, expected a whole number >= 0", rec[2]),
+            )
+        })?;
+        let flip = rec[3]
+            .parse::<Flip>()
+            .map_err(|e| err(line, e.to_string()))?;
+        ds.labels.push(label);
+        ds.groups.push(group);
+        ds.flips.push(flip);
+        ds.sources.push(rec[4].clone());
+    }
+    if ds.labels.len() != count {
+        return Err(GridError::Format {
+            path: path.to_path_buf(),
+            line: None,
+            reason: format!(
+                "{} grids listed, but meta.json and grids.npy hold {count}",
+                ds.labels.len()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// One cloud of a batch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneItem {
+    /// The cloud file (PCD or PLY).
+    pub path: PathBuf,
+    /// +1 (grasp succeeds) or -1.
+    pub label: i8,
+    /// Group id, shared by the original and its flips.
+    pub group: u64,
+    /// Camera to table frame; the grid is built in the table frame, centred on its origin.
+    pub table_from_camera: RigidTransform,
+}
+
+/// A cloud the batch could not use.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    /// The file.
+    pub path: PathBuf,
+    /// Why, with the place in the file when the reader knows it.
+    pub error: String,
+}
+
+/// Builds the grid dataset of `items` with `read` loading each cloud.
+///
+/// Each cloud is transformed by its `table_from_camera` and binned (fused, see
+/// [`build_grid_transformed`]); with `augment_flips` each original is followed by its
+/// [`Flip::MirrorJ`], [`Flip::MirrorI`] and [`Flip::Both`] mirrors (grid flips), all with the
+/// item's group. A cloud that cannot be read (or an item whose label is not +1/-1) is listed in
+/// the returned [`Skipped`] and left out. Runs on rayon's pool; the output is in input order
+/// whatever the thread count. Only one cloud per thread is in memory at a time. `progress` is
+/// called once per item.
+pub fn build_dataset_with<R>(
+    items: &[SceneItem],
+    cfg: &GridConfig,
+    augment_flips: bool,
+    progress: &(dyn Fn() + Sync),
+    read: R,
+) -> (GridDataset, Vec<Skipped>)
+where
+    R: Fn(&Path) -> std::result::Result<Cloud, String> + Sync,
+{
+    let results: Vec<std::result::Result<Vec<f32>, Skipped>> = items
+        .par_iter()
+        .map(|item| {
+            let r = grids_of(item, cfg, augment_flips, &read);
+            progress();
+            r
+        })
+        .collect();
+    let mut ds = GridDataset::new(cfg.rows, cfg.cols, cfg.resolution_m);
+    let mut skipped = Vec::new();
+    let flips: &[Flip] = if augment_flips {
+        &Flip::ALL
+    } else {
+        &Flip::ALL[..1]
+    };
+    for (item, r) in items.iter().zip(results) {
+        match r {
+            Ok(cells) => {
+                ds.grids.extend_from_slice(&cells);
+                for &f in flips {
+                    ds.labels.push(item.label);
+                    ds.groups.push(item.group);
+                    ds.sources.push(item.path.display().to_string());
+                    ds.flips.push(f);
+                }
+            }
+            Err(s) => skipped.push(s),
+        }
+    }
+    (ds, skipped)
+}
+
+fn grids_of<R>(
+    item: &SceneItem,
+    cfg: &GridConfig,
+    augment_flips: bool,
+    read: &R,
+) -> std::result::Result<Vec<f32>, Skipped>
+where
+    R: Fn(&Path) -> std::result::Result<Cloud, String>,
+{
+    let skip = |error: String| Skipped {
+        path: item.path.clone(),
+        error,
+    };
+    check_label(item.label).map_err(|e| skip(e.to_string()))?;
+    let cloud = read(&item.path).map_err(skip)?;
+    let g = build_grid_transformed(&cloud.points, &item.table_from_camera, cfg);
+    drop(cloud);
+    if !augment_flips {
+        return Ok(g.cells);
+    }
+    let n = g.cells.len();
+    let mut out = vec![0.0f32; 4 * n];
+    for (k, f) in Flip::ALL.into_iter().enumerate() {
+        flip_cells(&g.cells, g.rows, g.cols, f, &mut out[k * n..(k + 1) * n]);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> GridDataset {
+        let mut ds = GridDataset::new(2, 3, 0.01);
+        let mut g = HeightGrid::zeros(2, 3, 0.01);
+        g.cells = vec![0.0, 0.1, 0.2, 0.3, 0.4, f32::NAN];
+        ds.push(&g, 1, 7, "a/b c.pcd", Flip::None).unwrap();
+        ds.push(&g.flipped(Flip::MirrorJ), 1, 7, "a/b c.pcd", Flip::MirrorJ)
+            .unwrap();
+        ds.push(&g, -1, 8, "odd, \"name\".pcd", Flip::Both).unwrap();
+        ds
+    }
+
+    fn same(a: &GridDataset, b: &GridDataset) {
+        assert_eq!(
+            (a.rows, a.cols, a.resolution_m),
+            (b.rows, b.cols, b.resolution_m)
+        );
+        assert_eq!(a.labels, b.labels);
+        assert_eq!(a.groups, b.groups);
+        assert_eq!(a.sources, b.sources);
+        assert_eq!(a.flips, b.flips);
+        let bits = |d: &GridDataset| d.grids.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(a), bits(b));
+    }
+
+    #[test]
+    fn round_trip_and_files_python_can_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let ds = sample();
+        ds.write_with_fill(dir.path(), Some(Fill::Nan)).unwrap();
+        let back = GridDataset::read(dir.path()).unwrap();
+        same(&ds, &back);
+        let npy = std::fs::read(dir.path().join("grids.npy")).unwrap();
+        assert_eq!(&npy[..8], b"\x93NUMPY\x01\x00");
+        let hlen = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+        let header = std::str::from_utf8(&npy[10..10 + hlen]).unwrap();
+        assert!(
+            header.starts_with("{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2, 3), }"),
+            "{header}"
+        );
+        assert_eq!(npy.len(), 10 + hlen + 3 * 6 * 4);
+        let index = std::fs::read_to_string(dir.path().join("index.csv")).unwrap();
+        assert_eq!(
+            index,
+            "index,label,group,flip,source\n0,1,7,none,a/b c.pcd\n1,1,7,mirror_j,a/b c.pcd\n\
+             2,-1,8,both,\"odd, \"\"name\"\".pcd\"\n"
+        );
+        let meta = GridDataset::read_meta(dir.path()).unwrap();
+        assert_eq!(meta.fill, Some(Fill::Nan));
+        assert_eq!(
+            (meta.count, meta.positives, meta.negatives, meta.groups),
+            (3, 2, 1, 2)
+        );
+        assert_eq!(meta.flips.get("mirror_j"), Some(&1));
+        let json = std::fs::read_to_string(dir.path().join("meta.json")).unwrap();
+        assert!(json.contains("\"fill\": \"nan\""), "{json}");
+    }
+
+    #[test]
+    fn reading_names_the_file_and_line() {
+        let dir = tempfile::tempdir().unwrap();
+        sample().write(dir.path()).unwrap();
+        let index = dir.path().join("index.csv");
+        let good = std::fs::read_to_string(&index).unwrap();
+        let cases = [
+            (
+                good.replace("0,1,7,none", "0,2,7,none"),
+                "line 2: label \"2\", expected 1 or -1",
+            ),
+            (
+                good.replace("1,1,7,mirror_j", "1,1,x,mirror_j"),
+                "line 3: group \"x\"",
+            ),
+            (
+                good.replace("mirror_j", "sideways"),
+                "line 3: flip \"sideways\"",
+            ),
+            (
+                good.replace("1,1,7,mirror_j", "5,1,7,mirror_j"),
+                "line 3: index \"5\", expected 1",
+            ),
+            (good.replace("index,", "idx,"), "line 1: header"),
+            (
+                good.replace("2,-1,8,both,\"odd, \"\"name\"\".pcd\"\n", ""),
+                "2 grids listed, but meta.json and grids.npy hold 3",
+            ),
+            (
+                good.replace("0,1,7,none,", "0,1,7,"),
+                "line 2: 4 fields, expected 5",
+            ),
+        ];
+        for (text, want) in cases {
+            std::fs::write(&index, text).unwrap();
+            let e = GridDataset::read(dir.path()).unwrap_err().to_string();
+            assert!(e.contains("index.csv") && e.contains(want), "{e} / {want}");
+        }
+        std::fs::write(&index, good).unwrap();
+        assert!(GridDataset::read(dir.path()).is_ok());
+        // grids.npy of a different shape
+        topograsp_io::npy::write(&dir.path().join("grids.npy"), &[2, 2, 3], &[0.0f32; 12]).unwrap();
+        let e = GridDataset::read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("grids.npy: shape [2, 2, 3], but meta.json says 3 grids of 2x3"),
+            "{e}"
+        );
+        // meta.json broken or of another version
+        let meta = dir.path().join("meta.json");
+        std::fs::write(&meta, "{\"format_version\": 9").unwrap();
+        let e = GridDataset::read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("meta.json, line 1: not a grid dataset's meta.json"),
+            "{e}"
+        );
+        let mut m = sample().meta(None);
+        m.format_version = 9;
+        std::fs::write(&meta, serde_json::to_string(&m).unwrap()).unwrap();
+        let e = GridDataset::read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("format_version 9 (this program reads version 1)"),
+            "{e}"
+        );
+        let e = GridDataset::read(&dir.path().join("missing"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("missing/meta.json"), "{e}");
+    }
+
+    #[test]
+    fn push_and_check_refuse_inconsistent_data() {
+        let mut ds = GridDataset::new(2, 2, 0.01);
+        let e = ds
+            .push(&HeightGrid::zeros(3, 2, 0.01), 1, 0, "x", Flip::None)
+            .unwrap_err();
+        assert!(e
+            .to_string()
+            .contains("3x2 cells pushed into a dataset of 2x2"));
+        assert!(ds
+            .push(&HeightGrid::zeros(2, 2, 0.01), 0, 0, "x", Flip::None)
+            .is_err());
+        ds.push(&HeightGrid::zeros(2, 2, 0.01), -1, 0, "x", Flip::None)
+            .unwrap();
+        ds.sources.clear();
+        let e = ds.write(tempfile::tempdir().unwrap().path()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "bad grid configuration: dataset sources has 0 entries, expected 1"
+        );
+    }
+
+    #[test]
+    fn reproductions_follow_their_original() {
+        let ds = sample();
+        let r = ds.with_reproductions(0.0, &[2.0]);
+        assert_eq!(r.len(), 6);
+        assert_eq!(r.cells(1)[1], 0.2);
+        assert_eq!(r.sources[1], "a/b c.pcd#height*2");
+        assert_eq!(r.groups, vec![7, 7, 7, 7, 8, 8]);
+        assert_eq!(r.flips[5], Flip::Both);
+    }
+
+    fn items(n: usize) -> Vec<SceneItem> {
+        (0..n)
+            .map(|k| SceneItem {
+                path: PathBuf::from(format!("cloud{k}.pcd")),
+                label: if k % 2 == 0 { 1 } else { -1 },
+                group: k as u64 / 2,
+                table_from_camera: RigidTransform::translation([0.0, 0.0, -1.0]),
+            })
+            .collect()
+    }
+
+    /// A cloud whose grid holds its number in cell (k % 4, k / 4 % 4) (camera at z = 1 above).
+    fn fake_read(p: &Path) -> std::result::Result<Cloud, String> {
+        let name = p.to_str().unwrap();
+        let k: usize = name
+            .trim_start_matches("cloud")
+            .trim_end_matches(".pcd")
+            .parse()
+            .unwrap();
+        if k % 5 == 3 {
+            return Err(format!("{name}: line 4: bad token"));
+        }
+        let x = (k % 4) as f32 * 0.25 - 0.375;
+        let y = (k / 4 % 4) as f32 * 0.25 - 0.375;
+        Ok(Cloud::from_points(vec![
+            [x, y, 1.0 + k as f32 * 0.01],
+            [x, y, 1.0],
+        ]))
+    }
+
+    #[test]
+    fn batch_skips_bad_files_keeps_order_and_groups() {
+        let cfg = GridConfig::square(4, 0.25);
+        let count = std::sync::atomic::AtomicUsize::new(0);
+        let its = items(12);
+        let (ds, skipped) = build_dataset_with(
+            &its,
+            &cfg,
+            true,
+            &|| {
+                count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            },
+            fake_read,
+        );
+        assert_eq!(count.into_inner(), 12);
+        let bad: Vec<_> = skipped
+            .iter()
+            .map(|s| s.path.display().to_string())
+            .collect();
+        assert_eq!(bad, vec!["cloud3.pcd", "cloud8.pcd"]);
+        assert_eq!(skipped[0].error, "cloud3.pcd: line 4: bad token");
+        assert_eq!(ds.len(), 40);
+        let mut k = 0;
+        for (n, item) in its.iter().enumerate() {
+            if n % 5 == 3 {
+                continue;
+            }
+            let orig = ds.grid(k);
+            let h = (n as f32 * 0.01 + 1.0) - 1.0;
+            assert!((orig.get(n % 4, n / 4 % 4) - h).abs() < 1e-6);
+            assert_eq!(
+                orig.cells.iter().filter(|v| **v != 0.0).count(),
+                (n > 0) as usize
+            );
+            for (f, flip) in Flip::ALL.into_iter().enumerate() {
+                assert_eq!(ds.grid(k + f), orig.flipped(flip));
+                assert_eq!(ds.flips[k + f], flip);
+                assert_eq!(ds.groups[k + f], item.group);
+                assert_eq!(ds.labels[k + f], item.label);
+                assert_eq!(ds.sources[k + f], item.path.display().to_string());
+            }
+            k += 4;
+        }
+        // Same output on one thread; no flips gives the originals only.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let (one, _) = pool.install(|| build_dataset_with(&its, &cfg, true, &|| {}, fake_read));
+        assert_eq!(one, ds);
+        let (plain, _) = build_dataset_with(&its, &cfg, false, &|| {}, fake_read);
+        assert_eq!(plain.len(), 10);
+        assert_eq!(plain.grid(1), ds.grid(4));
+    }
+
+    #[test]
+    fn batch_rejects_bad_labels() {
+        let mut its = items(2);
+        its[1].label = 0;
+        let (ds, skipped) =
+            build_dataset_with(&its, &GridConfig::square(4, 0.25), false, &|| {}, fake_read);
+        assert_eq!(ds.len(), 1);
+        assert!(
+            skipped[0].error.contains("label 0: expected +1"),
+            "{}",
+            skipped[0].error
+        );
+    }
+}
