@@ -337,14 +337,16 @@ pub fn parse_header(bytes: &[u8], file: &str) -> Result<ParsedHeader> {
                     [w] if w.eq_ignore_ascii_case("binary_compressed") => {
                         PcdEncoding::BinaryCompressed
                     }
-                    other => return Err(CloudError::format(
-                        file,
-                        Place::Line(number),
-                        format!(
+                    other => {
+                        return Err(CloudError::format(
+                            file,
+                            Place::Line(number),
+                            format!(
                             "unknown DATA kind {:?}: expected ascii, binary or binary_compressed",
                             other.join(" ")
                         ),
-                    )),
+                        ))
+                    }
                 };
                 let header = finish(
                     file, version, fields, size, kind, count, width, height, points, viewpoint,

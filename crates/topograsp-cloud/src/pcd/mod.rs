@@ -61,15 +61,18 @@ impl PcdCloud {
         Self { header, records }
     }
 
-    /// The x, y, z of the points with finite coordinates, and how many were dropped.
+    /// The x, y, z of the points with finite coordinates, and how many were dropped (only
+    /// whole records are read, should `records` be shorter than `points` records).
     pub fn cloud(&self) -> (Cloud, usize) {
         let axes = Axis::records(&self.header);
-        let (points, dropped) = values::gather_xyz(&self.records, self.header.points, &axes);
+        let whole = self.records.len() / self.header.point_size().max(1);
+        let n = self.header.points.min(whole);
+        let (points, dropped) = values::gather_xyz(&self.records, n, &axes);
         (Cloud { points }, dropped)
     }
 
     /// The values of element `element` of field `name` for every point, as `f64`, or `None`
-    /// when there is no such field or element.
+    /// when there is no such field or element (or `records` is not `points` records long).
     pub fn field_values(&self, name: &str, element: usize) -> Option<Vec<f64>> {
         let k = self.header.field_index(name)?;
         let f = &self.header.fields[k];
@@ -78,6 +81,9 @@ impl PcdCloud {
         }
         let offset = self.header.offsets()[k] + element * f.size;
         let ps = self.header.point_size();
+        if self.header.points.checked_mul(ps) != Some(self.records.len()) {
+            return None;
+        }
         Some(
             (0..self.header.points)
                 .map(|i| values::read_value(&self.records[i * ps + offset..], f.kind, f.size))
@@ -87,8 +93,12 @@ impl PcdCloud {
 
     /// The file's bytes in `encoding`. Binary encodings reproduce every record bit for bit;
     /// ascii writes floats in their shortest form that reads back to the same bits (packed
-    /// `rgb`/`rgba` floats as the integer of their bits, as PCL does).
-    pub fn encode(&self, encoding: PcdEncoding) -> Vec<u8> {
+    /// `rgb`/`rgba` floats as the integer of their bits, as PCL does; a NaN reads back as a
+    /// NaN, not necessarily with the same payload).
+    ///
+    /// Fails when `records` does not hold `points x point_size` bytes, or when
+    /// binary_compressed is asked for more than 4 GiB of data (its sizes are `u32`).
+    pub fn encode(&self, encoding: PcdEncoding) -> Result<Vec<u8>> {
         write::encode(self, encoding)
     }
 }
@@ -165,7 +175,20 @@ pub fn read_pcd_full(path: &Path) -> Result<(PcdCloud, Vec<String>)> {
 }
 
 /// A cloud's PCD bytes: fields `x y z` (`F 4`), `WIDTH` = the number of points, `HEIGHT 1`.
+///
+/// # Panics
+/// Only for binary_compressed of more than 357,913,941 points (4 GiB of data), which the
+/// format's `u32` sizes cannot describe; [`try_encode_pcd`] returns an error instead.
 pub fn encode_pcd(cloud: &Cloud, encoding: PcdEncoding) -> Vec<u8> {
+    match try_encode_pcd(cloud, encoding) {
+        Ok(bytes) => bytes,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// A cloud's PCD bytes (see [`encode_pcd`]), or an error for a binary_compressed cloud too
+/// large for the format.
+pub fn try_encode_pcd(cloud: &Cloud, encoding: PcdEncoding) -> Result<Vec<u8>> {
     PcdCloud::from_cloud(cloud).encode(encoding)
 }
 
@@ -176,7 +199,7 @@ pub fn write_pcd(path: &Path, cloud: &Cloud, encoding: PcdEncoding) -> Result<()
 
 /// Writes a [`PcdCloud`] (every field) as a PCD file, atomically.
 pub fn write_pcd_full(path: &Path, pcd: &PcdCloud, encoding: PcdEncoding) -> Result<()> {
-    let bytes = pcd.encode(encoding);
+    let bytes = pcd.encode(encoding)?;
     topograsp_io::write_bytes_atomic(path, &bytes).map_err(|source| CloudError::Io {
         file: path.display().to_string(),
         action: "cannot write",

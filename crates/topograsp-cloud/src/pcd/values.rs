@@ -56,15 +56,17 @@ pub(crate) fn read_value(b: &[u8], kind: FieldKind, size: usize) -> f64 {
     }
     match (kind, size) {
         (FieldKind::Float, 4) => le!(f32, 4),
-        (FieldKind::Float, _) => le!(f64, 8),
+        (FieldKind::Float, 8) => le!(f64, 8),
         (FieldKind::Signed, 1) => le!(i8, 1),
         (FieldKind::Signed, 2) => le!(i16, 2),
         (FieldKind::Signed, 4) => le!(i32, 4),
-        (FieldKind::Signed, _) => le!(i64, 8),
+        (FieldKind::Signed, 8) => le!(i64, 8),
         (FieldKind::Unsigned, 1) => le!(u8, 1),
         (FieldKind::Unsigned, 2) => le!(u16, 2),
         (FieldKind::Unsigned, 4) => le!(u32, 4),
-        (FieldKind::Unsigned, _) => le!(u64, 8),
+        (FieldKind::Unsigned, 8) => le!(u64, 8),
+        // Not a size a parsed header can have.
+        _ => f64::NAN,
     }
 }
 

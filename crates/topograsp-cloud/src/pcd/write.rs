@@ -5,10 +5,24 @@ use super::binary::records_to_field_major;
 use super::header::{FieldKind, PcdEncoding};
 use super::values::read_value;
 use super::PcdCloud;
+use crate::error::{CloudError, Place, Result};
 use crate::lzf;
 use std::io::Write;
 
-pub(crate) fn encode(pcd: &PcdCloud, encoding: PcdEncoding) -> Vec<u8> {
+pub(crate) fn encode(pcd: &PcdCloud, encoding: PcdEncoding) -> Result<Vec<u8>> {
+    let ps = pcd.header.point_size();
+    let expected = pcd.header.points.checked_mul(ps);
+    if expected != Some(pcd.records.len()) {
+        return Err(CloudError::format(
+            "PcdCloud",
+            Place::Byte(pcd.records.len()),
+            format!(
+                "the records hold {} bytes: expected POINTS {} x {ps} bytes per point",
+                pcd.records.len(),
+                pcd.header.points
+            ),
+        ));
+    }
     let mut header = pcd.header.clone();
     header.encoding = encoding;
     let mut out = header.to_text().into_bytes();
@@ -17,13 +31,25 @@ pub(crate) fn encode(pcd: &PcdCloud, encoding: PcdEncoding) -> Vec<u8> {
         PcdEncoding::BinaryCompressed => {
             let raw = records_to_field_major(&pcd.records, &header);
             let packed = lzf::compress(&raw);
-            out.extend_from_slice(&(packed.len() as u32).to_le_bytes());
-            out.extend_from_slice(&(raw.len() as u32).to_le_bytes());
+            let (Ok(packed_len), Ok(raw_len)) =
+                (u32::try_from(packed.len()), u32::try_from(raw.len()))
+            else {
+                return Err(CloudError::format(
+                    "PcdCloud",
+                    Place::Byte(raw.len()),
+                    format!(
+                        "{} bytes of point data: binary_compressed holds at most 4 GiB (u32 sizes)",
+                        raw.len()
+                    ),
+                ));
+            };
+            out.extend_from_slice(&packed_len.to_le_bytes());
+            out.extend_from_slice(&raw_len.to_le_bytes());
             out.extend_from_slice(&packed);
         }
         PcdEncoding::Ascii => write_ascii(pcd, &mut out),
     }
-    out
+    Ok(out)
 }
 
 fn write_ascii(pcd: &PcdCloud, out: &mut Vec<u8>) {
