@@ -8,10 +8,13 @@
 //! * [`config`]: every parameter, with defaults, and the `thesis` and `small` presets.
 
 pub mod config;
+pub mod dataset;
 pub mod error;
+pub mod generate;
 pub mod label;
 pub mod manifest;
 pub mod scene;
+pub mod sensor;
 
 pub use config::{GraspRule, Preset, SensorConfig, SynthConfig};
 pub use error::{Result, SynthError};

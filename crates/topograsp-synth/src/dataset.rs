@@ -1,0 +1,281 @@
+//! Writing a dataset: `DIR/train/` and `DIR/test/`, each with `positive/`, `negative/` and
+//! `manifest.json`.
+//!
+//! Scene `i` of a split draws every random choice from its own stream, derived from
+//! `(seed, split, i)`, so the output does not depend on the number of threads; scenes are
+//! generated in parallel (rayon) and collected in index order; the manifest is written last.
+
+use std::path::{Path, PathBuf};
+
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use topograsp_cloud::pcd::{encode_pcd, PcdEncoding};
+use topograsp_cloud::Cloud;
+
+use crate::config::SynthConfig;
+use crate::error::{Result, SynthError};
+use crate::generate::generate_scene;
+use crate::label::Cause;
+use crate::manifest::{Manifest, SceneRecord};
+
+/// The splits a dataset has: name and random-stream id.
+pub const SPLITS: [(&str, u64); 2] = [("train", 1), ("test", 2)];
+
+/// Counts for one split.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SplitSummary {
+    /// `train` or `test`.
+    pub name: String,
+    /// The split's folder.
+    pub dir: PathBuf,
+    /// Number of scenes.
+    pub scenes: usize,
+    /// Graspable scenes.
+    pub positives: usize,
+    /// Failed scenes.
+    pub negatives: usize,
+    /// Scenes per verdict, in the order of [`Cause::ALL`] (zeros included).
+    pub by_cause: Vec<(Cause, usize)>,
+    /// Per chunk 1..=5: (negatives, positives).
+    pub by_chunk: [(usize, usize); 5],
+    /// Scenes whose verdict missed the verdict they were drawn for.
+    pub off_target: usize,
+    /// Points written, all scenes together.
+    pub points: usize,
+}
+
+/// Counts for a whole dataset.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Summary {
+    /// One entry per split written (splits with zero scenes are skipped).
+    pub splits: Vec<SplitSummary>,
+}
+
+/// The target verdict of every scene of a split: exactly `round(n * positive_fraction)`
+/// graspable scenes, the rest split among the failure causes by their shares (largest
+/// remainder), shuffled with the split's own stream.
+pub fn targets(cfg: &SynthConfig, split_id: u64, n: usize) -> Vec<Cause> {
+    let positives = ((n as f64) * cfg.positive_fraction).round() as usize;
+    let positives = positives.min(n);
+    let negatives = n - positives;
+    let shares = cfg.cause_shares.as_array();
+    let total: f64 = shares.iter().sum();
+    let exact: Vec<f64> = shares
+        .iter()
+        .map(|s| s / total * negatives as f64)
+        .collect();
+    let mut counts: Vec<usize> = exact.iter().map(|e| e.floor() as usize).collect();
+    let mut left = negatives - counts.iter().sum::<usize>();
+    let mut order: Vec<usize> = (0..shares.len()).collect();
+    // largest remainder first; ties by position (stable sort)
+    order.sort_by(|&a, &b| {
+        let ra = exact[a] - exact[a].floor();
+        let rb = exact[b] - exact[b].floor();
+        rb.total_cmp(&ra)
+    });
+    for &k in order.iter().cycle() {
+        if left == 0 {
+            break;
+        }
+        if shares[k] > 0.0 {
+            counts[k] += 1;
+            left -= 1;
+        }
+    }
+    let mut out = vec![Cause::Graspable; positives];
+    for (k, &c) in counts.iter().enumerate() {
+        out.extend(std::iter::repeat_n(Cause::FAILURES[k], c));
+    }
+    let mut rng = scene_rng(cfg.seed, split_id, u32::MAX as u64);
+    out.shuffle(&mut rng);
+    out
+}
+
+/// The random stream of scene `index` of split `split_id`.
+pub fn scene_rng(seed: u64, split_id: u64, index: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream((split_id << 40) ^ index);
+    rng
+}
+
+/// The file of a scene, relative to its split folder.
+pub fn scene_file(label: i8, index: u64) -> String {
+    let folder = if label > 0 { "positive" } else { "negative" };
+    format!("{folder}/scene_{index:05}.pcd")
+}
+
+/// Generates the whole dataset into `out_dir` (`train/` and `test/`), calling `progress`
+/// once per finished scene. Existing `scene_*.pcd` files in the split folders that this run
+/// does not write are removed, so a folder always matches its manifest.
+pub fn generate(
+    cfg: &SynthConfig,
+    out_dir: &Path,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Summary> {
+    cfg.validate()?;
+    let mut splits = Vec::new();
+    for (name, id) in SPLITS {
+        let n = if name == "train" {
+            cfg.train_scenes
+        } else {
+            cfg.test_scenes
+        };
+        if n == 0 {
+            continue;
+        }
+        splits.push(generate_split(
+            cfg,
+            name,
+            id,
+            n,
+            &out_dir.join(name),
+            progress,
+        )?);
+    }
+    Ok(Summary { splits })
+}
+
+/// Generates one split of `n` scenes into `dir`.
+pub fn generate_split(
+    cfg: &SynthConfig,
+    name: &str,
+    split_id: u64,
+    n: usize,
+    dir: &Path,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SplitSummary> {
+    cfg.validate()?;
+    for sub in ["positive", "negative"] {
+        let d = dir.join(sub);
+        std::fs::create_dir_all(&d).map_err(|source| SynthError::Io { path: d, source })?;
+    }
+    let targets = targets(cfg, split_id, n);
+    let records: Vec<Result<(SceneRecord, Cause)>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut rng = scene_rng(cfg.seed, split_id, i as u64);
+            let g = generate_scene(&mut rng, targets[i], cfg);
+            let label = g.verdict.label();
+            let file = scene_file(label, i as u64);
+            let path = dir.join(&file);
+            let cloud = Cloud::from_points(g.points_in_camera);
+            let bytes = encode_pcd(&cloud, PcdEncoding::BinaryCompressed);
+            write_scene_file(&path, &bytes).map_err(|source| SynthError::Io { path, source })?;
+            progress();
+            Ok((
+                SceneRecord {
+                    index: i as u64,
+                    file,
+                    label,
+                    chunk: 0,
+                    camera: g.camera,
+                    cause: g.verdict.cause.as_str().to_string(),
+                    centre_object: g.verdict.centre_object,
+                    width_m: g.verdict.width_m,
+                    depth_m: g.verdict.depth_m,
+                    points: cloud.len(),
+                    objects: g.scene.objects,
+                },
+                g.target,
+            ))
+        })
+        .collect();
+    let mut scenes = Vec::with_capacity(n);
+    let mut off_target = 0;
+    for r in records {
+        let (rec, target) = r?;
+        off_target += usize::from(rec.cause != target.as_str());
+        scenes.push(rec);
+    }
+    // chunks: round robin within each label, in index order
+    let mut rank = [0usize; 2];
+    for s in &mut scenes {
+        let k = usize::from(s.label > 0);
+        s.chunk = (rank[k] % 5 + 1) as u8;
+        rank[k] += 1;
+    }
+    remove_stale(dir, &scenes)?;
+    let manifest = Manifest::new(cfg.seed, name, *cfg, scenes);
+    manifest.write(dir)?;
+    Ok(summarise(name, dir, &manifest, off_target))
+}
+
+/// Writes a scene file through a temporary file in the same folder that is renamed into place
+/// (removed on error), like `topograsp_io::write_bytes_atomic` but without its per-file fsync:
+/// syncing every one of thousands of scene files took three times as long as generating them.
+/// A reader never sees a half-written file; the manifest, written last with a sync, is what
+/// makes a split complete.
+fn write_scene_file(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".topograsp-")
+        .suffix(".tmp")
+        .tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Removes `scene_*.pcd` files under `positive/` and `negative/` that the manifest does not list.
+fn remove_stale(dir: &Path, scenes: &[SceneRecord]) -> Result<()> {
+    let mut keep: Vec<&str> = scenes.iter().map(|s| s.file.as_str()).collect();
+    keep.sort_unstable();
+    for sub in ["positive", "negative"] {
+        let d = dir.join(sub);
+        let entries = std::fs::read_dir(&d).map_err(|source| SynthError::Io {
+            path: d.clone(),
+            source,
+        })?;
+        for e in entries {
+            let e = e.map_err(|source| SynthError::Io {
+                path: d.clone(),
+                source,
+            })?;
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("scene_") && name.ends_with(".pcd") {
+                let rel = format!("{sub}/{name}");
+                if keep.binary_search(&rel.as_str()).is_err() {
+                    let p = e.path();
+                    std::fs::remove_file(&p)
+                        .map_err(|source| SynthError::Io { path: p, source })?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Counts labels, causes and chunks of a manifest.
+pub fn summarise(name: &str, dir: &Path, m: &Manifest, off_target: usize) -> SplitSummary {
+    let mut by_cause: Vec<(Cause, usize)> = Cause::ALL.iter().map(|&c| (c, 0)).collect();
+    let mut by_chunk = [(0, 0); 5];
+    let mut positives = 0;
+    let mut points = 0;
+    for s in &m.scenes {
+        if let Some(e) = by_cause.iter_mut().find(|e| e.0.as_str() == s.cause) {
+            e.1 += 1;
+        }
+        let c = &mut by_chunk[(s.chunk as usize).clamp(1, 5) - 1];
+        if s.label > 0 {
+            positives += 1;
+            c.1 += 1;
+        } else {
+            c.0 += 1;
+        }
+        points += s.points;
+    }
+    SplitSummary {
+        name: name.to_string(),
+        dir: dir.to_path_buf(),
+        scenes: m.scenes.len(),
+        positives,
+        negatives: m.scenes.len() - positives,
+        by_cause,
+        by_chunk,
+        off_target,
+        points,
+    }
+}
