@@ -315,4 +315,132 @@ mod tests {
             [0.0, 0.0, 1.0]
         ));
     }
+
+    /// haf_grasping's steps written out with the README's formulas, independent of
+    /// `RigidTransform`.
+    fn haf_steps(p: [f64; 3], f: &GraspFrame) -> [f64; 3] {
+        let [ax, ay, az] = f.approach;
+        let (a, b) = if ax == 0.0 && ay == 0.0 {
+            (if az >= 0.0 { 0.0 } else { std::f64::consts::PI }, 0.0)
+        } else {
+            (
+                FRAC_PI_2 - az.atan2((ax * ax + ay * ay).sqrt()),
+                FRAC_PI_2 - ay.atan2(ax),
+            )
+        };
+        // 1. shift
+        let (x, y, z) = (
+            p[0] - f.centre_m[0],
+            p[1] - f.centre_m[1],
+            p[2] - f.centre_m[2],
+        );
+        // 2. about z by b, then about x by a
+        let (x, y) = (x * b.cos() - y * b.sin(), x * b.sin() + y * b.cos());
+        let (y, z) = (y * a.cos() - z * a.sin(), y * a.sin() + z * a.cos());
+        // 3. lift
+        let z = z + f.z_offset_m;
+        // 4. roll about z
+        let r = f.roll_rad;
+        let (x, y) = (x * r.cos() - y * r.sin(), x * r.sin() + y * r.cos());
+        [x, y, z]
+    }
+
+    #[test]
+    fn grasp_frame_follows_haf_grasping_step_order() {
+        let frames = [
+            GraspFrame {
+                centre_m: [0.4, -0.1, 0.05],
+                approach: [0.3, -0.5, 0.8],
+                z_offset_m: 0.15,
+                roll_rad: 75f64.to_radians(),
+            },
+            GraspFrame {
+                centre_m: [0.0, 0.2, 0.0],
+                approach: [-1.0, 0.0, -0.2],
+                z_offset_m: 0.15,
+                roll_rad: 165f64.to_radians(),
+            },
+            GraspFrame {
+                centre_m: [0.1, 0.1, 0.1],
+                approach: [0.0, 0.0, -2.0],
+                z_offset_m: -0.05,
+                roll_rad: 15f64.to_radians(),
+            },
+        ];
+        let points = [[0.0, 0.0, 0.0], [0.43, -0.12, 0.07], [-0.3, 0.9, 0.01]];
+        for f in &frames {
+            let t = f.grasp_from_input();
+            let back = f.input_from_grasp();
+            for p in points {
+                let q = t.apply(p);
+                assert!(close(q, haf_steps(p, f)), "{f:?} {p:?}");
+                assert!(close(back.apply(q), p));
+            }
+            // The approach direction becomes the grasp frame's +z (before the roll, which
+            // keeps z): the gripper comes down along -z.
+            let n = f.approach.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let dir = t.rotate(f.approach.map(|v| v / n));
+            assert!(close(dir, [0.0, 0.0, 1.0]), "{f:?} {dir:?}");
+        }
+    }
+
+    #[test]
+    fn table_from_camera_is_eq_4_1_for_general_angles() {
+        let (roll, pitch, yaw) = (0.3f64, -0.7f64, 2.1f64);
+        let d = [0.2, -0.4, 1.1];
+        let t = table_from_camera(d, roll, pitch, yaw);
+        // R = Rz(yaw) Ry(pitch) Rx(roll), multiplied out by hand (ZYX Tait-Bryan angles).
+        let (sr, cr) = roll.sin_cos();
+        let (sp, cp) = pitch.sin_cos();
+        let (sy, cy) = yaw.sin_cos();
+        let r = [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ];
+        for p in [[1.0, 2.0, 3.0], [0.0, 0.0, 0.0], [-0.5, 0.25, 0.75]] {
+            let v = [p[0] - d[0], p[1] - d[1], p[2] - d[2]];
+            let expected = [0, 1, 2].map(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2]);
+            assert!(close(t.apply(p), expected), "{p:?}");
+        }
+        // The camera's own position maps to the table origin.
+        assert!(close(t.apply(d), [0.0; 3]));
+        let pose = CameraPose {
+            translation_m: d,
+            roll_rad: roll,
+            pitch_rad: pitch,
+            yaw_rad: yaw,
+        };
+        assert_eq!(pose.table_from_camera(), t);
+    }
+
+    #[test]
+    fn order_matters_roll_first_yaw_last() {
+        // Rz(90) Rx(90) maps x -> y; the other order Rx(90) Rz(90) maps x -> z.
+        let t = table_from_camera([0.0; 3], FRAC_PI_2, 0.0, FRAC_PI_2);
+        assert!(close(t.apply([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
+        let other = RigidTransform::rot_x(FRAC_PI_2).after(&RigidTransform::rot_z(FRAC_PI_2));
+        assert!(close(other.apply([1.0, 0.0, 0.0]), [0.0, 0.0, 1.0]));
+    }
+
+    #[test]
+    fn cropping_is_half_open_and_follows_a_transform() {
+        let cloud = crate::Cloud::from_points(vec![
+            [0.0, 0.0, 0.0],
+            [0.1, 0.1, 0.1],
+            [0.1, 0.0, 0.0],
+            [-0.1, 0.05, 0.0],
+            [0.05, 0.05, -0.25],
+        ]);
+        let kept = cloud.cropped([-0.1, 0.0, -0.05], [0.1, 0.1, 0.1]);
+        // min bounds are inside, max bounds outside.
+        assert_eq!(kept.points, vec![[0.0, 0.0, 0.0], [-0.1, 0.05, 0.0]]);
+        let shifted = cloud
+            .transformed(&RigidTransform::translation([0.0, 0.0, 0.25]))
+            .cropped([-1.0, -1.0, 0.0], [1.0, 1.0, 0.3]);
+        assert_eq!(shifted.len(), 4);
+        assert!(crate::Cloud::default()
+            .cropped([0.0; 3], [1.0; 3])
+            .is_empty());
+    }
 }
