@@ -65,6 +65,7 @@ struct RawSynth {
     preset: String,
     seed: Option<u64>,
     scenes: Option<usize>,
+    test_scenes: Option<usize>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -130,7 +131,7 @@ const TEST_KEYS: &[&str] = &[
     "negative",
     "camera",
 ];
-const SYNTH_KEYS: &[&str] = &["preset", "seed", "scenes"];
+const SYNTH_KEYS: &[&str] = &["preset", "seed", "scenes", "test_scenes"];
 const CAMERA_KEYS: &[&str] = &["translation_m", "roll_deg", "pitch_deg", "yaw_deg"];
 const GRID_KEYS: &[&str] = &["rows", "cols", "resolution_m"];
 const AUGMENT_KEYS: &[&str] = &["flips"];
@@ -164,8 +165,10 @@ pub enum Source {
         preset: String,
         /// Generator seed.
         seed: u64,
-        /// Number of scenes when not the preset's.
+        /// Training scenes when not the preset's.
         scenes: Option<usize>,
+        /// Test scenes when not the preset's.
+        test_scenes: Option<usize>,
         /// `train` or `test`.
         part: String,
     },
@@ -549,6 +552,7 @@ impl Experiment {
                     preset,
                     seed,
                     scenes,
+                    test_scenes,
                     ..
                 } = &data
                 {
@@ -556,6 +560,7 @@ impl Experiment {
                         preset: preset.clone(),
                         seed: *seed,
                         scenes: *scenes,
+                        test_scenes: *test_scenes,
                         part: "test".into(),
                     }
                 } else {
@@ -780,16 +785,19 @@ fn source(ck: &Checker<'_>, base: &Path, d: &RawData, table: &str, part: &str) -
     }
     if let Some(s) = &d.synth {
         let preset = ck.choice(&format!("{table}.synth.preset"), &s.preset, PRESETS)?;
-        if let Some(0) = s.scenes {
-            return Err(ck.err(
-                &format!("{table}.synth.scenes"),
-                format!("bad value 0 for key `{table}.synth.scenes`; expected a positive number of scenes"),
-            ));
+        for (k, v) in [("scenes", s.scenes), ("test_scenes", s.test_scenes)] {
+            if v == Some(0) {
+                return Err(ck.err(
+                    &format!("{table}.synth.{k}"),
+                    format!("bad value 0 for key `{table}.synth.{k}`; expected a positive number of scenes"),
+                ));
+            }
         }
         return Ok(Source::Synth {
             preset: preset.to_string(),
             seed: s.seed.unwrap_or(0),
             scenes: s.scenes,
+            test_scenes: s.test_scenes,
             part: part.to_string(),
         });
     }
@@ -912,6 +920,7 @@ params = { k = 3 }
                     preset: "small".into(),
                     seed: 3,
                     scenes: None,
+                    test_scenes: None,
                     part: "test".into()
                 }
             }
@@ -1002,6 +1011,19 @@ params = { k = 3 }
         assert!(
             e.contains("two [[learner]] tables have the label \"knn\""),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn docs_show_the_same_example() {
+        let doc = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/experiment.md");
+        let text = std::fs::read_to_string(&doc).unwrap();
+        let start = text.find("```toml\n").expect("a toml block") + "```toml\n".len();
+        let end = start + text[start..].find("```").unwrap();
+        assert_eq!(
+            &text[start..end],
+            EXAMPLE,
+            "docs/experiment.md and src/example.toml differ"
         );
     }
 

@@ -1,0 +1,299 @@
+//! The one place where the pipeline calls the lower layers (synth, cloud, grid, features,
+//! learn), each call turned into `Result<_, String>` for the stage error that wraps it.
+
+use std::path::Path;
+
+use topograsp_cloud::frames::CameraPose;
+pub use topograsp_grid::dataset::GridDataset;
+use topograsp_grid::dataset::SceneItem;
+use topograsp_learn::Dataset;
+
+use crate::config::{Protocol, ScaleMethod, Source};
+
+/// Versions of the layers whose output the cache keys depend on (a new release of a layer
+/// may change its numbers, so artifacts made by another version are not reused).
+pub const SYNTH_VERSION: &str = concat!("synth ", env!("CARGO_PKG_VERSION"));
+/// See [`SYNTH_VERSION`].
+pub const FEATURES_VERSION: &str = concat!("features ", env!("CARGO_PKG_VERSION"));
+/// See [`SYNTH_VERSION`].
+pub const LEARN_VERSION: &str = concat!("learn ", env!("CARGO_PKG_VERSION"));
+
+/// A saved model: the learner's model file.
+pub type Model = topograsp_learn::model_file::ModelFile;
+
+/// Generates a synth preset (`train/` and `test/`) into `dir`.
+pub fn synth_generate(
+    preset: &str,
+    seed: u64,
+    scenes: Option<usize>,
+    test_scenes: Option<usize>,
+    dir: &Path,
+) -> Result<(), String> {
+    let p = topograsp_synth::Preset::from_name(preset)
+        .ok_or_else(|| format!("unknown synth preset {preset:?} (expected thesis or small)"))?;
+    let mut cfg = p.config();
+    cfg.seed = seed;
+    if let Some(n) = scenes {
+        cfg.train_scenes = n;
+    }
+    if let Some(n) = test_scenes {
+        cfg.test_scenes = n;
+    }
+    topograsp_synth::generate::generate(&cfg, dir, &|_, _| {}).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The clouds of a source with labels, groups and poses.
+pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, String> {
+    match src {
+        Source::Synth { .. } | Source::Manifest { .. } => {
+            let dir = dir.ok_or("no folder")?;
+            let m = topograsp_synth::Manifest::read(dir).map_err(|e| e.to_string())?;
+            let folder = topograsp_synth::Manifest::folder_of(dir);
+            Ok(m.scenes
+                .iter()
+                .map(|s| SceneItem {
+                    path: topograsp_synth::Manifest::scene_path(&folder, s),
+                    label: s.label,
+                    // the chunk groups a scene with its flips and keeps chunks apart
+                    group: s.index,
+                    table_from_camera: s.camera.table_from_camera(),
+                })
+                .collect())
+        }
+        Source::Folders {
+            positive,
+            negative,
+            camera,
+        } => {
+            let pose = CameraPose {
+                translation_m: camera.translation_m,
+                roll_rad: camera.roll_rad,
+                pitch_rad: camera.pitch_rad,
+                yaw_rad: camera.yaw_rad,
+            };
+            let t = pose.table_from_camera();
+            let mut items = Vec::new();
+            for (dir, label) in [(positive, 1i8), (negative, -1i8)] {
+                let mut files: Vec<_> = std::fs::read_dir(dir)
+                    .map_err(|e| format!("{}: {e}", dir.display()))?
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| {
+                        p.extension().is_some_and(|x| {
+                            let x = x.to_string_lossy().to_ascii_lowercase();
+                            x == "pcd" || x == "ply"
+                        })
+                    })
+                    .collect();
+                files.sort();
+                for p in files {
+                    items.push(SceneItem {
+                        path: p,
+                        label,
+                        group: items.len() as u64,
+                        table_from_camera: t,
+                    });
+                }
+            }
+            Ok(items)
+        }
+        Source::Grids { .. } => Err("a saved grid dataset has no clouds".into()),
+    }
+}
+
+/// Builds the grid dataset of `items`, reading one cloud at a time per thread.
+pub fn build_grids(
+    items: &[SceneItem],
+    rows: usize,
+    cols: usize,
+    resolution_m: f64,
+    flips: bool,
+    tick: &(dyn Fn(u64) + Sync),
+) -> Result<(GridDataset, Vec<(String, String)>), String> {
+    let cfg = topograsp_grid::GridConfig {
+        rows,
+        cols,
+        resolution_m,
+        ..Default::default()
+    };
+    cfg.validate().map_err(|e| e.to_string())?;
+    let (data, skipped) =
+        topograsp_grid::dataset::build_dataset_with(items, &cfg, flips, &|| tick(1), |p: &Path| {
+            topograsp_cloud::read_cloud(p)
+                .map(|l| l.cloud)
+                .map_err(|e| e.to_string())
+        });
+    Ok((
+        data,
+        skipped
+            .into_iter()
+            .map(|s| (s.path.display().to_string(), s.error))
+            .collect(),
+    ))
+}
+
+/// Number of grids.
+pub fn grids_len(g: &GridDataset) -> usize {
+    g.len()
+}
+
+/// The source path of each grid.
+pub fn grids_sources(g: &GridDataset) -> Vec<String> {
+    g.sources.clone()
+}
+
+/// Writes a grid dataset into `dir`.
+pub fn grids_write(g: &GridDataset, dir: &Path) -> Result<(), String> {
+    g.write(dir).map_err(|e| e.to_string())
+}
+
+/// Reads a grid dataset.
+pub fn grids_read(dir: &Path) -> Result<GridDataset, String> {
+    GridDataset::read(dir).map_err(|e| e.to_string())
+}
+
+fn spec_options(haf_count: Option<usize>, compat: bool) -> topograsp_features::set::SpecOptions {
+    let mut o = topograsp_features::set::SpecOptions {
+        haf_grasping_compat: compat,
+        ..Default::default()
+    };
+    if let Some(n) = haf_count {
+        o.haf_count = n;
+    }
+    o
+}
+
+/// Extracts a feature matrix (groups kept) from the centred window of every grid.
+pub fn extract(
+    spec: &str,
+    haf_count: Option<usize>,
+    compat: bool,
+    g: &GridDataset,
+) -> Result<Dataset, String> {
+    let set = topograsp_features::set::parse_spec(spec, &spec_options(haf_count, compat))
+        .map_err(|e| e.to_string())?;
+    let x = set
+        .extract_grids(g.rows, g.cols, &g.grids)
+        .map_err(|e| e.to_string())?;
+    Dataset::new(x, set.len(), g.labels.clone())
+        .and_then(|d| d.with_groups(g.groups.clone()))
+        .and_then(|d| d.with_feature_names(set.names().to_vec()))
+        .map_err(|e| e.to_string())
+}
+
+/// The effective parameter values of a learner (validated), the experiment's seed included
+/// where the learner takes one.
+pub fn learner_values(
+    name: &str,
+    params: &[(String, String)],
+) -> Result<Vec<(String, String)>, String> {
+    let spec =
+        topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(|e| e.to_string())?;
+    Ok(spec.values())
+}
+
+/// Fits scaler + learner on `train`.
+pub fn fit(
+    name: &str,
+    params: &[(String, String)],
+    scale: ScaleMethod,
+    feature_spec: &str,
+    _seed: u64,
+    train: &Dataset,
+) -> Result<Model, String> {
+    let scaler = match scale {
+        ScaleMethod::Minmax => {
+            topograsp_learn::scale::fit_minmax(train, 0.0, 1.0).map_err(|e| e.to_string())?
+        }
+        ScaleMethod::MinmaxSym => {
+            topograsp_learn::scale::fit_minmax(train, -1.0, 1.0).map_err(|e| e.to_string())?
+        }
+        ScaleMethod::Standard => {
+            topograsp_learn::scale::fit_standard(train).map_err(|e| e.to_string())?
+        }
+        ScaleMethod::None => topograsp_learn::Scaler::None,
+    };
+    let mut scaled = train.clone();
+    let d = scaled.n_features();
+    scaler.transform_in_place(scaled.features_mut(), d);
+    let spec =
+        topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(|e| e.to_string())?;
+    let t = std::time::Instant::now();
+    let model = spec.fit(&scaled).map_err(|e| e.to_string())?;
+    Ok(Model::new(
+        &spec,
+        scaler,
+        feature_spec,
+        train.feature_names.clone(),
+        t.elapsed().as_secs_f64(),
+        model,
+    ))
+}
+
+/// Saves a model file.
+pub fn model_save(m: &Model, _build_seconds: f64, path: &Path) -> Result<(), String> {
+    m.save(path).map_err(|e| e.to_string())
+}
+
+/// Loads a model file.
+pub fn model_load(path: &Path) -> Result<Model, String> {
+    Model::load(path).map_err(|e| e.to_string())
+}
+
+/// Decision scores of `m` on `test` (scaled with the model's scaler).
+pub fn scores(m: &Model, test: &Dataset) -> Result<Vec<f64>, String> {
+    use topograsp_learn::Model as _;
+    let mut x = test.clone();
+    let d = x.n_features();
+    m.scaler.transform_in_place(x.features_mut(), d);
+    m.model
+        .decision_function(x.features())
+        .map_err(|e| e.to_string())
+}
+
+/// Every metric and the ROC curve.
+pub fn metrics(
+    truth: &[i8],
+    pred: &[i8],
+    scores: &[f64],
+) -> (crate::results::Scores, Vec<[f64; 2]>) {
+    let m = topograsp_learn::metrics::Metrics::compute(truth, pred, scores)
+        .expect("labels are +1/-1 and scores finite");
+    (
+        crate::results::Scores {
+            precision: m.precision,
+            recall: m.recall,
+            f1: m.f1,
+            accuracy: m.accuracy,
+            auroc: m.auroc.unwrap_or(f64::NAN),
+            confusion_matrix: m.confusion_matrix,
+        },
+        m.roc,
+    )
+}
+
+/// McNemar's exact two-sided p-value from the discordant counts.
+pub fn mcnemar(b: u64, c: u64) -> f64 {
+    topograsp_learn::stats::mcnemar_from_counts(b, c).p_value
+}
+
+/// The splits of a protocol: (train rows, test rows) per fold.
+pub fn split(
+    p: &Protocol,
+    labels: &[i8],
+    groups: &[u64],
+    seed: u64,
+) -> Result<Vec<(Vec<usize>, Vec<usize>)>, String> {
+    use topograsp_learn::split;
+    let s = match p {
+        Protocol::Separate { .. } => return Err("a separate test set has no split".into()),
+        Protocol::Holdout { p } => {
+            vec![split::holdout(labels, *p, seed).map_err(|e| e.to_string())?]
+        }
+        Protocol::Kfold { k } => split::kfold(labels, *k, seed).map_err(|e| e.to_string())?,
+        Protocol::GroupedKfold { k } => {
+            split::grouped_kfold(labels, groups, *k, seed).map_err(|e| e.to_string())?
+        }
+    };
+    Ok(s.into_iter().map(|s| (s.train, s.test)).collect())
+}
