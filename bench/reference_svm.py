@@ -17,6 +17,7 @@ Writes into crates/topograsp-learn/tests/data/:
 import json
 import os
 import sys
+import warnings
 
 import numpy as np
 from sklearn.datasets import make_classification
@@ -90,26 +91,38 @@ def main():
             "predict": [int(v) for v in m.predict(x)],
         }
 
+    # SGD with the optimal rate is chaotic: after a few epochs rounding differences (the order of
+    # additions in a dot product) grow into different models. The exact references therefore
+    # stop after 4 epochs (tol=None); the converged run is compared by accuracy only.
     for loss in ["modified_huber", "hinge", "log_loss"]:
-        for penalty in ["l2", "elasticnet"]:
+        for penalty in ["l2", "l1", "elasticnet"]:
             m = SGDClassifier(
                 loss=loss, penalty=penalty, alpha=1e-4, l1_ratio=0.15, epsilon=0.1,
-                shuffle=False, max_iter=1000, tol=1e-3, n_iter_no_change=5,
-                learning_rate="optimal", random_state=0,
-            ).fit(x, y)
+                shuffle=False, max_iter=4, tol=None, learning_rate="optimal",
+                random_state=0,
+            )
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                m.fit(x, y)
             e = {
                 "params": {"loss": loss, "penalty": penalty, "alpha": 1e-4, "l1_ratio": 0.15,
-                           "shuffle": False},
+                           "shuffle": False, "max_iter": 4, "tol": None},
                 "coef": [float(v) for v in m.coef_[0]],
                 "intercept": float(m.intercept_[0]),
                 "n_iter": int(m.n_iter_),
-                "t": float(m.t_),
                 "decision": [float(v) for v in m.decision_function(x)],
                 "predict": [int(v) for v in m.predict(x)],
             }
             if loss != "hinge":
                 e["proba"] = [float(v) for v in m.predict_proba(x)[:, 1]]
             ref["models"][f"sgd_{loss}_{penalty}"] = e
+    m = SGDClassifier(loss="modified_huber", shuffle=False, random_state=0).fit(x, y)
+    ref["models"]["sgd_default_noshuffle"] = {
+        "params": {"loss": "modified_huber", "shuffle": False},
+        "n_iter": int(m.n_iter_),
+        "accuracy": float(m.score(x, y)),
+        "predict": [int(v) for v in m.predict(x)],
+    }
 
     m = LogisticRegression(C=1.0, tol=1e-12, max_iter=100000).fit(x, y)
     ref["models"]["logistic"] = {

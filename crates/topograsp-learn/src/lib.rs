@@ -23,7 +23,10 @@ pub mod params;
 pub mod scale;
 pub mod split;
 pub mod stats;
+pub mod logistic;
+pub mod sgd;
 pub mod svm;
+pub mod svm_linear;
 pub mod svm_rbf;
 pub mod tree;
 

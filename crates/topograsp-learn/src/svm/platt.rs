@@ -131,7 +131,10 @@ mod tests {
         let dec = [-2.0, -1.5, -1.0, -0.2, 0.3, 1.0, 1.2, 2.5];
         let y = [-1, -1, -1, 1, -1, 1, 1, 1];
         let (a, b) = sigmoid_train(&dec, &y);
-        assert!(a < 0.0, "A = {a}: larger decision values must mean higher P(+1)");
+        assert!(
+            a < 0.0,
+            "A = {a}: larger decision values must mean higher P(+1)"
+        );
         let p: Vec<f64> = dec.iter().map(|&f| sigmoid_predict(f, a, b)).collect();
         assert!(p.windows(2).all(|w| w[0] < w[1]));
         assert!(p[0] < 0.2 && p[7] > 0.8, "{p:?}");

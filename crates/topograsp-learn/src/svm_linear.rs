@@ -1,0 +1,376 @@
+//! `svm-linear`: C-SVM with a linear kernel, solved by dual coordinate descent (liblinear's
+//! method: Hsieh, Chang, Lin, Keerthi and Sundararajan 2008, "A dual coordinate descent method
+//! for large-scale linear SVM"), with shrinking and a seeded random order of the coordinates.
+//!
+//! The bias is learned as the weight of an extra constant feature of value `bias` (liblinear
+//! `-B 1`, scikit-learn `LinearSVC(intercept_scaling=1)`); the intercept is `w_b * bias`.
+//!
+//! **Which setting approximates `SVC(kernel='linear')`**: SVC minimises the hinge loss with an
+//! *unregularised* bias. The default here is therefore `loss = hinge` (the same loss) with
+//! `bias = 1`; the only difference left is the `0.5 w_b^2` term on the bias, which is small
+//! against `C * sum(loss)` when the features are scaled (the thesis scales to [-1, 1]) and
+//! the data has thousands of rows. A larger `bias` shrinks that penalty further (at the price
+//! of slower convergence). `loss = squared_hinge` is LinearSVC's default and converges faster.
+//!
+//! | parameter | default | range | meaning |
+//! |---|---|---|---|
+//! | `C` | 1 | > 0 | penalty of margin violations |
+//! | `loss` | `hinge` | `hinge` \| `squared_hinge` | L1 (as SVC) or L2 loss of the margin violation |
+//! | `tol` | 0.001 | > 0 | stop when the projected-gradient spread is below this |
+//! | `max_iter` | 1000 | >= 1 | passes over the data |
+//! | `bias` | 1 | >= 0 | value of the constant feature (0 = no intercept) |
+//! | `shrinking` | true | bool | skip bounded coordinates during a pass |
+//! | `probability` | false | bool | fit Platt scaling by internal 5-fold CV |
+//! | `seed` | 0 | >= 0 | order of the coordinates and of the probability CV |
+//!
+//! ```
+//! use topograsp_learn::{Dataset, Learner, Model};
+//! use topograsp_learn::svm_linear::SvmLinearParams;
+//! let x = vec![0.0, 0.0, 1.0, 0.0, 3.0, 0.0, 4.0, 0.0];
+//! let data = Dataset::new(x, 2, vec![-1, -1, 1, 1]).unwrap();
+//! let model = SvmLinearParams::default().fit(&data).unwrap();
+//! assert_eq!(model.predict(data.features()).unwrap(), vec![-1, -1, 1, 1]);
+//! ```
+
+use crate::params::{self, ParamInfo, Params};
+use crate::svm::{dot, platt};
+use crate::{Dataset, MatRef, Model, Result};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+const LEARNER: &str = "svm-linear";
+
+/// The loss of a margin violation `xi = max(0, 1 - y f(x))`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LinearLoss {
+    /// `xi` (L1-loss SVM, the loss of SVC).
+    Hinge,
+    /// `xi^2` (L2-loss SVM, LinearSVC's default).
+    SquaredHinge,
+}
+
+impl LinearLoss {
+    fn text(&self) -> &'static str {
+        match self {
+            LinearLoss::Hinge => "hinge",
+            LinearLoss::SquaredHinge => "squared_hinge",
+        }
+    }
+}
+
+/// Parameters of `svm-linear` (see the module table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SvmLinearParams {
+    /// Penalty `C` (> 0).
+    pub c: f64,
+    /// Loss.
+    pub loss: LinearLoss,
+    /// Stopping tolerance (> 0).
+    pub tol: f64,
+    /// Passes over the data (>= 1).
+    pub max_iter: usize,
+    /// Value of the constant bias feature (>= 0; 0 = no intercept).
+    pub bias: f64,
+    /// Shrinking of bounded coordinates.
+    pub shrinking: bool,
+    /// Fit Platt scaling.
+    pub probability: bool,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for SvmLinearParams {
+    fn default() -> Self {
+        Self {
+            c: 1.0,
+            loss: LinearLoss::Hinge,
+            tol: 1e-3,
+            max_iter: 1000,
+            bias: 1.0,
+            shrinking: true,
+            probability: false,
+            seed: 0,
+        }
+    }
+}
+
+impl Params for SvmLinearParams {
+    const LEARNER: &'static str = LEARNER;
+
+    fn describe() -> Vec<ParamInfo> {
+        let d = Self::default();
+        vec![
+            ParamInfo {
+                name: "C",
+                default: d.c.to_string(),
+                range: "> 0",
+                meaning: "penalty of margin violations",
+            },
+            ParamInfo {
+                name: "loss",
+                default: d.loss.text().into(),
+                range: "hinge | squared_hinge",
+                meaning: "L1 loss (as SVC) or L2 loss (as LinearSVC's default)",
+            },
+            ParamInfo {
+                name: "tol",
+                default: d.tol.to_string(),
+                range: "> 0",
+                meaning: "stop when the projected-gradient spread is below this",
+            },
+            ParamInfo {
+                name: "max_iter",
+                default: d.max_iter.to_string(),
+                range: ">= 1",
+                meaning: "passes of coordinate descent over the data",
+            },
+            ParamInfo {
+                name: "bias",
+                default: d.bias.to_string(),
+                range: ">= 0 (0 = no intercept)",
+                meaning: "value of the constant feature that carries the intercept",
+            },
+            ParamInfo {
+                name: "shrinking",
+                default: d.shrinking.to_string(),
+                range: "true | false",
+                meaning: "skip coordinates at a bound during a pass",
+            },
+            ParamInfo {
+                name: "probability",
+                default: d.probability.to_string(),
+                range: "true | false",
+                meaning: "fit Platt scaling by internal 5-fold CV for probabilities",
+            },
+            ParamInfo {
+                name: "seed",
+                default: d.seed.to_string(),
+                range: ">= 0",
+                meaning: "order of the coordinates and of the probability CV",
+            },
+        ]
+    }
+
+    fn set(&mut self, name: &str, value: &str) -> Result<()> {
+        match name {
+            "C" | "c" => self.c = params::parse_f64(LEARNER, "C", value, "> 0", |v| v > 0.0)?,
+            "loss" => {
+                self.loss =
+                    match params::parse_choice(LEARNER, name, value, &["hinge", "squared_hinge"])? {
+                        "hinge" => LinearLoss::Hinge,
+                        _ => LinearLoss::SquaredHinge,
+                    }
+            }
+            "tol" => self.tol = params::parse_f64(LEARNER, name, value, "> 0", |v| v > 0.0)?,
+            "max_iter" => {
+                self.max_iter = params::parse_usize(LEARNER, name, value, ">= 1", |v| v >= 1)?
+            }
+            "bias" => self.bias = params::parse_f64(LEARNER, name, value, ">= 0", |v| v >= 0.0)?,
+            "shrinking" => self.shrinking = params::parse_bool(LEARNER, name, value)?,
+            "probability" => self.probability = params::parse_bool(LEARNER, name, value)?,
+            "seed" => self.seed = params::parse_u64(LEARNER, name, value)?,
+            _ => return Err(params::unknown_param::<Self>(name)),
+        }
+        Ok(())
+    }
+
+    fn values(&self) -> Vec<(String, String)> {
+        vec![
+            ("C".into(), self.c.to_string()),
+            ("loss".into(), self.loss.text().into()),
+            ("tol".into(), self.tol.to_string()),
+            ("max_iter".into(), self.max_iter.to_string()),
+            ("bias".into(), self.bias.to_string()),
+            ("shrinking".into(), self.shrinking.to_string()),
+            ("probability".into(), self.probability.to_string()),
+            ("seed".into(), self.seed.to_string()),
+        ]
+    }
+}
+
+impl SvmLinearParams {
+    fn validate(&self) -> Result<()> {
+        let ok = self.c.is_finite()
+            && self.c > 0.0
+            && self.tol.is_finite()
+            && self.tol > 0.0
+            && self.bias.is_finite()
+            && self.bias >= 0.0
+            && self.max_iter >= 1;
+        if ok {
+            Ok(())
+        } else {
+            Err(crate::LearnError::Param(format!(
+                "learner {LEARNER}: C and tol must be finite and > 0, bias finite and >= 0, max_iter >= 1 (got {:?})",
+                self.values()
+            )))
+        }
+    }
+
+    /// Dual coordinate descent; returns `(w, intercept, passes, converged)`.
+    fn solve(&self, data: &Dataset) -> (Vec<f64>, f64, usize, bool) {
+        let x = data.features();
+        let (l, d) = (x.n_rows(), x.n_cols);
+        let y: Vec<f64> = data.labels().iter().map(|&v| f64::from(v)).collect();
+        let (diag, upper) = match self.loss {
+            LinearLoss::Hinge => (0.0, self.c),
+            LinearLoss::SquaredHinge => (0.5 / self.c, f64::INFINITY),
+        };
+        let b2 = self.bias * self.bias;
+        let qd: Vec<f64> = x.rows().map(|r| dot(r, r) + b2 + diag).collect();
+        let mut w = vec![0.0; d];
+        let mut wb = 0.0;
+        let mut alpha = vec![0.0; l];
+        let mut index: Vec<usize> = (0..l).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut active = l;
+        let (mut pg_max_old, mut pg_min_old) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut passes = 0;
+        let mut converged = false;
+        while passes < self.max_iter {
+            passes += 1;
+            let (mut pg_max_new, mut pg_min_new) = (f64::NEG_INFINITY, f64::INFINITY);
+            index[..active].shuffle(&mut rng);
+            let mut s = 0;
+            while s < active {
+                let i = index[s];
+                let xi = x.row(i);
+                let yi = y[i];
+                let g = yi * (dot(&w, xi) + wb * self.bias) - 1.0 + diag * alpha[i];
+                let mut pg = 0.0;
+                if alpha[i] == 0.0 {
+                    if g > pg_max_old && self.shrinking {
+                        active -= 1;
+                        index.swap(s, active);
+                        continue;
+                    } else if g < 0.0 {
+                        pg = g;
+                    }
+                } else if alpha[i] == upper {
+                    if g < pg_min_old && self.shrinking {
+                        active -= 1;
+                        index.swap(s, active);
+                        continue;
+                    } else if g > 0.0 {
+                        pg = g;
+                    }
+                } else {
+                    pg = g;
+                }
+                pg_max_new = pg_max_new.max(pg);
+                pg_min_new = pg_min_new.min(pg);
+                if pg.abs() > 1e-12 {
+                    let old = alpha[i];
+                    alpha[i] = (old - g / qd[i]).clamp(0.0, upper);
+                    let step = (alpha[i] - old) * yi;
+                    for (wk, &xk) in w.iter_mut().zip(xi) {
+                        *wk += step * xk;
+                    }
+                    wb += step * self.bias;
+                }
+                s += 1;
+            }
+            if pg_max_new - pg_min_new <= self.tol {
+                if active == l {
+                    converged = true;
+                    break;
+                }
+                active = l;
+                pg_max_old = f64::INFINITY;
+                pg_min_old = f64::NEG_INFINITY;
+                continue;
+            }
+            pg_max_old = if pg_max_new <= 0.0 {
+                f64::INFINITY
+            } else {
+                pg_max_new
+            };
+            pg_min_old = if pg_min_new >= 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                pg_min_new
+            };
+        }
+        (w, wb * self.bias, passes, converged)
+    }
+}
+
+impl crate::Learner for SvmLinearParams {
+    type Fitted = SvmLinearModel;
+
+    fn fit(&self, data: &Dataset) -> Result<SvmLinearModel> {
+        self.validate()?;
+        data.check_trainable()?;
+        let (w, intercept, passes, converged) = self.solve(data);
+        let mut model = SvmLinearModel {
+            w,
+            intercept,
+            prob_ab: None,
+            passes,
+            converged,
+        };
+        if self.probability {
+            let plain = Self {
+                probability: false,
+                ..self.clone()
+            };
+            let dec = platt::cv_decision_values(data.labels(), 5, self.seed, |train, test| {
+                let m = plain.fit(&data.subset(train))?;
+                m.decision_function(data.subset(test).features())
+            })?;
+            model.prob_ab = Some(platt::sigmoid_train(&dec, data.labels()));
+        }
+        Ok(model)
+    }
+}
+
+/// A fitted `svm-linear` model: decision = `w . x + intercept`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SvmLinearModel {
+    /// One weight per feature.
+    pub w: Vec<f64>,
+    /// The intercept.
+    pub intercept: f64,
+    /// Platt sigmoid `(A, B)`: `P(+1) = 1 / (1 + exp(A f + B))`.
+    pub prob_ab: Option<(f64, f64)>,
+    /// Passes of coordinate descent done.
+    pub passes: usize,
+    /// Whether the tolerance was reached before `max_iter`.
+    pub converged: bool,
+}
+
+/// `w . x + b` for every row, in parallel for large inputs.
+pub(crate) fn linear_decision(w: &[f64], b: f64, x: MatRef<'_>) -> Vec<f64> {
+    if x.data.len() >= 1 << 16 {
+        x.data.par_chunks(x.n_cols).map(|r| dot(w, r) + b).collect()
+    } else {
+        x.rows().map(|r| dot(w, r) + b).collect()
+    }
+}
+
+impl Model for SvmLinearModel {
+    fn n_features(&self) -> usize {
+        self.w.len()
+    }
+
+    fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        x.check_cols(self.w.len())?;
+        x.check_finite()?;
+        Ok(linear_decision(&self.w, self.intercept, x))
+    }
+
+    fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
+        let Some((a, b)) = self.prob_ab else {
+            return Ok(None);
+        };
+        let dec = self.decision_function(x)?;
+        Ok(Some(
+            dec.into_iter()
+                .map(|f| platt::sigmoid_predict(f, a, b))
+                .collect(),
+        ))
+    }
+}
