@@ -15,7 +15,7 @@ pub enum Place {
     Field {
         /// 1-based line number.
         line: usize,
-        /// 1-based position of the value on its line.
+        /// 1-based position of the value on its line (not counting a header keyword).
         column: usize,
         /// The name of the field the value belongs to.
         name: String,

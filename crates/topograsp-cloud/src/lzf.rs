@@ -62,70 +62,77 @@ pub fn decompress(input: &[u8], raw_len: usize) -> Result<Vec<u8>, LzfError> {
 /// Decompresses `input` into `out`, which it must fill exactly.
 pub fn decompress_into(input: &[u8], out: &mut [u8]) -> Result<(), LzfError> {
     let raw_len = out.len();
-    let err = |offset: usize, message: String| LzfError { offset, message };
+    let n = input.len();
     let mut ip = 0usize;
     let mut op = 0usize;
-    while ip < input.len() {
-        let at = ip;
+    while ip < n {
         let ctrl = input[ip] as usize;
-        ip += 1;
         if ctrl < 32 {
             let len = ctrl + 1;
-            if ip + len > input.len() {
-                return Err(err(
-                    at,
-                    format!(
-                        "literal run of {len} bytes but only {} bytes left in the stream",
-                        input.len() - ip
-                    ),
-                ));
+            if ip + 1 + MAX_LITERAL <= n && op + MAX_LITERAL <= raw_len {
+                // Fast path: a fixed 32-byte copy (two vector moves); the bytes past `len` are
+                // overwritten by what follows.
+                out[op..op + MAX_LITERAL].copy_from_slice(&input[ip + 1..ip + 1 + MAX_LITERAL]);
+            } else {
+                if ip + 1 + len > n {
+                    return Err(literal_error(ip, len, n - ip - 1));
+                }
+                if op + len > raw_len {
+                    return Err(LzfError {
+                        offset: ip,
+                        message: format!(
+                            "literal run of {len} bytes overruns the raw size {raw_len}"
+                        ),
+                    });
+                }
+                out[op..op + len].copy_from_slice(&input[ip + 1..ip + 1 + len]);
             }
-            if op + len > raw_len {
-                return Err(err(
-                    at,
-                    format!("literal run of {len} bytes overruns the raw size {raw_len}"),
-                ));
-            }
-            out[op..op + len].copy_from_slice(&input[ip..ip + len]);
-            ip += len;
+            ip += 1 + len;
             op += len;
         } else {
+            let at = ip;
             let mut len = ctrl >> 5;
+            ip += 1;
             if len == 7 {
                 let Some(&extra) = input.get(ip) else {
-                    return Err(err(
-                        at,
-                        "back reference cut off after its first byte".into(),
-                    ));
+                    return Err(cut_error(at, "first"));
                 };
                 len += extra as usize;
                 ip += 1;
             }
             len += 2;
             let Some(&low) = input.get(ip) else {
-                return Err(err(
-                    at,
-                    "back reference cut off before its offset byte".into(),
-                ));
+                return Err(cut_error(at, "offset"));
             };
             ip += 1;
             let distance = ((ctrl & 0x1f) << 8) + low as usize + 1;
             if distance > op {
-                return Err(err(
-                    at,
-                    format!(
+                return Err(LzfError {
+                    offset: at,
+                    message: format!(
                         "back reference {distance} bytes back, but only {op} bytes written so far"
                     ),
-                ));
+                });
             }
             if op + len > raw_len {
-                return Err(err(
-                    at,
-                    format!("back reference of {len} bytes overruns the raw size {raw_len}"),
-                ));
+                return Err(LzfError {
+                    offset: at,
+                    message: format!(
+                        "back reference of {len} bytes overruns the raw size {raw_len}"
+                    ),
+                });
             }
             let from = op - distance;
-            if distance >= len {
+            if distance >= 16 && op + len + 16 <= raw_len {
+                // Non-overlapping 16-byte chunks; the last may write past `len`, into bytes
+                // that later control bytes overwrite.
+                let mut k = 0;
+                while k < len {
+                    let (head, tail) = out.split_at_mut(op + k);
+                    tail[..16].copy_from_slice(&head[from + k..from + k + 16]);
+                    k += 16;
+                }
+            } else if distance >= len {
                 out.copy_within(from..from + len, op);
             } else {
                 // Overlapping copy: each byte may be one just written.
@@ -137,12 +144,32 @@ pub fn decompress_into(input: &[u8], out: &mut [u8]) -> Result<(), LzfError> {
         }
     }
     if op != raw_len {
-        return Err(err(
-            input.len(),
-            format!("stream ends after {op} bytes of the raw size {raw_len}"),
-        ));
+        return Err(LzfError {
+            offset: n,
+            message: format!("stream ends after {op} bytes of the raw size {raw_len}"),
+        });
     }
     Ok(())
+}
+
+#[cold]
+fn literal_error(at: usize, len: usize, left: usize) -> LzfError {
+    LzfError {
+        offset: at,
+        message: format!("literal run of {len} bytes but only {left} bytes left in the stream"),
+    }
+}
+
+#[cold]
+fn cut_error(at: usize, what: &str) -> LzfError {
+    LzfError {
+        offset: at,
+        message: if what == "first" {
+            "back reference cut off after its first byte".into()
+        } else {
+            "back reference cut off before its offset byte".into()
+        },
+    }
 }
 
 const HASH_LOG: u32 = 14;
@@ -301,6 +328,34 @@ mod tests {
         let packed = compress(&data);
         for cut in 0..packed.len() {
             assert!(decompress(&packed[..cut], data.len()).is_err(), "cut {cut}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 300, ..Default::default() })]
+
+        /// Data built from repeated random pieces exercises literals, short and long, near and
+        /// overlapping references, and the slow paths near the end of the output.
+        #[test]
+        fn random_structured_data_round_trips(
+            pieces in proptest::collection::vec(
+                (proptest::collection::vec(0u8..4, 1..40), 1usize..20), 0..30),
+        ) {
+            let mut data = Vec::new();
+            for (piece, times) in pieces {
+                for _ in 0..times {
+                    data.extend_from_slice(&piece);
+                }
+            }
+            round_trip(&data);
+        }
+
+        #[test]
+        fn random_streams_never_panic(
+            stream in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..300),
+            raw_len in 0usize..2000,
+        ) {
+            let _ = decompress(&stream, raw_len);
         }
     }
 }

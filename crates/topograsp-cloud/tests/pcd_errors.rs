@@ -184,10 +184,10 @@ fn compressed_sizes_are_checked_before_allocating() {
 fn header_errors_name_the_line_and_value() {
     let cases = [
         ("FIELDS x y z\nSIZE 4 4\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2: SIZE has 2 values: expected 3, one per field of FIELDS (line 1)"),
-        ("FIELDS x y z\nSIZE 4 3 4\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 3 (field y): SIZE \"3\": expected 1, 2, 4 or 8"),
-        ("FIELDS x y z\nTYPE F Q F\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 3 (field y): TYPE \"Q\": expected I, U or F"),
-        ("FIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 4 (field z): TYPE F with SIZE 2: expected SIZE 4 or 8 for floats"),
-        ("FIELDS x y z\nCOUNT 1 0 1\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 3 (field y): COUNT \"0\": expected a whole number >= 1"),
+        ("FIELDS x y z\nSIZE 4 3 4\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 2 (field y): SIZE \"3\": expected 1, 2, 4 or 8"),
+        ("FIELDS x y z\nTYPE F Q F\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 2 (field y): TYPE \"Q\": expected I, U or F"),
+        ("FIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 3 (field z): TYPE F with SIZE 2: expected SIZE 4 or 8 for floats"),
+        ("FIELDS x y z\nCOUNT 1 0 1\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2, value 2 (field y): COUNT \"0\": expected a whole number >= 1"),
         ("FIELDS x y z\nPOINTS -4\nDATA ascii\n", "bad.pcd: line 2: POINTS is \"-4\": expected a whole number >= 0"),
         ("FIELDS x y z\nWIDTH 2 3\nDATA ascii\n", "bad.pcd: line 2: WIDTH has 2 values: expected 1"),
         ("FIELDS x y z\nVIEWPOINT 0 0 0 1 0 0\nPOINTS 1\nDATA ascii\n", "bad.pcd: line 2: VIEWPOINT has 6 values: expected 7 (tx ty tz qw qx qy qz)"),

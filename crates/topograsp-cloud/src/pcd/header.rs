@@ -456,7 +456,7 @@ fn finish(
     check_len(&count, "COUNT")?;
     let place = |line: &Line, k: usize| Place::Field {
         line: line.number,
-        column: k + 2,
+        column: k + 1,
         name: fields.tokens[k].to_string(),
     };
     let mut out = Vec::with_capacity(n);
