@@ -17,6 +17,7 @@ pub mod dataset;
 pub mod error;
 pub mod forest;
 pub mod knn;
+pub mod libsvm_model;
 pub mod metrics;
 pub mod model;
 pub mod params;

@@ -551,3 +551,53 @@ proptest! {
         );
     }
 }
+
+#[test]
+fn libsvm_model_files_load_and_score_as_libsvm() {
+    use topograsp_learn::libsvm_model::{
+        read_libsvm_model, write_libsvm_linear, write_libsvm_rbf, LibsvmModel,
+    };
+    let data = small();
+    let x = data.features();
+    // A model written by libsvm 3.x's own svm_save_model.
+    let LibsvmModel::Rbf(m) =
+        read_libsvm_model(&data_dir().join("libsvm_rbf.model"), Some(10)).unwrap()
+    else {
+        panic!("an rbf model")
+    };
+    let r = reference("libsvm_rbf");
+    let diff = max_abs_diff(&m.decision_function(x).unwrap(), &floats(&r["decision"]));
+    assert!(
+        diff < 1e-9,
+        "decision values differ from libsvm's by {diff}"
+    );
+    // Ours, written and read back: the same decisions.
+    let dir = tempfile::tempdir().unwrap();
+    let fitted = SvmRbfParams {
+        probability: true,
+        ..Default::default()
+    }
+    .fit(&data)
+    .unwrap();
+    let path = dir.path().join("rbf.model");
+    write_libsvm_rbf(&path, &fitted).unwrap();
+    let LibsvmModel::Rbf(back) = read_libsvm_model(&path, Some(10)).unwrap() else {
+        panic!()
+    };
+    let (a, b) = (
+        fitted.decision_function(x).unwrap(),
+        back.decision_function(x).unwrap(),
+    );
+    assert!(max_abs_diff(&a, &b) < 1e-12);
+    assert_eq!(back.prob_ab, fitted.prob_ab);
+    let lin = SvmLinearParams::default().fit(&data).unwrap();
+    let path = dir.path().join("linear.model");
+    write_libsvm_linear(&path, &lin).unwrap();
+    let LibsvmModel::Linear(back) = read_libsvm_model(&path, Some(10)).unwrap() else {
+        panic!()
+    };
+    assert_eq!(back.w, lin.w);
+    assert_eq!(back.intercept, lin.intercept);
+    let missing = read_libsvm_model(&dir.path().join("none.model"), None).unwrap_err();
+    assert!(missing.to_string().contains("none.model"), "{missing}");
+}
