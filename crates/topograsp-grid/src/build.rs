@@ -27,7 +27,7 @@ use crate::{Fill, GridConfig, HeightGrid};
 /// `cfg` should be [validated](GridConfig::validate); an invalid one never panics but gives a
 /// grid of fill values (or an empty grid when `rows` or `cols` is 0).
 pub fn build_grid(points_in_grid_frame: &[[f32; 3]], cfg: &GridConfig) -> HeightGrid {
-    let mut g = HeightGrid::zeros(cfg.rows, cfg.cols, cfg.resolution_m);
+    let mut g = empty_with_room(cfg);
     build_grid_into(points_in_grid_frame, None, cfg, &mut g);
     g
 }
@@ -39,9 +39,19 @@ pub fn build_grid_transformed(
     grid_from_input: &RigidTransform,
     cfg: &GridConfig,
 ) -> HeightGrid {
-    let mut g = HeightGrid::zeros(cfg.rows, cfg.cols, cfg.resolution_m);
+    let mut g = empty_with_room(cfg);
     build_grid_into(points, Some(grid_from_input), cfg, &mut g);
     g
+}
+
+/// An empty grid whose buffer has room for the cells and the binning's one extra cell.
+fn empty_with_room(cfg: &GridConfig) -> HeightGrid {
+    HeightGrid {
+        rows: cfg.rows,
+        cols: cfg.cols,
+        resolution_m: cfg.resolution_m,
+        cells: Vec::with_capacity(cfg.rows * cfg.cols + 1),
+    }
 }
 
 /// Builds into `out`, reusing its buffer (no allocation once `out` has `rows * cols` cells).
@@ -56,52 +66,104 @@ pub fn build_grid_into(
     out.cols = cfg.cols;
     out.resolution_m = cfg.resolution_m;
     out.cells.clear();
+    out.cells.reserve(cfg.rows * cfg.cols + 1);
     out.cells.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
     if cfg.rows > 0 && cfg.cols > 0 {
-        match transform {
-            None => bin(points, cfg, &mut out.cells, |p| p),
-            Some(t) => {
-                let r = t.rotation;
-                let tr = t.translation;
-                bin(points, cfg, &mut out.cells, move |p| {
-                    let (x, y, z) = (p[0] as f64, p[1] as f64, p[2] as f64);
-                    // The same operations, in the same order, as RigidTransform::apply_f32.
-                    [
-                        (r[0][0] * x + r[0][1] * y + r[0][2] * z + tr[0]) as f32,
-                        (r[1][0] * x + r[1][1] * y + r[1][2] * z + tr[1]) as f32,
-                        (r[2][0] * x + r[2][1] * y + r[2][2] * z + tr[2]) as f32,
-                    ]
-                })
+        if points.len() >= PARALLEL_MIN_POINTS {
+            // Two halves on rayon's pool, merged by max: the same cells as one pass (max is
+            // order-free), whatever the number of threads.
+            let (a, b) = points.split_at(points.len() / 2);
+            let mut scratch = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+            scratch.clear();
+            scratch.reserve(cfg.rows * cfg.cols + 1);
+            scratch.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
+            let cells = &mut out.cells;
+            rayon::join(
+                || bin_any(a, transform, cfg, cells),
+                || bin_any(b, transform, cfg, &mut scratch),
+            );
+            for (c, s) in out.cells.iter_mut().zip(scratch.iter()) {
+                *c = c.max(*s);
             }
+            SCRATCH.with(|s| *s.borrow_mut() = scratch);
+        } else {
+            bin_any(points, transform, cfg, &mut out.cells);
         }
     }
     apply_fill(&mut out.cells, cfg.fill);
 }
 
+/// Clouds at least this large are binned in two halves in parallel.
+pub const PARALLEL_MIN_POINTS: usize = 32_768;
+
+thread_local! {
+    /// The second half's cells, kept per thread so repeated builds do not allocate.
+    static SCRATCH: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+fn bin_any(
+    points: &[[f32; 3]],
+    transform: Option<&RigidTransform>,
+    cfg: &GridConfig,
+    cells: &mut Vec<f32>,
+) {
+    match transform {
+        None => bin(points, cfg, cells, |p| p),
+        Some(t) => {
+            let r = t.rotation;
+            let tr = t.translation;
+            bin(points, cfg, cells, move |p| {
+                let (x, y, z) = (p[0] as f64, p[1] as f64, p[2] as f64);
+                // The same operations, in the same order, as RigidTransform::apply_f32.
+                [
+                    (r[0][0] * x + r[0][1] * y + r[0][2] * z + tr[0]) as f32,
+                    (r[1][0] * x + r[1][1] * y + r[1][2] * z + tr[1]) as f32,
+                    (r[2][0] * x + r[2][1] * y + r[2][2] * z + tr[2]) as f32,
+                ]
+            })
+        }
+    }
+}
+
+/// Points per block: the arithmetic of a block runs as a straight loop the compiler vectorises,
+/// then the block's cells are updated.
+const BLOCK: usize = 256;
+
 #[inline(always)]
 fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
     points: &[[f32; 3]],
     cfg: &GridConfig,
-    cells: &mut [f32],
+    cells: &mut Vec<f32>,
     f: F,
 ) {
     let inv = 1.0 / cfg.resolution_m;
-    let (nr, nc) = (cfg.rows as f64, cfg.cols as f64);
+    let (rows, cols) = (cfg.rows, cfg.cols);
+    let (nr, nc) = (rows as f64, cols as f64);
     let (hr, hc) = (nr / 2.0, nc / 2.0);
-    let cols = cfg.cols;
-    for &p in points {
-        let q = f(p);
-        let tx = q[0] as f64 * inv + hr;
-        let ty = q[1] as f64 * inv + hc;
-        if tx > 0.0 && tx < nr && ty > 0.0 && ty < nc {
-            // tx, ty are positive, so truncation is floor.
-            let k = tx as usize * cols + ty as usize;
-            let z = q[2];
-            if z > cells[k] {
-                cells[k] = z;
-            }
+    // Branch-free: a point outside the grid is written to one extra "dump" cell at the end,
+    // removed afterwards (inside/outside is unpredictable for real clouds, and a mispredicted
+    // branch costs more than binning a point).
+    let dump = rows * cols;
+    cells.push(f32::NEG_INFINITY);
+    let mut ks = [0usize; BLOCK];
+    let mut zs = [0f32; BLOCK];
+    for chunk in points.chunks(BLOCK) {
+        for ((&p, k), z) in chunk.iter().zip(ks.iter_mut()).zip(zs.iter_mut()) {
+            let q = f(p);
+            let tx = q[0] as f64 * inv + hr;
+            let ty = q[1] as f64 * inv + hc;
+            let inside = (tx > 0.0) & (tx < nr) & (ty > 0.0) & (ty < nc);
+            // Saturating casts; inside the grid tx, ty are positive, so truncation is floor.
+            let cell = (tx as usize).min(rows) * cols + (ty as usize).min(cols);
+            *k = if inside { cell } else { dump };
+            *z = q[2];
+        }
+        for (&k, &z) in ks.iter().zip(zs.iter()).take(chunk.len()) {
+            // `max` ignores a NaN z.
+            cells[k] = cells[k].max(z);
         }
     }
+    cells.truncate(dump);
 }
 
 /// Replaces the "empty" marker (negative infinity) by the fill value.
@@ -302,6 +364,28 @@ mod tests {
         let plain = build_grid(&moved.points, &cfg);
         assert_eq!(fused, plain);
         assert!(fused.cells.iter().filter(|v| **v != 0.0).count() > 1000);
+        // Large clouds are binned in two parallel halves: same cells as a plain loop.
+        let big: Vec<[f32; 3]> = (0..8).flat_map(|_| pts.iter().copied()).collect();
+        assert!(big.len() >= PARALLEL_MIN_POINTS);
+        let par = build_grid_transformed(&big, &t, &cfg);
+        let mut plain = vec![f32::NEG_INFINITY; 56 * 56];
+        for &p in &big {
+            let q = t.apply_f32(p);
+            let (i, j) = (
+                (q[0] as f64 / 0.01 + 28.0).floor(),
+                (q[1] as f64 / 0.01 + 28.0).floor(),
+            );
+            if q[0].abs() < 0.28 && q[1].abs() < 0.28 {
+                let k = i as usize * 56 + j as usize;
+                plain[k] = plain[k].max(q[2]);
+            }
+        }
+        plain
+            .iter_mut()
+            .filter(|v| **v == f32::NEG_INFINITY)
+            .for_each(|v| *v = 0.0);
+        assert_eq!(par.cells, plain);
+        assert_eq!(par, fused);
         // Reusing a buffer gives the same grid.
         let mut buf = HeightGrid::zeros(3, 3, 1.0);
         build_grid_into(&pts, Some(&t), &cfg, &mut buf);
