@@ -1,7 +1,82 @@
-//! Criterion benches of knn, tree and forest (filled in as the learners land).
-use criterion::{criterion_group, criterion_main, Criterion};
+//! Fit / predict of `knn`, `tree` and `forest` on the workload size: 11,476 training
+//! rows x 343 features, 2,240 query rows (a fixed synthetic dataset built here, outside the
+//! timed loops). scikit-learn on the same size (docs/DEPENDENCIES.md): 3-NN predict 0.22 s,
+//! tree fit 6.8 s, forest (10 trees) fit 1.57 s.
+//!
+//! `cargo bench -p topograsp-learn --bench trees -- --warm-up-time 1 --measurement-time 3`
 
-fn noop(_c: &mut Criterion) {}
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use topograsp_learn::forest::ForestParams;
+use topograsp_learn::knn::{KnnAlgorithm, KnnParams};
+use topograsp_learn::tree::TreeParams;
+use topograsp_learn::{Dataset, Learner, Model};
 
-criterion_group!(benches, noop);
-criterion_main!(benches);
+const TRAIN: usize = 11_476;
+const TEST: usize = 2_240;
+const D: usize = 343;
+
+/// Rows whose label depends on a few informative features plus noise (like
+/// `make_classification`: informative, redundant and pure-noise columns).
+fn synthetic(n: usize, seed: u64) -> Dataset {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut x = Vec::with_capacity(n * D);
+    let mut y = Vec::with_capacity(n);
+    for _ in 0..n {
+        let inf: Vec<f64> = (0..10).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let score =
+            inf[0] + 0.8 * inf[1] - 0.6 * inf[2] * inf[3] + 0.3 * rng.random_range(-1.0..1.0);
+        for k in 0..D {
+            let v = if k < 10 {
+                inf[k]
+            } else if k < 40 {
+                0.5 * inf[k % 10] + 0.5 * inf[(k + 3) % 10]
+            } else {
+                rng.random_range(-1.0..1.0)
+            };
+            x.push(v);
+        }
+        y.push(if score > 0.0 { 1 } else { -1 });
+    }
+    Dataset::new(x, D, y).expect("valid synthetic data")
+}
+
+fn benches(c: &mut Criterion) {
+    let train = synthetic(TRAIN, 1);
+    let test = synthetic(TEST, 2);
+    let id = format!("{TRAIN}x{D}");
+    let mut g = c.benchmark_group("trees");
+    g.sample_size(10);
+
+    let knn = KnnParams {
+        algorithm: KnnAlgorithm::Brute,
+        ..Default::default()
+    }
+    .fit(&train)
+    .expect("knn fits");
+    g.bench_function(
+        BenchmarkId::new("knn_predict", format!("{id}_q{TEST}")),
+        |b| b.iter(|| knn.predict(test.features()).expect("predicts")),
+    );
+    g.bench_function(BenchmarkId::new("tree_fit", &id), |b| {
+        b.iter(|| TreeParams::default().fit(&train).expect("fits"))
+    });
+    let tree = TreeParams::default().fit(&train).expect("fits");
+    g.bench_function(
+        BenchmarkId::new("tree_predict", format!("{id}_q{TEST}")),
+        |b| b.iter(|| tree.predict(test.features()).expect("predicts")),
+    );
+    g.bench_function(BenchmarkId::new("forest_fit", &id), |b| {
+        b.iter(|| ForestParams::default().fit(&train).expect("fits"))
+    });
+    let forest = ForestParams::default().fit(&train).expect("fits");
+    g.bench_function(
+        BenchmarkId::new("forest_predict", format!("{id}_q{TEST}")),
+        |b| b.iter(|| forest.predict(test.features()).expect("predicts")),
+    );
+    g.finish();
+}
+
+criterion_group!(trees, benches);
+criterion_main!(trees);

@@ -14,12 +14,15 @@
 //! ```
 
 pub mod dataset;
+pub mod ensemble;
 pub mod error;
 pub mod forest;
 pub mod knn;
+pub mod learners;
 pub mod libsvm_model;
 pub mod metrics;
 pub mod model;
+pub mod model_file;
 pub mod params;
 pub mod scale;
 pub mod split;

@@ -1,0 +1,259 @@
+//! The learner registry: every learner by its CLI name, its parameters from `name=value` text,
+//! and one enum of fitted models that saves to a model file.
+//!
+//! ```
+//! use topograsp_learn::learners::LearnerSpec;
+//! use topograsp_learn::{Dataset, Model};
+//! let pairs = vec![("k".to_string(), "1".to_string())];
+//! let spec = LearnerSpec::parse("knn", &pairs).unwrap();
+//! assert_eq!(spec.name(), "knn");
+//! let data = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![-1, -1, 1, 1]).unwrap();
+//! let model = spec.fit(&data).unwrap();
+//! assert_eq!(model.predict(data.features()).unwrap(), vec![-1, -1, 1, 1]);
+//! assert!(LearnerSpec::parse("knm", &[]).unwrap_err().to_string().contains("did you mean knn?"));
+//! ```
+
+use crate::ensemble::{StackModel, StackParams, VoteModel, VoteParams};
+use crate::forest::{ForestModel, ForestParams};
+use crate::knn::{KnnModel, KnnParams};
+use crate::logistic::{LogisticModel, LogisticParams};
+use crate::params::{ParamInfo, Params};
+use crate::sgd::{SgdModel, SgdParams};
+use crate::svm_linear::{SvmLinearModel, SvmLinearParams};
+use crate::svm_rbf::{SvmRbfModel, SvmRbfParams};
+use crate::tree::{TreeModel, TreeParams};
+use crate::{Dataset, LearnError, Learner, MatRef, Model, Result};
+use serde::{Deserialize, Serialize};
+
+/// One learner as `topograsp learners` lists it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LearnerInfo {
+    /// CLI name.
+    pub name: &'static str,
+    /// One line on what it is.
+    pub summary: &'static str,
+    /// Its parameters.
+    pub params: Vec<ParamInfo>,
+}
+
+macro_rules! registry {
+    ($( $variant:ident($params:ty, $model:ty) = $summary:expr; )*) => {
+        /// Unfitted parameters of any learner.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub enum LearnerSpec {
+            $(
+                #[doc = $summary]
+                $variant($params),
+            )*
+        }
+
+        /// A fitted model of any learner (what a model file holds).
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub enum AnyModel {
+            $(
+                #[doc = $summary]
+                $variant($model),
+            )*
+        }
+
+        /// Every learner with its parameters, in a fixed order.
+        pub fn list_learners() -> Vec<LearnerInfo> {
+            vec![$(
+                LearnerInfo {
+                    name: <$params as Params>::LEARNER,
+                    summary: $summary,
+                    params: <$params as Params>::describe(),
+                },
+            )*]
+        }
+
+        impl LearnerSpec {
+            /// The learner `name` with `pairs` applied to its defaults. An unknown learner is an
+            /// error listing the learners (with a did-you-mean); an unknown parameter or a bad
+            /// value is an error listing that learner's parameters.
+            pub fn parse(name: &str, pairs: &[(String, String)]) -> Result<LearnerSpec> {
+                $(
+                    if name == <$params as Params>::LEARNER {
+                        return Ok(LearnerSpec::$variant(<$params as Params>::from_pairs(pairs)?));
+                    }
+                )*
+                Err(unknown_learner(name))
+            }
+
+            /// The learner's CLI name.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $( LearnerSpec::$variant(_) => <$params as Params>::LEARNER, )*
+                }
+            }
+
+            /// Every parameter's effective value as text (parseable back by [`LearnerSpec::parse`]).
+            pub fn values(&self) -> Vec<(String, String)> {
+                match self {
+                    $( LearnerSpec::$variant(p) => p.values(), )*
+                }
+            }
+
+            /// Validates the parameters and the data, and fits.
+            pub fn fit(&self, data: &Dataset) -> Result<AnyModel> {
+                match self {
+                    $( LearnerSpec::$variant(p) => Ok(AnyModel::$variant(p.fit(data)?)), )*
+                }
+            }
+        }
+
+        impl AnyModel {
+            /// The CLI name of the learner that fitted this model.
+            pub fn learner(&self) -> &'static str {
+                match self {
+                    $( AnyModel::$variant(_) => <$params as Params>::LEARNER, )*
+                }
+            }
+
+            fn inner(&self) -> &dyn Model {
+                match self {
+                    $( AnyModel::$variant(m) => m, )*
+                }
+            }
+        }
+    };
+}
+
+registry! {
+    SvmLinear(SvmLinearParams, SvmLinearModel) = "C-SVM with a linear kernel, by dual coordinate descent (liblinear's method)";
+    SvmRbf(SvmRbfParams, SvmRbfModel) = "C-SVM with an RBF kernel, trained by SMO (libsvm's method)";
+    Sgd(SgdParams, SgdModel) = "linear model trained by stochastic gradient descent (scikit-learn's SGDClassifier)";
+    Knn(KnnParams, KnnModel) = "exact k-nearest neighbours, Euclidean (brute force or k-d tree)";
+    Tree(TreeParams, TreeModel) = "CART decision tree with scikit-learn's split rules";
+    Forest(ForestParams, ForestModel) = "random forest of CART trees on bootstrap samples";
+    Logistic(LogisticParams, LogisticModel) = "L2-regularised logistic regression";
+    Vote(VoteParams, VoteModel) = "hard or soft vote of several learners";
+    Stack(StackParams, StackModel) = "stacking: a final learner on the members' out-of-fold decision values";
+}
+
+impl Model for AnyModel {
+    fn n_features(&self) -> usize {
+        self.inner().n_features()
+    }
+
+    fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        self.inner().decision_function(x)
+    }
+
+    fn predict(&self, x: MatRef<'_>) -> Result<Vec<i8>> {
+        self.inner().predict(x)
+    }
+
+    fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
+        self.inner().predict_proba(x)
+    }
+}
+
+/// Names of every learner.
+pub fn learner_names() -> Vec<&'static str> {
+    list_learners().into_iter().map(|l| l.name).collect()
+}
+
+/// Edit distance (insert, delete, substitute), for did-you-mean hints.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, &cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The closest of `candidates` to `name` when it is close enough to be a typo.
+pub fn did_you_mean<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str> {
+    let lower = name.to_ascii_lowercase().replace('_', "-");
+    candidates
+        .iter()
+        .map(|c| (edit_distance(&lower, c), *c))
+        .filter(|&(d, c)| d <= 2.max(c.len() / 3) && d < c.len())
+        .min()
+        .map(|(_, c)| c)
+}
+
+fn unknown_learner(name: &str) -> LearnError {
+    let names = learner_names();
+    let hint = did_you_mean(name, &names)
+        .map(|c| format!("; did you mean {c}?"))
+        .unwrap_or_default();
+    LearnError::Param(format!(
+        "unknown learner {name:?}{hint} (learners: {})",
+        names.join(", ")
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pairs(p: &[(&str, &str)]) -> Vec<(String, String)> {
+        p.iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn unknown_learner_lists_learners_with_a_hint() {
+        let e = LearnerSpec::parse("forrest", &[]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "unknown learner \"forrest\"; did you mean forest? (learners: {})",
+                learner_names().join(", ")
+            )
+        );
+        let e = LearnerSpec::parse("svm_rbf", &[]).unwrap_err().to_string();
+        assert!(e.contains("did you mean svm-rbf?"), "{e}");
+        let e = LearnerSpec::parse("perceptron", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("unknown learner \"perceptron\" (learners: "),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn parameter_errors_list_the_learners_parameters() {
+        let e = LearnerSpec::parse("knn", &pairs(&[("n_neighbors", "3")]))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "learner knn has no parameter \"n_neighbors\"; its parameters are: k (default 3; \
+             1..=training rows), weights (default uniform; uniform | distance), algorithm \
+             (default auto; auto | brute | kd_tree)"
+        );
+        let e = LearnerSpec::parse("tree", &pairs(&[("criterion", "mse")]))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "learner tree: parameter criterion = \"mse\" is not valid (expected gini | entropy)"
+        );
+    }
+
+    #[test]
+    fn values_parse_back_to_the_same_spec() {
+        for info in list_learners() {
+            let spec = LearnerSpec::parse(info.name, &[]).unwrap();
+            assert_eq!(spec.name(), info.name);
+            let back = LearnerSpec::parse(info.name, &spec.values()).unwrap();
+            assert_eq!(back, spec, "{}", info.name);
+            let names: Vec<_> = info.params.iter().map(|p| p.name.to_string()).collect();
+            let keys: Vec<_> = spec.values().into_iter().map(|(k, _)| k).collect();
+            assert_eq!(names, keys, "{}", info.name);
+        }
+        let spec = LearnerSpec::parse("forest", &pairs(&[("n_estimators", "3")])).unwrap();
+        assert_eq!(spec.values()[0], ("n_estimators".into(), "3".into()));
+    }
+}

@@ -1,0 +1,179 @@
+//! Model files: a fitted model with everything needed to use it (scaling, feature spec and
+//! names, the learner's parameters) in one versioned, checksummed, data-only file.
+//!
+//! ## Format (version 1)
+//! | bytes      | content |
+//! |------------|---------|
+//! | 0..8       | magic `TGMODEL` followed by a newline byte (0x0A) |
+//! | 8..12      | format version, u32 little-endian (this build writes and reads [`FORMAT_VERSION`]) |
+//! | 12..20     | payload length in bytes, u64 little-endian |
+//! | 20..24     | CRC-32 (IEEE, as zlib) of the payload, u32 little-endian |
+//! | 24..       | payload: the [`ModelFile`] fields in declaration order, encoded by `postcard` (serde) |
+//!
+//! The payload is plain data (numbers, strings, enums of the learners' fitted parameters);
+//! loading never runs code from the file. A file of another format version, a truncated file
+//! (shorter than its header says), trailing bytes, or a payload whose checksum does not match
+//! is refused with an error naming the file and what was found. Files are written atomically
+//! (a temp file renamed into place), so a crash never leaves half a model.
+//!
+//! ```
+//! use topograsp_learn::learners::LearnerSpec;
+//! use topograsp_learn::model_file::ModelFile;
+//! use topograsp_learn::{Dataset, Model, Scaler};
+//! let data = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![-1, -1, 1, 1]).unwrap();
+//! let spec = LearnerSpec::parse("tree", &[]).unwrap();
+//! let file = ModelFile::new(&spec, spec.fit(&data).unwrap(), Scaler::None, "custom", &data, 0.0);
+//! let dir = tempfile::tempdir().unwrap();
+//! let path = dir.path().join("tree.model");
+//! file.save(&path).unwrap();
+//! let back = ModelFile::load(&path).unwrap();
+//! assert_eq!(back.model.predict(data.features()).unwrap(), vec![-1, -1, 1, 1]);
+//! ```
+
+use crate::learners::{AnyModel, LearnerSpec};
+use crate::{Dataset, LearnError, Result, Scaler};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The first 8 bytes of every model file.
+pub const MAGIC: &[u8; 8] = b"TGMODEL\n";
+/// The format version this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER: usize = 24;
+
+/// A fitted model with its context.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelFile {
+    /// Format version of the file ([`FORMAT_VERSION`] when written by this build).
+    pub format_version: u32,
+    /// Version of topograsp that wrote it.
+    pub tool_version: String,
+    /// Learner name (`svm-rbf`, `knn`, ...).
+    pub learner: String,
+    /// The learner's effective parameters as `name=value` text.
+    pub params: Vec<(String, String)>,
+    /// Scaling to apply to features before the model.
+    pub scaler: Scaler,
+    /// The feature specification the model was trained on (e.g. `haf`), as text.
+    pub feature_spec: String,
+    /// Names of the features, in column order.
+    pub feature_names: Vec<String>,
+    /// Seconds the fit took.
+    pub build_seconds: f64,
+    /// The fitted model.
+    pub model: AnyModel,
+}
+
+impl ModelFile {
+    /// A model file for `model` fitted by `spec` on `data` (for the feature names).
+    pub fn new(
+        spec: &LearnerSpec,
+        model: AnyModel,
+        scaler: Scaler,
+        feature_spec: &str,
+        data: &Dataset,
+        build_seconds: f64,
+    ) -> Self {
+        Self {
+            format_version: FORMAT_VERSION,
+            tool_version: env!("CARGO_PKG_VERSION").to_string(),
+            learner: spec.name().to_string(),
+            params: spec.values(),
+            scaler,
+            feature_spec: feature_spec.to_string(),
+            feature_names: data.feature_names.clone(),
+            build_seconds,
+            model,
+        }
+    }
+
+    /// The file's bytes (header + payload).
+    pub fn to_bytes(&self) -> Result<Vec<u8>> {
+        let payload = postcard::to_stdvec(self)
+            .map_err(|e| LearnError::Invalid(format!("the model could not be encoded: {e}")))?;
+        let mut out = Vec::with_capacity(HEADER + payload.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+        out.extend_from_slice(&payload);
+        Ok(out)
+    }
+
+    /// Decodes a file's bytes; `path` names the file in errors.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+        let bad = |reason: String| LearnError::File {
+            path: path.to_path_buf(),
+            reason,
+        };
+        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+            let shown = String::from_utf8_lossy(&bytes[..bytes.len().min(8)]).into_owned();
+            return Err(bad(format!(
+                "not a topograsp model file (it starts with {shown:?}, expected \"TGMODEL\\n\")"
+            )));
+        }
+        if bytes.len() < HEADER {
+            return Err(bad(format!(
+                "truncated: {} bytes, shorter than the {HEADER}-byte header",
+                bytes.len()
+            )));
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if version != FORMAT_VERSION {
+            return Err(bad(format!(
+                "model file format version {version}, but this topograsp ({}) reads version \
+                 {FORMAT_VERSION}; retrain the model with this version",
+                env!("CARGO_PKG_VERSION")
+            )));
+        }
+        let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        let have = (bytes.len() - HEADER) as u64;
+        if have < len {
+            return Err(bad(format!(
+                "truncated: the header announces {len} payload bytes but only {have} follow"
+            )));
+        }
+        if have > len {
+            return Err(bad(format!(
+                "{} unexpected bytes after the {len}-byte payload",
+                have - len
+            )));
+        }
+        let payload = &bytes[HEADER..];
+        let stored = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
+        let actual = crc32fast::hash(payload);
+        if stored != actual {
+            return Err(bad(format!(
+                "checksum mismatch (stored {stored:08x}, computed {actual:08x}): the file is \
+                 damaged or was modified"
+            )));
+        }
+        let file: ModelFile = postcard::from_bytes(payload)
+            .map_err(|e| bad(format!("the payload does not decode as a model: {e}")))?;
+        if file.format_version != FORMAT_VERSION {
+            return Err(bad(format!(
+                "payload format version {} does not match the header's {FORMAT_VERSION}",
+                file.format_version
+            )));
+        }
+        Ok(file)
+    }
+
+    /// Writes the file atomically.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let bytes = self.to_bytes()?;
+        topograsp_io::write_bytes_atomic(path, &bytes).map_err(|source| LearnError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Reads and checks a file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|source| LearnError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, path)
+    }
+}
