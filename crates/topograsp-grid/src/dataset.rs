@@ -471,6 +471,21 @@ pub struct Skipped {
     pub error: String,
 }
 
+/// Builds the grid dataset of `items` in parallel, reading each cloud with
+/// `topograsp_cloud::read_cloud`. See [`build_dataset_with`].
+pub fn build_dataset(
+    items: &[SceneItem],
+    cfg: &GridConfig,
+    augment_flips: bool,
+    progress: &(dyn Fn() + Sync),
+) -> (GridDataset, Vec<Skipped>) {
+    build_dataset_with(items, cfg, augment_flips, progress, |p| {
+        topograsp_cloud::read_cloud(p)
+            .map(|l| l.cloud)
+            .map_err(|e| e.to_string())
+    })
+}
+
 /// Builds the grid dataset of `items` with `read` loading each cloud.
 ///
 /// Each cloud is transformed by its `table_from_camera` and binned (fused, see
@@ -810,5 +825,33 @@ mod tests {
             "{}",
             skipped[0].error
         );
+    }
+
+    #[test]
+    fn batch_reads_pcd_files_and_reports_a_bad_one() {
+        use topograsp_cloud::pcd::{write_pcd, PcdEncoding};
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good.pcd");
+        // Camera 1 m above the table looking down: table z = camera z - 1 (identity rotation).
+        let cloud = Cloud::from_points(vec![[0.1, -0.2, 1.3], [0.1, -0.2, 1.1]]);
+        write_pcd(&good, &cloud, PcdEncoding::Binary).unwrap();
+        let bad = dir.path().join("bad.pcd");
+        std::fs::write(&bad, "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0.1 zz 1\n").unwrap();
+        let item = |path: &Path, group| SceneItem {
+            path: path.to_path_buf(),
+            label: 1,
+            group,
+            table_from_camera: RigidTransform::translation([0.0, 0.0, -1.0]),
+        };
+        let cfg = GridConfig::square(4, 0.25);
+        let (ds, skipped) = build_dataset(&[item(&bad, 0), item(&good, 1)], &cfg, false, &|| {});
+        assert_eq!(skipped.len(), 1);
+        assert_eq!(skipped[0].path, bad);
+        assert!(skipped[0].error.contains("bad.pcd"), "{}", skipped[0].error);
+        assert_eq!(ds.len(), 1);
+        assert_eq!(ds.groups, vec![1]);
+        // x = 0.1 -> row 2, y = -0.2 -> column 1, highest z = 0.3 m.
+        assert!((ds.grid(0).get(2, 1) - 0.3).abs() < 1e-6);
+        assert_eq!(ds.grid(0).cells.iter().filter(|v| **v != 0.0).count(), 1);
     }
 }
