@@ -104,14 +104,15 @@ def main():
                     {
                         "predict": [int(v) for v in m.predict(xte)],
                         "proba_pos": [float(v) for v in m.predict_proba(xte)[:, 1]],
-                        "nodes": tree_nodes(m),
+                        # Node lists only for the depth-limited trees (compared node by node).
+                        "nodes": tree_nodes(m) if max_depth else None,
                     }
                     for m in distinct.values()
                 ],
             }
     path = os.path.join(DATA, "reference_trees.json")
     with open(path + ".tmp", "w") as f:
-        json.dump(ref, f, indent=1)
+        json.dump(ref, f, separators=(",", ":"))
         f.write("\n")
     os.replace(path + ".tmp", path)
     for name, r in ref["models"].items():

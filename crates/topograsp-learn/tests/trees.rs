@@ -140,26 +140,28 @@ fn shallow_trees_equal_one_of_sklearns_and_deep_ones_agree_as_sklearn_seeds_do()
         };
         let ours = model.predict(test.features()).unwrap();
         let trees = m["trees"].as_array().unwrap();
-        let same_tree = trees.iter().any(|t| {
-            let nodes = t["nodes"].as_array().unwrap();
-            nodes.len() == model.nodes().len()
-                && nodes.iter().zip(model.nodes()).all(|(a, b)| {
-                    let leaf = a["feature"].as_i64().unwrap() < 0;
-                    (a["proba_pos"].as_f64().unwrap() - b.proba).abs() < 1e-12
-                        && if leaf {
-                            b.feature == u32::MAX
-                        } else {
-                            a["feature"].as_i64().unwrap() == b.feature as i64
-                                && a["threshold"].as_str().unwrap().parse::<f64>().unwrap()
-                                    == b.threshold
-                                && a["left"].as_u64().unwrap() == b.left as u64
-                                && a["right"].as_u64().unwrap() == b.right as u64
-                        }
-                })
-        });
+        let same_tree = || {
+            trees.iter().any(|t| {
+                let nodes = t["nodes"].as_array().unwrap();
+                nodes.len() == model.nodes().len()
+                    && nodes.iter().zip(model.nodes()).all(|(a, b)| {
+                        let leaf = a["feature"].as_i64().unwrap() < 0;
+                        (a["proba_pos"].as_f64().unwrap() - b.proba).abs() < 1e-12
+                            && if leaf {
+                                b.feature == u32::MAX
+                            } else {
+                                a["feature"].as_i64().unwrap() == b.feature as i64
+                                    && a["threshold"].as_str().unwrap().parse::<f64>().unwrap()
+                                        == b.threshold
+                                    && a["left"].as_u64().unwrap() == b.left as u64
+                                    && a["right"].as_u64().unwrap() == b.right as u64
+                            }
+                    })
+            })
+        };
         if depth != "none" {
             assert!(
-                same_tree,
+                same_tree(),
                 "{name}: not one of scikit-learn's {} trees",
                 trees.len()
             );
