@@ -11,7 +11,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use topograsp_cloud::pcd::{encode_pcd, PcdEncoding};
+use topograsp_cloud::pcd::{try_encode_pcd, PcdEncoding};
 use topograsp_cloud::Cloud;
 
 use crate::config::SynthConfig;
@@ -161,7 +161,12 @@ pub fn generate_split(
             let file = scene_file(label, i as u64);
             let path = dir.join(&file);
             let cloud = Cloud::from_points(g.points_in_camera);
-            let bytes = encode_pcd(&cloud, PcdEncoding::BinaryCompressed);
+            let bytes = try_encode_pcd(&cloud, PcdEncoding::BinaryCompressed).map_err(|e| {
+                SynthError::Cloud {
+                    path: path.clone(),
+                    message: e.to_string(),
+                }
+            })?;
             write_scene_file(&path, &bytes).map_err(|source| SynthError::Io { path, source })?;
             progress();
             Ok((
@@ -277,5 +282,63 @@ pub fn summarise(name: &str, dir: &Path, m: &Manifest, off_target: usize) -> Spl
         by_chunk,
         off_target,
         points,
+    }
+}
+
+impl std::fmt::Display for SplitSummary {
+    /// A short table: labels, causes, chunks.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let pct = |k: usize| {
+            if self.scenes == 0 {
+                0.0
+            } else {
+                100.0 * k as f64 / self.scenes as f64
+            }
+        };
+        writeln!(
+            f,
+            "{}: {} scenes ({} instances once flipped 4 ways) in {}",
+            self.name,
+            self.scenes,
+            4 * self.scenes,
+            self.dir.display()
+        )?;
+        writeln!(
+            f,
+            "  label  +1 (graspable) {:>6}  {:5.1} %",
+            self.positives,
+            pct(self.positives)
+        )?;
+        writeln!(
+            f,
+            "  label  -1 (failure)   {:>6}  {:5.1} %",
+            self.negatives,
+            pct(self.negatives)
+        )?;
+        writeln!(f, "  cause")?;
+        for (c, k) in &self.by_cause {
+            writeln!(f, "    {:<22}{:>6}  {:5.1} %", c.as_str(), k, pct(*k))?;
+        }
+        writeln!(f, "  chunk     -1     +1")?;
+        for (k, (neg, pos)) in self.by_chunk.iter().enumerate() {
+            writeln!(f, "    {}   {:>6} {:>6}", k + 1, neg, pos)?;
+        }
+        if self.off_target > 0 {
+            writeln!(
+                f,
+                "  {} scenes missed the cause they were drawn for (labelled by the rule all the same)",
+                self.off_target
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for s in &self.splits {
+            write!(f, "{s}")?;
+        }
+        Ok(())
     }
 }

@@ -17,6 +17,7 @@ pub mod scene;
 pub mod sensor;
 
 pub use config::{GraspRule, Preset, SensorConfig, SynthConfig};
+pub use dataset::{generate, SplitSummary, Summary};
 pub use error::{Result, SynthError};
 pub use label::Cause;
 pub use manifest::{Manifest, SceneRecord};
