@@ -296,3 +296,24 @@ fn the_written_header_is_pcl_s() {
          DATA ascii\n0.25 -1.5 2\n"
     );
 }
+
+#[test]
+fn ascii_number_spellings() {
+    let text = "FIELDS x y z\nPOINTS 3\nDATA ascii\n+1.5 .5 5.\n1e-3 -2E+2 1.0e+38\n0 -0 00012\n";
+    let a = parse(text);
+    assert_eq!(
+        a.cloud.points,
+        vec![[1.5, 0.5, 5.0], [1e-3, -200.0, 1e38], [0.0, -0.0, 12.0]]
+    );
+    let text = "FIELDS x y z\nPOINTS 3\nDATA ascii\nNaN 1 2\n-inf 1 2\n1 Infinity 2\n";
+    let b = parse(text);
+    assert_eq!((b.cloud.len(), b.dropped_non_finite), (0, 3));
+    for bad in ["1.5.2", "--1", "0x1A", "1e", "1,5", "e5", "-"] {
+        let text = format!("FIELDS x y z\nPOINTS 1\nDATA ascii\n1 {bad} 2\n");
+        let e = parse_pcd(text.as_bytes(), "t.pcd").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!("t.pcd: line 4, value 2 (field y): {bad:?} is not a number: expected a number")
+        );
+    }
+}

@@ -16,6 +16,14 @@ fn is_separator(b: u8) -> bool {
     is_space(b) || b == b'\n'
 }
 
+/// Length of the token at the start of `rest`.
+#[inline]
+fn token_len(rest: &[u8]) -> usize {
+    rest.iter()
+        .position(|&b| is_separator(b))
+        .unwrap_or(rest.len())
+}
+
 /// Printable form of a bad token for a message (at most 40 characters).
 fn shown(token: &[u8]) -> String {
     let s = String::from_utf8_lossy(token);
@@ -30,6 +38,13 @@ fn shown(token: &[u8]) -> String {
 trait Sink {
     /// Value `v` of the current point (0-based, over all elements of all fields).
     fn value(&mut self, v: usize, token: &[u8]) -> std::result::Result<(), String>;
+    /// Value `v` from the start of `rest` (the rest of the data); returns the bytes it took.
+    /// The caller checks that a separator follows. The default finds the token's end first.
+    #[inline]
+    fn value_prefix(&mut self, v: usize, rest: &[u8]) -> std::result::Result<usize, String> {
+        let len = token_len(rest);
+        self.value(v, &rest[..len]).map(|_| len)
+    }
     /// The current point is complete.
     fn end_point(&mut self);
 }
@@ -83,20 +98,23 @@ fn run(
                 }
             }
             let start = i;
-            while i < n && !is_separator(bytes[i]) {
-                i += 1;
-            }
-            sink.value(v, &bytes[start..i]).map_err(|msg| {
-                CloudError::format(
+            let place = |line| Place::Field {
+                line,
+                column: v + 1,
+                name: value_names[v].to_string(),
+            };
+            i += sink
+                .value_prefix(v, &bytes[start..])
+                .map_err(|msg| CloudError::format(file, place(line), msg))?;
+            if i < n && !is_separator(bytes[i]) {
+                // A number followed by more characters ("1.5x"): the token is not a number.
+                let token = &bytes[start..start + token_len(&bytes[start..])];
+                return Err(CloudError::format(
                     file,
-                    Place::Field {
-                        line,
-                        column: v + 1,
-                        name: value_names[v].to_string(),
-                    },
-                    msg,
-                )
-            })?;
+                    place(line),
+                    bad_number(token, "a number"),
+                ));
+            }
         }
         while i < n && is_space(bytes[i]) {
             i += 1;
@@ -193,6 +211,21 @@ impl Sink for XyzSink {
             return Err(bad_number(token, "a number"));
         }
         Ok(())
+    }
+
+    #[inline]
+    fn value_prefix(&mut self, v: usize, rest: &[u8]) -> std::result::Result<usize, String> {
+        // Parse and find the end in one pass.
+        let role = self.roles[v];
+        let parsed = if role < 3 {
+            fast_float2::parse_partial::<f32, _>(rest).map(|(x, len)| {
+                self.current[role as usize] = x;
+                len
+            })
+        } else {
+            fast_float2::parse_partial::<f64, _>(rest).map(|(_, len)| len)
+        };
+        parsed.map_err(|_| bad_number(&rest[..token_len(rest)], "a number"))
     }
 
     #[inline]
