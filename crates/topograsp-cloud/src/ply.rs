@@ -313,6 +313,24 @@ fn roles(vertex: &Element, axis: [usize; 3]) -> Vec<Option<usize>> {
         .collect()
 }
 
+/// What an ascii number is, for error messages (built only when one is needed).
+#[derive(Debug, Clone, Copy)]
+enum What<'a> {
+    Property(&'a str),
+    ListLength,
+    ListItem,
+}
+
+impl std::fmt::Display for What<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            What::Property(name) => write!(f, "property {name}"),
+            What::ListLength => write!(f, "a list length"),
+            What::ListItem => write!(f, "a list item"),
+        }
+    }
+}
+
 /// Whitespace-separated ascii numbers, with the line they are on.
 struct AsciiReader<'a> {
     bytes: &'a [u8],
@@ -322,7 +340,9 @@ struct AsciiReader<'a> {
 }
 
 impl AsciiReader<'_> {
-    fn number(&mut self, element: &Element, index: usize, what: &str) -> Result<f64> {
+    /// The next number, parsed as `f32` for a `float` property (so it is rounded once, as a
+    /// binary file would hold it) and as `f64` otherwise.
+    fn number(&mut self, element: &Element, index: usize, what: What, kind: Scalar) -> Result<f64> {
         let b = self.bytes;
         while self.pos < b.len() && b[self.pos].is_ascii_whitespace() {
             if b[self.pos] == b'\n' {
@@ -345,7 +365,12 @@ impl AsciiReader<'_> {
             self.pos += 1;
         }
         let token = &b[start..self.pos];
-        fast_float2::parse::<f64, _>(token).map_err(|_| {
+        let parsed = if kind == Scalar::F32 {
+            fast_float2::parse::<f32, _>(token).map(f64::from)
+        } else {
+            fast_float2::parse::<f64, _>(token)
+        };
+        parsed.map_err(|_| {
             let shown: String = String::from_utf8_lossy(token).chars().take(40).collect();
             err(
                 self.file,
@@ -361,12 +386,12 @@ impl AsciiReader<'_> {
     /// Reads one property: its value for a scalar (lists are skipped, giving `None`).
     fn property(&mut self, element: &Element, index: usize, p: &Property) -> Result<Option<f64>> {
         match p {
-            Property::Scalar { name, .. } => self
-                .number(element, index, &format!("property {name}"))
+            Property::Scalar { name, kind } => self
+                .number(element, index, What::Property(name), *kind)
                 .map(Some),
-            Property::List { .. } => {
+            Property::List { count, item } => {
                 let line = self.line;
-                let n = self.number(element, index, "a list length")?;
+                let n = self.number(element, index, What::ListLength, *count)?;
                 if n < 0.0 || n.fract() != 0.0 || n > self.bytes.len() as f64 {
                     return Err(err(
                         self.file,
@@ -377,7 +402,7 @@ impl AsciiReader<'_> {
                     ));
                 }
                 for _ in 0..n as usize {
-                    self.number(element, index, "a list item")?;
+                    self.number(element, index, What::ListItem, *item)?;
                 }
                 Ok(None)
             }

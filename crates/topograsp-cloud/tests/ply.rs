@@ -204,3 +204,21 @@ fn huge_counts_do_not_allocate_and_fail_cleanly() {
     let m = error(&b);
     assert!(m.contains("needs 17179869180 more bytes"), "{m}");
 }
+
+#[test]
+fn ascii_floats_are_rounded_once_to_f32() {
+    // Just above the midpoint between 1 and the next f32: rounding through f64 would land on
+    // the midpoint and then (ties to even) on 1.0; correct rounding gives 1 + 2^-23.
+    let v = "1.00000005960464477539062501";
+    let up = 1.0 + f32::EPSILON;
+    let ply = header(
+        "ascii",
+        "element vertex 1\nproperty float x\nproperty float y\nproperty double z\n",
+    ) + &format!("{v} {v} {v}\n");
+    let r = parse_ply(ply.as_bytes(), "r.ply").unwrap();
+    // z is a double in the file: f64 first, then to f32 for the cloud.
+    assert_eq!(r.cloud.points, vec![[up, up, 1.0]]);
+    let pcd = format!("FIELDS x y z\nPOINTS 1\nDATA ascii\n{v} {v} {v}\n");
+    let p = topograsp_cloud::pcd::parse_pcd(pcd.as_bytes(), "r.pcd").unwrap();
+    assert_eq!(p.cloud.points, vec![[up, up, up]]);
+}
