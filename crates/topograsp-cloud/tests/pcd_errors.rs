@@ -252,3 +252,23 @@ fn file_level_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn absurd_counts_fail_without_allocating_per_value() {
+    let text = "FIELDS x y z pad\nCOUNT 1 1 1 1000000000000\nSIZE 4 4 4 1\nTYPE F F F U\nPOINTS 1\nDATA ascii\n1 2 3 4\n";
+    assert_eq!(
+        message(text),
+        "bad.pcd: line 7: truncated data: a point has 1000000000003 values but only 8 bytes follow the header"
+    );
+    // With no points there is nothing to read, whatever the counts.
+    let empty = "FIELDS x y z pad\nCOUNT 1 1 1 1000000000000\nSIZE 4 4 4 1\nTYPE F F F U\nPOINTS 0\nDATA ascii\n";
+    assert!(parse_pcd(empty.as_bytes(), "e.pcd")
+        .unwrap()
+        .cloud
+        .is_empty());
+    let binary = empty.replace("ascii", "binary");
+    assert!(parse_pcd(binary.as_bytes(), "e.pcd")
+        .unwrap()
+        .cloud
+        .is_empty());
+}

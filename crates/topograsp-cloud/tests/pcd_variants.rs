@@ -317,3 +317,37 @@ fn ascii_number_spellings() {
         );
     }
 }
+
+#[test]
+fn full_files_are_written_atomically_and_read_back() {
+    use topograsp_cloud::pcd::{read_pcd_full, write_pcd_full};
+    let dir = tempfile::tempdir().unwrap();
+    let pcd = rich_cloud(7);
+    let path = dir.path().join("new/sub/rich.pcd");
+    write_pcd_full(&path, &pcd, PcdEncoding::BinaryCompressed).unwrap();
+    let (back, warnings) = read_pcd_full(&path).unwrap();
+    assert!(warnings.is_empty());
+    assert_eq!(back.records, pcd.records);
+    assert_eq!(back.header.encoding, PcdEncoding::BinaryCompressed);
+    // Writing over a folder fails with the path named, and leaves no temporary file behind.
+    let e = write_pcd_full(dir.path(), &pcd, PcdEncoding::Binary).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}: cannot write: ", dir.path().display())),
+        "{e}"
+    );
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("new")]);
+    // A PcdCloud whose records do not match its header is refused, not written short.
+    let mut short = pcd.clone();
+    short.records.pop();
+    let e = short.encode(PcdEncoding::Ascii).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("the records hold 433 bytes: expected POINTS 7 x 62 bytes per point"),
+        "{e}"
+    );
+}

@@ -162,6 +162,35 @@ fn run(
     Ok(warnings)
 }
 
+/// `Some(warnings)` when there are no points to read; an error when the values of one point
+/// cannot fit in the data (so nothing is allocated per value for an absurd `COUNT`).
+fn nothing_to_parse(bytes: &[u8], ph: &ParsedHeader, file: &str) -> Result<Option<Vec<String>>> {
+    let header = &ph.header;
+    let available = bytes.len().saturating_sub(ph.data_start);
+    if header.points == 0 {
+        let rest = &bytes[ph.data_start.min(bytes.len())..];
+        let mut warnings = Vec::new();
+        if rest.iter().any(|&b| !is_separator(b)) {
+            warnings.push(format!(
+                "{file}: line {}: data after the 0 points of POINTS ignored",
+                ph.data_line
+            ));
+        }
+        return Ok(Some(warnings));
+    }
+    let per_point = header.values_per_point();
+    if per_point > available {
+        return Err(CloudError::format(
+            file,
+            Place::Line(ph.data_line),
+            format!(
+                "truncated data: a point has {per_point} values but only {available} bytes follow the header"
+            ),
+        ));
+    }
+    Ok(None)
+}
+
 /// The name of every value on a data line (`normal[1]` for the second element of `normal`).
 fn value_names(header: &PcdHeader) -> Vec<String> {
     let mut names = Vec::with_capacity(header.values_per_point());
@@ -246,6 +275,9 @@ pub(crate) fn parse_xyz(
     file: &str,
 ) -> Result<(Vec<[f32; 3]>, usize, Vec<String>)> {
     let header = &ph.header;
+    if let Some(warnings) = nothing_to_parse(bytes, ph, file)? {
+        return Ok((Vec::new(), 0, warnings));
+    }
     let names = value_names(header);
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut roles = vec![3u8; names.len()];
@@ -373,6 +405,9 @@ pub(crate) fn parse_records(
     file: &str,
 ) -> Result<(Vec<u8>, Vec<String>)> {
     let header = &ph.header;
+    if let Some(warnings) = nothing_to_parse(bytes, ph, file)? {
+        return Ok((Vec::new(), warnings));
+    }
     let names = value_names(header);
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut layout = Vec::with_capacity(names.len());
