@@ -3,13 +3,18 @@
 //! cache of kernel rows (see [`crate::svm::smo`]); optional Platt probabilities by internal
 //! 5-fold cross-validation.
 //!
+//! When the whole kernel matrix fits in `cache_mb` (`4 n^2` bytes: 527 MB for the thesis's
+//! 11,476 rows, hence the default of 1024 MB), it is computed at once by blocked matrix
+//! products on all cores, which is far faster than row by row (each row streams the whole
+//! training set through memory); otherwise rows are computed on demand into an LRU cache.
+//!
 //! | parameter | default | range | meaning |
 //! |---|---|---|---|
 //! | `C` | 1 | > 0 | penalty of margin violations |
 //! | `gamma` | `auto` | `auto` (1/n_features), `scale` (1/(n_features var(X))), or > 0 | kernel width |
 //! | `tol` | 0.001 | > 0 | stopping tolerance on the maximal KKT violation (libsvm `-e`) |
 //! | `shrinking` | true | bool | shrink bounded variables (libsvm `-h`) |
-//! | `cache_mb` | 200 | > 0 | kernel cache size in MB (libsvm `-m`) |
+//! | `cache_mb` | 1024 | > 0 | kernel cache size in MB (libsvm `-m`; scikit-learn's default is 200) |
 //! | `max_iter` | 0 | >= 0 | SMO iteration limit; 0 = libsvm's `max(10^7, 100 n)` |
 //! | `probability` | false | bool | fit Platt scaling for `predict_proba` (5-fold CV) |
 //! | `seed` | 0 | >= 0 | shuffle of the probability cross-validation |
@@ -99,7 +104,7 @@ impl Default for SvmRbfParams {
             gamma: Gamma::Auto,
             tol: 1e-3,
             shrinking: true,
-            cache_mb: 200.0,
+            cache_mb: 1024.0,
             max_iter: 0,
             probability: false,
             seed: 0,

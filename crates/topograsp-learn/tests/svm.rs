@@ -95,10 +95,32 @@ fn svm_rbf_matches_libsvm_via_sklearn_svc() {
             ints(&r["predict"])
         );
         if name == "svc_rbf_auto" {
-            // The same problem solved by libsvm 3.x (the Python package of libsvm itself).
-            let lib = reference("libsvm_rbf");
-            let diff = max_abs_diff(&dec, &floats(&lib["decision"]));
+            // The same problem solved by libsvm 3.x (the Python package of libsvm itself),
+            // with the whole kernel matrix precomputed and with a cache of two rows (LRU
+            // path, rows swapped by shrinking).
+            let lib = floats(&reference("libsvm_rbf")["decision"]);
+            let diff = max_abs_diff(&dec, &lib);
             assert!(diff < 1e-6, "libsvm: decision values differ by {diff}");
+            let small_cache = SvmRbfParams {
+                cache_mb: 0.001,
+                ..p.clone()
+            }
+            .fit(&data)
+            .unwrap();
+            let dec2 = small_cache.decision_function(data.features()).unwrap();
+            let diff = max_abs_diff(&dec2, &lib);
+            assert!(
+                diff < 1e-6,
+                "libsvm (LRU cache): decision values differ by {diff}"
+            );
+            let no_shrink = SvmRbfParams {
+                shrinking: false,
+                ..p.clone()
+            }
+            .fit(&data)
+            .unwrap();
+            let dec3 = no_shrink.decision_function(data.features()).unwrap();
+            assert!(max_abs_diff(&dec3, &lib) < 2e-3);
         }
         let mut support = m.support.clone();
         support.sort_unstable();

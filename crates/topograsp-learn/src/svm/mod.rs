@@ -29,6 +29,41 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
+/// `exp(x)` for `x <= 0`, branch-free so that loops over it vectorise: `2^k exp(r)` with
+/// `k = round(x / ln 2)` (by the 1.5 * 2^52 trick), `r = x - k ln 2` in two parts
+/// (Cody-Waite), and a degree-11 Taylor polynomial on `|r| <= ln(2) / 2`; relative error
+/// below 1e-14 (tested against `f64::exp`). Returns 0 below -708 (where exp underflows).
+#[inline(always)]
+pub fn exp_neg(x: f64) -> f64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+    const LN2_HI: f64 = 0.693_147_180_369_123_8;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let xc = x.max(-708.0);
+    let t = xc * std::f64::consts::LOG2_E + SHIFT;
+    let kf = t - SHIFT;
+    let k = (t.to_bits() as i64).wrapping_sub(SHIFT.to_bits() as i64);
+    let r = (xc - kf * LN2_HI) - kf * LN2_LO;
+    // Horner: sum r^n / n!, n = 0..=11.
+    let mut p = 1.0 / 39_916_800.0;
+    p = p * r + 1.0 / 3_628_800.0;
+    p = p * r + 1.0 / 362_880.0;
+    p = p * r + 1.0 / 40_320.0;
+    p = p * r + 1.0 / 5_040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    let scale = f64::from_bits(((k + 1023) as u64) << 52);
+    if x < -708.0 {
+        0.0
+    } else {
+        p * scale
+    }
+}
+
 /// Squared Euclidean norm of every row of a row-major matrix with `n_cols` columns.
 pub fn row_norms(data: &[f64], n_cols: usize) -> Vec<f64> {
     data.chunks_exact(n_cols).map(|r| dot(r, r)).collect()
@@ -98,7 +133,7 @@ pub fn rbf_decision(
                 let mut s = 0.0;
                 for k in 0..n_sv {
                     let dist = (xn + sv_norms[k] - 2.0 * gr[k]).max(0.0);
-                    s += coef[k] * (-gamma * dist).exp();
+                    s += coef[k] * exp_neg(-gamma * dist);
                 }
                 *o = s - rho;
             }
@@ -118,6 +153,20 @@ mod tests {
             let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
             assert!((dot(&a, &b) - naive).abs() < 1e-12, "n = {n}");
         }
+    }
+
+    #[test]
+    fn exp_neg_matches_std_exp() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -(i as f64) * 0.0035; // 0 .. -700
+            let (a, b) = (exp_neg(x), x.exp());
+            worst = worst.max(((a - b) / b).abs());
+        }
+        assert!(worst < 1e-14, "relative error {worst}");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(-800.0), 0.0);
+        assert_eq!(exp_neg(f64::NEG_INFINITY), 0.0);
     }
 
     #[test]

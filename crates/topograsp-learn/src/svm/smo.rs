@@ -53,6 +53,75 @@ struct QMatrix<'a> {
     norms: Vec<f64>,
     y: Vec<f64>,
     cache: RowCache,
+    /// The whole matrix (`l x l`, original order) when it fits in the cache budget: computed
+    /// at once by blocked matrix products, then read through `perm` (no swapping needed).
+    full: Vec<f32>,
+}
+
+/// A row of Q as the solver sees it (entries by position).
+#[derive(Clone, Copy)]
+struct Row<'a> {
+    data: &'a [f32],
+    perm: Option<&'a [usize]>,
+}
+
+impl Row<'_> {
+    #[inline(always)]
+    fn at(&self, k: usize) -> f64 {
+        f64::from(match self.perm {
+            Some(p) => self.data[p[k]],
+            None => self.data[k],
+        })
+    }
+}
+
+/// `Q_ab = y_a y_b K(x_a, x_b)` for all rows, as `f32`: the upper triangle by row blocks in
+/// parallel (one matrix product per block, a vectorised exponential), then mirrored.
+fn full_q(x: &[f64], d: usize, y: &[f64], norms: &[f64], kernel: Kernel) -> Vec<f32> {
+    const BLOCK: usize = 128;
+    let l = y.len();
+    let mut q = vec![0.0f32; l * l];
+    q.par_chunks_mut(BLOCK * l)
+        .enumerate()
+        .for_each(|(b, out)| {
+            let r0 = b * BLOCK;
+            let rows = out.len() / l;
+            let w = l - r0;
+            let mut g = vec![0.0; rows * w];
+            super::gram(&x[r0 * d..(r0 + rows) * d], &x[r0 * d..], d, &mut g);
+            for r in 0..rows {
+                let a = r0 + r;
+                let (ya, na) = (y[a], norms[a]);
+                let gr = &g[r * w..(r + 1) * w];
+                let orow = &mut out[r * l + r0..(r + 1) * l];
+                let (yc, nc) = (&y[r0..], &norms[r0..]);
+                match kernel {
+                    Kernel::Linear => {
+                        for c in 0..w {
+                            orow[c] = (ya * yc[c] * gr[c]) as f32;
+                        }
+                    }
+                    Kernel::Rbf { gamma } => {
+                        for c in 0..w {
+                            let dist = (na + nc[c] - 2.0 * gr[c]).max(0.0);
+                            orow[c] = (ya * yc[c] * super::exp_neg(-gamma * dist)) as f32;
+                        }
+                    }
+                }
+            }
+        });
+    // Mirror the upper triangle into the lower one, tile by tile (cache-friendly transpose).
+    const TILE: usize = 64;
+    for bi in (0..l).step_by(TILE) {
+        for bj in (0..=bi).step_by(TILE) {
+            for a in bi..(bi + TILE).min(l) {
+                for c in bj..(bj + TILE).min(a) {
+                    q[a * l + c] = q[c * l + a];
+                }
+            }
+        }
+    }
+    q
 }
 
 impl QMatrix<'_> {
@@ -70,8 +139,28 @@ impl QMatrix<'_> {
         }
     }
 
+    #[inline]
+    fn row(&self, i: usize) -> Row<'_> {
+        if self.full.is_empty() {
+            Row {
+                data: self.cache.row(i),
+                perm: None,
+            }
+        } else {
+            let l = self.perm.len();
+            let r = self.perm[i];
+            Row {
+                data: &self.full[r * l..(r + 1) * l],
+                perm: Some(&self.perm),
+            }
+        }
+    }
+
     /// Ensures row `i` of Q holds the first `len` columns.
     fn ensure(&mut self, i: usize, len: usize) {
+        if !self.full.is_empty() {
+            return;
+        }
         let x = self.x;
         let d = self.d;
         let kernel = self.kernel;
@@ -109,7 +198,9 @@ impl QMatrix<'_> {
     }
 
     fn swap_index(&mut self, i: usize, j: usize) {
-        self.cache.swap_index(i, j);
+        if self.full.is_empty() {
+            self.cache.swap_index(i, j);
+        }
         self.perm.swap(i, j);
         self.norms.swap(i, j);
         self.y.swap(i, j);
@@ -161,8 +252,17 @@ pub fn solve(
         perm: (0..l).collect(),
         norms,
         y: yf,
-        cache: RowCache::new(l, cache_bytes),
+        cache: RowCache::new(0, 0),
+        full: Vec::new(),
     };
+    if l.saturating_mul(l)
+        .saturating_mul(std::mem::size_of::<f32>())
+        <= cache_bytes
+    {
+        q.full = full_q(x, d, &q.y, &q.norms, kernel);
+    } else {
+        q.cache = RowCache::new(l, cache_bytes);
+    }
     let qd: Vec<f64> = (0..l).map(|i| q.k(i, i)).collect();
     q.norms.shrink_to_fit();
     let mut s = Solver {
@@ -265,7 +365,7 @@ impl Solver<'_> {
         let yi = self.q.y[i];
         let yj = self.q.y[j];
         let (old_i, old_j) = (self.alpha[i], self.alpha[j]);
-        let qij = f64::from(self.q.cache.row(i)[j]);
+        let qij = self.q.row(i).at(j);
         let (mut ai, mut aj) = (old_i, old_j);
         if yi != yj {
             let mut quad = self.qd[i] + self.qd[j] + 2.0 * qij;
@@ -326,10 +426,21 @@ impl Solver<'_> {
         self.alpha[j] = aj;
         let (dai, daj) = (ai - old_i, aj - old_j);
         {
-            let qi = self.q.cache.row(i);
-            let qj = self.q.cache.row(j);
-            for ((g, &a), &b) in self.g[..n].iter_mut().zip(&qi[..n]).zip(&qj[..n]) {
-                *g += f64::from(a) * dai + f64::from(b) * daj;
+            let qi = self.q.row(i);
+            let qj = self.q.row(j);
+            match qi.perm {
+                None => {
+                    for ((g, &a), &b) in
+                        self.g[..n].iter_mut().zip(&qi.data[..n]).zip(&qj.data[..n])
+                    {
+                        *g += f64::from(a) * dai + f64::from(b) * daj;
+                    }
+                }
+                Some(p) => {
+                    for (g, &pk) in self.g[..n].iter_mut().zip(&p[..n]) {
+                        *g += f64::from(qi.data[pk]) * dai + f64::from(qj.data[pk]) * daj;
+                    }
+                }
             }
         }
         let ui = self.status[i] == Status::Upper;
@@ -339,10 +450,10 @@ impl Solver<'_> {
         for (k, was_upper) in [(i, ui), (j, uj)] {
             if was_upper != (self.status[k] == Status::Upper) {
                 self.q.ensure(k, self.l);
-                let qk = self.q.cache.row(k);
+                let qk = self.q.row(k);
                 let sign = if was_upper { -c } else { c };
-                for (gb, &v) in self.g_bar.iter_mut().zip(qk) {
-                    *gb += sign * f64::from(v);
+                for (t, gb) in self.g_bar.iter_mut().enumerate() {
+                    *gb += sign * qk.at(t);
                 }
             }
         }
@@ -371,10 +482,13 @@ impl Solver<'_> {
         let mut gmax2 = f64::NEG_INFINITY;
         let mut gmin_idx = usize::MAX;
         let mut obj_diff_min = f64::INFINITY;
-        let qi: &[f32] = if i != usize::MAX {
-            self.q.cache.row(i)
+        let qi = if i != usize::MAX {
+            self.q.row(i)
         } else {
-            &[]
+            Row {
+                data: &[],
+                perm: None,
+            }
         };
         let yi = if i != usize::MAX { self.q.y[i] } else { 0.0 };
         let qd_i = if i != usize::MAX { self.qd[i] } else { 0.0 };
@@ -387,7 +501,7 @@ impl Solver<'_> {
                         gmax2 = gj;
                     }
                     if grad_diff > 0.0 {
-                        let quad = qd_i + self.qd[j] - 2.0 * yi * f64::from(qi[j]);
+                        let quad = qd_i + self.qd[j] - 2.0 * yi * qi.at(j);
                         let obj = -(grad_diff * grad_diff) / if quad > 0.0 { quad } else { TAU };
                         if obj <= obj_diff_min {
                             gmin_idx = j;
@@ -401,7 +515,7 @@ impl Solver<'_> {
                     gmax2 = -gj;
                 }
                 if grad_diff > 0.0 {
-                    let quad = qd_i + self.qd[j] + 2.0 * yi * f64::from(qi[j]);
+                    let quad = qd_i + self.qd[j] + 2.0 * yi * qi.at(j);
                     let obj = -(grad_diff * grad_diff) / if quad > 0.0 { quad } else { TAU };
                     if obj <= obj_diff_min {
                         gmin_idx = j;
@@ -492,11 +606,11 @@ impl Solver<'_> {
         if nr_free * l > 2 * n * (l - n) {
             for i in n..l {
                 self.q.ensure(i, n);
-                let qi = self.q.cache.row(i);
+                let qi = self.q.row(i);
                 let mut s = 0.0;
                 for j in 0..n {
                     if self.status[j] == Status::Free {
-                        s += self.alpha[j] * f64::from(qi[j]);
+                        s += self.alpha[j] * qi.at(j);
                     }
                 }
                 self.g[i] += s;
@@ -505,10 +619,10 @@ impl Solver<'_> {
             for i in 0..n {
                 if self.status[i] == Status::Free {
                     self.q.ensure(i, l);
-                    let qi = self.q.cache.row(i);
+                    let qi = self.q.row(i);
                     let a = self.alpha[i];
                     for j in n..l {
-                        self.g[j] += a * f64::from(qi[j]);
+                        self.g[j] += a * qi.at(j);
                     }
                 }
             }
