@@ -93,4 +93,15 @@ fn main() {
             },
         );
     }
+    for encoding in PcdEncoding::ALL {
+        let size = encode_pcd(&cloud, encoding).len();
+        report(
+            &format!("write 1M pts {} (to memory)", encoding.keyword()),
+            size,
+            3,
+            || {
+                std::hint::black_box(encode_pcd(&cloud, encoding));
+            },
+        );
+    }
 }

@@ -184,6 +184,31 @@ fn triple(data: &[u8], i: usize) -> u32 {
     (data[i] as u32) << 16 | (data[i + 1] as u32) << 8 | data[i + 2] as u32
 }
 
+#[inline]
+fn u64_at(data: &[u8], i: usize) -> u64 {
+    let mut a = [0u8; 8];
+    a.copy_from_slice(&data[i..i + 8]);
+    u64::from_le_bytes(a)
+}
+
+/// Length of the common run of `data[r..]` and `data[ip..]` (r < ip), at least 3 (already
+/// checked) and at most `max_len`; compares 8 bytes at a time.
+#[inline]
+fn match_len(data: &[u8], r: usize, ip: usize, max_len: usize) -> usize {
+    let mut len = 3;
+    while len + 8 <= max_len {
+        let x = u64_at(data, r + len) ^ u64_at(data, ip + len);
+        if x != 0 {
+            return len + (x.trailing_zeros() / 8) as usize;
+        }
+        len += 8;
+    }
+    while len < max_len && data[r + len] == data[ip + len] {
+        len += 1;
+    }
+    len
+}
+
 fn emit_literals(out: &mut Vec<u8>, mut lit: &[u8]) {
     while !lit.is_empty() {
         let n = lit.len().min(MAX_LITERAL);
@@ -201,22 +226,18 @@ pub fn compress(input: &[u8]) -> Vec<u8> {
     let n = input.len();
     let mut out = Vec::with_capacity(n / 2 + 16);
     // table[h] = 1 + the last position whose 3-byte prefix hashed to h (0 = none).
-    let mut table = vec![0u32; 1 << HASH_LOG];
+    let mut table = vec![0usize; 1 << HASH_LOG];
     let mut lit_start = 0usize;
     let mut ip = 0usize;
     while ip + 2 < n {
         let h = hash(triple(input, ip));
         let cand = table[h] as usize;
-        table[h] = (ip + 1) as u32;
+        table[h] = ip + 1;
         if cand > 0 {
             let r = cand - 1;
             let distance = ip - r;
             if distance <= MAX_OFFSET && input[r..r + 3] == input[ip..ip + 3] {
-                let max_len = MAX_REF_LEN.min(n - ip);
-                let mut len = 3;
-                while len < max_len && input[r + len] == input[ip + len] {
-                    len += 1;
-                }
+                let len = match_len(input, r, ip, MAX_REF_LEN.min(n - ip));
                 emit_literals(&mut out, &input[lit_start..ip]);
                 let off = distance - 1;
                 let l = len - 2;
@@ -227,12 +248,12 @@ pub fn compress(input: &[u8]) -> Vec<u8> {
                     out.push((l - 7) as u8);
                 }
                 out.push((off & 0xff) as u8);
-                // Remember the positions inside the match so later data can refer to them.
+                // Remember the last two positions of the match (liblzf's VERY_FAST mode).
                 let end = ip + len;
-                let mut k = ip + 1;
-                while k < end && k + 2 < n {
-                    table[hash(triple(input, k))] = (k + 1) as u32;
-                    k += 1;
+                for k in end.saturating_sub(2).max(ip + 1)..end {
+                    if k + 2 < n {
+                        table[hash(triple(input, k))] = k + 1;
+                    }
                 }
                 ip = end;
                 lit_start = ip;
