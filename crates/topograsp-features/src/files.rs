@@ -1,0 +1,487 @@
+//! Feature files: svmlight/libsvm text, CSV and `.npy`, each with a JSON sidecar
+//! `<file>.meta.json` that keeps the attribute names, labels, group ids and sources, so that
+//! later splits keep groups together.
+//!
+//! * **svmlight** (`label index:value ...`): as libsvm and scikit-learn's `load_svmlight_file`
+//!   read it: label `+1` (grasp succeeds) or `-1` (fails), 1-based increasing indices, zeros
+//!   omitted as libsvm does.
+//! * **csv**: a header `label,<attribute names>`, then one line per instance.
+//! * **npy**: an `n x d` float64 matrix (`numpy.load`); the labels are in the sidecar.
+//!
+//! Values are written as the shortest decimal text that reads back to the same `f64`, so a
+//! round trip is exact. Readers name the file and line of a problem and what was expected.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use topograsp_learn::Dataset;
+
+use crate::{FeatureError, Result};
+
+/// A feature file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// `label index:value ...` (libsvm).
+    Svmlight,
+    /// Header of names, one line per instance.
+    Csv,
+    /// NumPy `.npy` float64 matrix.
+    Npy,
+}
+
+impl Format {
+    /// The format a path's extension suggests: `.csv`, `.npy`, else svmlight.
+    pub fn from_path(path: &Path) -> Format {
+        match path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("csv") => Format::Csv,
+            Some("npy") => Format::Npy,
+            _ => Format::Svmlight,
+        }
+    }
+
+    /// The format called `name` (`svmlight`, `libsvm`, `csv`, `npy`).
+    pub fn from_name(name: &str) -> Option<Format> {
+        match name {
+            "svmlight" | "libsvm" => Some(Format::Svmlight),
+            "csv" => Some(Format::Csv),
+            "npy" => Some(Format::Npy),
+            _ => None,
+        }
+    }
+}
+
+/// A feature file read back: the dataset (labels, groups, names) and each row's source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeatureFile {
+    /// Features, labels, group ids and attribute names.
+    pub dataset: Dataset,
+    /// Where each row came from (empty strings when unknown).
+    pub sources: Vec<String>,
+}
+
+/// The sidecar of a feature file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Meta {
+    /// Always `"topograsp-feature-meta"`.
+    pub format: String,
+    /// Sidecar version (1).
+    pub version: u32,
+    /// Number of rows of the feature file.
+    pub n_rows: usize,
+    /// Attribute names, one per column.
+    pub feature_names: Vec<String>,
+    /// Label of each row (+1 / -1).
+    pub labels: Vec<i8>,
+    /// Group id of each row.
+    pub groups: Vec<u64>,
+    /// Source of each row.
+    pub sources: Vec<String>,
+}
+
+const META_FORMAT: &str = "topograsp-feature-meta";
+
+/// The sidecar path of a feature file: `<file>.meta.json`.
+pub fn meta_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_os_string();
+    s.push(".meta.json");
+    PathBuf::from(s)
+}
+
+/// Formats `v` as the shortest text that parses back to the same `f64`.
+pub fn fmt_value(v: f64) -> String {
+    let a = v.abs();
+    if v != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Writes `ds` (and `sources`, one per row or none) to `path` in `format`, plus the sidecar
+/// `<path>.meta.json`; both atomically.
+pub fn write_features(path: &Path, ds: &Dataset, sources: &[String], format: Format) -> Result<()> {
+    let n = ds.n_rows();
+    if !sources.is_empty() && sources.len() != n {
+        return Err(FeatureError::Shape(format!(
+            "{} sources for {n} rows",
+            sources.len()
+        )));
+    }
+    let io = |e| FeatureError::io(path, e);
+    match format {
+        Format::Npy => {
+            topograsp_io::npy::write(path, &[n, ds.n_features()], ds.features().data)
+                .map_err(|e| FeatureError::file(path.display().to_string(), e.to_string()))?;
+        }
+        _ => topograsp_io::write_atomic(path, |w| write_labelled_to(w, ds, format)).map_err(io)?,
+    }
+    let labels = ds.labels();
+    let meta = Meta {
+        format: META_FORMAT.into(),
+        version: 1,
+        n_rows: n,
+        feature_names: ds.feature_names.clone(),
+        labels: labels.to_vec(),
+        groups: ds.groups.clone(),
+        sources: if sources.is_empty() {
+            vec![String::new(); n]
+        } else {
+            sources.to_vec()
+        },
+    };
+    let mp = meta_path(path);
+    let text = serde_json::to_string(&meta).expect("the sidecar serialises");
+    topograsp_io::write_bytes_atomic(&mp, text.as_bytes()).map_err(|e| FeatureError::io(&mp, e))?;
+    Ok(())
+}
+
+/// Writes `ds` as svmlight or CSV text to `w` (no sidecar; `.npy` is not text and is refused).
+pub fn write_labelled_to(w: &mut dyn Write, ds: &Dataset, format: Format) -> std::io::Result<()> {
+    let x = ds.features();
+    let labels = ds.labels();
+    let mut line = String::new();
+    match format {
+        Format::Svmlight => {
+            for i in 0..ds.n_rows() {
+                line.clear();
+                line.push_str(if labels[i] > 0 { "+1" } else { "-1" });
+                for (k, &v) in x.row(i).iter().enumerate() {
+                    if v != 0.0 {
+                        line.push(' ');
+                        line.push_str(&(k + 1).to_string());
+                        line.push(':');
+                        line.push_str(&fmt_value(v));
+                    }
+                }
+                line.push('\n');
+                w.write_all(line.as_bytes())?;
+            }
+        }
+        Format::Csv => {
+            writeln!(w, "label,{}", ds.feature_names.join(","))?;
+            for i in 0..ds.n_rows() {
+                line.clear();
+                line.push_str(if labels[i] > 0 { "1" } else { "-1" });
+                for &v in x.row(i) {
+                    line.push(',');
+                    line.push_str(&fmt_value(v));
+                }
+                line.push('\n');
+                w.write_all(line.as_bytes())?;
+            }
+        }
+        Format::Npy => {
+            return Err(std::io::Error::other(
+                "an .npy feature file cannot be written as text; give an output file",
+            ))
+        }
+    }
+    Ok(())
+}
+
+/// Writes unlabelled feature rows (e.g. the windows of one grid): svmlight with label `0`, CSV
+/// with a header of names only, or an `n x d` `.npy`. No sidecar.
+pub fn write_unlabelled(path: &Path, names: &[String], data: &[f64], format: Format) -> Result<()> {
+    let d = names.len();
+    if d == 0 || !data.len().is_multiple_of(d) {
+        return Err(FeatureError::Shape(format!(
+            "{} values do not form rows of {d} features",
+            data.len()
+        )));
+    }
+    let io = |e| FeatureError::io(path, e);
+    match format {
+        Format::Npy => topograsp_io::npy::write(path, &[data.len() / d, d], data)
+            .map_err(|e| FeatureError::file(path.display().to_string(), e.to_string()))?,
+        _ => topograsp_io::write_atomic(path, |w| write_unlabelled_to(w, names, data, format))
+            .map_err(io)?,
+    }
+    Ok(())
+}
+
+/// Writes unlabelled rows as text (svmlight with label `0`, or CSV with a header of names) to `w`.
+pub fn write_unlabelled_to(
+    w: &mut dyn Write,
+    names: &[String],
+    data: &[f64],
+    format: Format,
+) -> std::io::Result<()> {
+    let d = names.len().max(1);
+    if format == Format::Csv {
+        writeln!(w, "{}", names.join(","))?;
+    }
+    let mut line = String::new();
+    for row in data.chunks_exact(d) {
+        line.clear();
+        if format == Format::Csv {
+            for (k, &v) in row.iter().enumerate() {
+                if k > 0 {
+                    line.push(',');
+                }
+                line.push_str(&fmt_value(v));
+            }
+        } else {
+            line.push('0');
+            for (k, &v) in row.iter().enumerate() {
+                if v != 0.0 {
+                    line.push_str(&format!(" {}:{}", k + 1, fmt_value(v)));
+                }
+            }
+        }
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn parse_label(tok: &str, place: &str) -> Result<i8> {
+    match tok.parse::<f64>() {
+        Ok(1.0) => Ok(1),
+        Ok(-1.0) => Ok(-1),
+        _ => Err(FeatureError::file(
+            place,
+            format!("label {tok:?} is not +1 or -1 (expected +1 = grasp succeeds, -1 = fails)"),
+        )),
+    }
+}
+
+fn parse_value(tok: &str, place: &str, what: &str) -> Result<f64> {
+    tok.parse::<f64>()
+        .map_err(|_| FeatureError::file(place, format!("{what}: {tok:?} is not a number")))
+}
+
+fn read_meta(path: &Path) -> Result<Option<Meta>> {
+    let mp = meta_path(path);
+    let text = match std::fs::read_to_string(&mp) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(FeatureError::io(&mp, e)),
+    };
+    let meta: Meta = serde_json::from_str(&text).map_err(|e| {
+        FeatureError::file(
+            format!("{}:{}", mp.display(), e.line()),
+            format!("not a feature-file sidecar: {e}"),
+        )
+    })?;
+    let place = mp.display().to_string();
+    if meta.format != META_FORMAT || meta.version != 1 {
+        return Err(FeatureError::file(
+            place,
+            format!(
+                "format {:?} version {} (expected {META_FORMAT:?} version 1)",
+                meta.format, meta.version
+            ),
+        ));
+    }
+    if meta.labels.len() != meta.n_rows
+        || meta.groups.len() != meta.n_rows
+        || meta.sources.len() != meta.n_rows
+    {
+        return Err(FeatureError::file(
+            place,
+            format!(
+                "{} labels, {} groups and {} sources for n_rows = {} (expected one of each per row)",
+                meta.labels.len(),
+                meta.groups.len(),
+                meta.sources.len(),
+                meta.n_rows
+            ),
+        ));
+    }
+    Ok(Some(meta))
+}
+
+/// Reads a feature file written by [`write_features`] (or any svmlight / CSV file with labels
+/// +1/-1); the format comes from the extension (`.csv`, `.npy`, anything else svmlight). The
+/// sidecar, when present, supplies names, groups and sources (and the labels of `.npy`).
+pub fn read_features(path: &Path) -> Result<FeatureFile> {
+    let name = path.display().to_string();
+    let meta = read_meta(path)?;
+    let format = Format::from_path(path);
+    let (x, n_features, labels, mut names) = match format {
+        Format::Npy => {
+            let a = topograsp_io::npy::read::<f64>(path)
+                .map_err(|e| FeatureError::file(&name, e.to_string()))?;
+            if a.shape.len() != 2 {
+                return Err(FeatureError::file(
+                    &name,
+                    format!("array of shape {:?} (expected rows x features)", a.shape),
+                ));
+            }
+            let meta = meta.as_ref().ok_or_else(|| {
+                FeatureError::file(
+                    &name,
+                    format!(
+                        "an .npy feature file needs its sidecar {} for the labels",
+                        meta_path(path).display()
+                    ),
+                )
+            })?;
+            (a.data, a.shape[1], meta.labels.clone(), None)
+        }
+        Format::Csv => read_csv(path, &name)?,
+        Format::Svmlight => {
+            read_svmlight(path, &name, meta.as_ref().map(|m| m.feature_names.len()))?
+        }
+    };
+    let n = labels.len();
+    let mut groups: Vec<u64> = (0..n as u64).collect();
+    let mut sources = vec![String::new(); n];
+    if let Some(m) = meta {
+        let mp = meta_path(path).display().to_string();
+        if m.n_rows != n || m.labels != labels {
+            return Err(FeatureError::file(
+                mp,
+                format!(
+                    "the sidecar describes {} rows with other labels than the {n} rows of {name} \
+                     (was the feature file replaced without its sidecar?)",
+                    m.n_rows
+                ),
+            ));
+        }
+        if m.feature_names.len() != n_features {
+            return Err(FeatureError::file(
+                mp,
+                format!(
+                    "{} attribute names for {n_features} features in {name}",
+                    m.feature_names.len()
+                ),
+            ));
+        }
+        if let Some(header) = &names {
+            if *header != m.feature_names {
+                return Err(FeatureError::file(
+                    mp,
+                    format!("the attribute names differ from the header of {name}"),
+                ));
+            }
+        }
+        names = Some(m.feature_names);
+        groups = m.groups;
+        sources = m.sources;
+    }
+    let mut ds = Dataset::new(x, n_features, labels)?.with_groups(groups)?;
+    if let Some(names) = names {
+        ds = ds.with_feature_names(names)?;
+    }
+    Ok(FeatureFile {
+        dataset: ds,
+        sources,
+    })
+}
+
+type Parsed = (Vec<f64>, usize, Vec<i8>, Option<Vec<String>>);
+
+fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
+    let text = std::fs::read_to_string(path).map_err(|e| FeatureError::io(path, e))?;
+    let mut lines = text.lines().enumerate();
+    let header = loop {
+        match lines.next() {
+            Some((_, l)) if l.trim().is_empty() => continue,
+            Some((k, l)) => break (k, l),
+            None => {
+                return Err(FeatureError::file(
+                    name,
+                    "empty file (expected a header `label,<names>`)",
+                ))
+            }
+        }
+    };
+    let cols: Vec<String> = header.1.split(',').map(|s| s.trim().to_string()).collect();
+    if cols.first().map(String::as_str) != Some("label") || cols.len() < 2 {
+        return Err(FeatureError::file(
+            format!("{name}:{}", header.0 + 1),
+            "the header must be `label,<attribute names>` with at least one attribute",
+        ));
+    }
+    let d = cols.len() - 1;
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    for (k, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let place = format!("{name}:{}", k + 1);
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != d + 1 {
+            return Err(FeatureError::file(
+                place,
+                format!(
+                    "{} fields (expected {}: the label and {d} attributes)",
+                    fields.len(),
+                    d + 1
+                ),
+            ));
+        }
+        y.push(parse_label(fields[0], &place)?);
+        for (c, f) in fields[1..].iter().enumerate() {
+            x.push(parse_value(
+                f,
+                &place,
+                &format!("column {} ({})", c + 2, cols[c + 1]),
+            )?);
+        }
+    }
+    Ok((x, d, y, Some(cols[1..].to_vec())))
+}
+
+fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<Parsed> {
+    let text = std::fs::read_to_string(path).map_err(|e| FeatureError::io(path, e))?;
+    let mut rows: Vec<Vec<(usize, f64)>> = Vec::new();
+    let mut y = Vec::new();
+    let mut max_index = 0usize;
+    for (k, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("");
+        let mut toks = line.split_whitespace();
+        let Some(label) = toks.next() else { continue };
+        let place = format!("{name}:{}", k + 1);
+        y.push(parse_label(label, &place)?);
+        let mut row = Vec::new();
+        let mut last = 0usize;
+        for tok in toks {
+            let (i, v) = tok
+                .split_once(':')
+                .ok_or_else(|| FeatureError::file(&place, format!("{tok:?} is not index:value")))?;
+            if i == "qid" {
+                continue;
+            }
+            let i: usize = i.parse().map_err(|_| {
+                FeatureError::file(
+                    &place,
+                    format!("index {i:?} in {tok:?} is not a positive integer"),
+                )
+            })?;
+            if i <= last {
+                return Err(FeatureError::file(
+                    &place,
+                    format!("index {i} after {last} (expected 1-based increasing indices)"),
+                ));
+            }
+            if let Some(d) = n_features {
+                if i > d {
+                    return Err(FeatureError::file(
+                        &place,
+                        format!("index {i} is beyond the {d} attributes named in the sidecar"),
+                    ));
+                }
+            }
+            last = i;
+            row.push((i, parse_value(v, &place, &format!("value of index {i}"))?));
+        }
+        max_index = max_index.max(last);
+        rows.push(row);
+    }
+    let d = n_features.unwrap_or(max_index).max(1);
+    let mut x = vec![0.0; rows.len() * d];
+    for (r, row) in rows.iter().enumerate() {
+        for &(i, v) in row {
+            x[r * d + i - 1] = v;
+        }
+    }
+    Ok((x, d, y, None))
+}
