@@ -21,6 +21,14 @@ pub const LEARN_VERSION: &str = concat!("learn ", env!("CARGO_PKG_VERSION"));
 /// A saved model: the learner's model file.
 pub type Model = topograsp_learn::model_file::ModelFile;
 
+/// Scenes a synth preset generates (train + test).
+pub fn synth_scenes(preset: &str, scenes: Option<usize>, test_scenes: Option<usize>) -> u64 {
+    let cfg = topograsp_synth::Preset::from_name(preset)
+        .map(|p| p.config())
+        .unwrap_or_default();
+    (scenes.unwrap_or(cfg.train_scenes) + test_scenes.unwrap_or(cfg.test_scenes)) as u64
+}
+
 /// Generates a synth preset (`train/` and `test/`) into `dir`.
 pub fn synth_generate(
     preset: &str,
@@ -28,6 +36,7 @@ pub fn synth_generate(
     scenes: Option<usize>,
     test_scenes: Option<usize>,
     dir: &Path,
+    tick: &(dyn Fn() + Sync),
 ) -> Result<(), String> {
     let p = topograsp_synth::Preset::from_name(preset)
         .ok_or_else(|| format!("unknown synth preset {preset:?} (expected thesis or small)"))?;
@@ -39,7 +48,7 @@ pub fn synth_generate(
     if let Some(n) = test_scenes {
         cfg.test_scenes = n;
     }
-    topograsp_synth::generate::generate(&cfg, dir, &|_, _| {}).map_err(|e| e.to_string())?;
+    topograsp_synth::generate(&cfg, dir, tick).map_err(|e| e.to_string())?;
     Ok(())
 }
 
@@ -186,9 +195,17 @@ pub fn extract(
 pub fn learner_values(
     name: &str,
     params: &[(String, String)],
+    seed: u64,
 ) -> Result<Vec<(String, String)>, String> {
-    let spec =
-        topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(|e| e.to_string())?;
+    use topograsp_learn::learners::{list_learners, LearnerSpec};
+    let mut pairs = params.to_vec();
+    let takes_seed = list_learners()
+        .iter()
+        .any(|l| l.name == name && l.params.iter().any(|p| p.name == "seed"));
+    if takes_seed && !pairs.iter().any(|(k, _)| k == "seed") {
+        pairs.push(("seed".into(), seed.to_string()));
+    }
+    let spec = LearnerSpec::parse(name, &pairs).map_err(|e| e.to_string())?;
     Ok(spec.values())
 }
 
@@ -198,7 +215,6 @@ pub fn fit(
     params: &[(String, String)],
     scale: ScaleMethod,
     feature_spec: &str,
-    _seed: u64,
     train: &Dataset,
 ) -> Result<Model, String> {
     let scaler = match scale {
@@ -220,18 +236,19 @@ pub fn fit(
         topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(|e| e.to_string())?;
     let t = std::time::Instant::now();
     let model = spec.fit(&scaled).map_err(|e| e.to_string())?;
+    let build_seconds = t.elapsed().as_secs_f64();
     Ok(Model::new(
         &spec,
+        model,
         scaler,
         feature_spec,
-        train.feature_names.clone(),
-        t.elapsed().as_secs_f64(),
-        model,
+        train,
+        build_seconds,
     ))
 }
 
 /// Saves a model file.
-pub fn model_save(m: &Model, _build_seconds: f64, path: &Path) -> Result<(), String> {
+pub fn model_save(m: &Model, path: &Path) -> Result<(), String> {
     m.save(path).map_err(|e| e.to_string())
 }
 

@@ -440,10 +440,20 @@ impl Checker<'_> {
 }
 
 fn resolve(base: &Path, p: &Path) -> PathBuf {
-    if p.is_absolute() {
+    let joined = if p.is_absolute() {
         p.to_path_buf()
     } else {
         base.join(p)
+    };
+    // drop `.` components: `dir/./x` -> `dir/x`
+    let clean: PathBuf = joined
+        .components()
+        .filter(|c| !matches!(c, std::path::Component::CurDir))
+        .collect();
+    if clean.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        clean
     }
 }
 
@@ -1024,6 +1034,23 @@ params = { k = 3 }
             &text[start..end],
             EXAMPLE,
             "docs/experiment.md and src/example.toml differ"
+        );
+    }
+
+    #[test]
+    fn paths_are_relative_to_the_file_without_dot_components() {
+        assert_eq!(
+            resolve(Path::new("a/b"), Path::new(".")),
+            PathBuf::from("a/b")
+        );
+        assert_eq!(
+            resolve(Path::new("."), Path::new("./x")),
+            PathBuf::from("x")
+        );
+        assert_eq!(resolve(Path::new("."), Path::new(".")), PathBuf::from("."));
+        assert_eq!(
+            resolve(Path::new("a"), Path::new("/abs/y")),
+            PathBuf::from("/abs/y")
         );
     }
 

@@ -277,7 +277,7 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
     let mut runs = Vec::new();
     for (si, set) in exp.feature_sets.iter().enumerate() {
         for (li, l) in exp.learners.iter().enumerate() {
-            let params = adapters::learner_values(&l.name, &l.params).map_err(|e| {
+            let params = adapters::learner_values(&l.name, &l.params, exp.seed).map_err(|e| {
                 PipelineError::Config {
                     path: exp.file.clone(),
                     message: format!("[[learner]] {}: {e}", l.label),
@@ -314,10 +314,8 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
                 .collect();
             let mut cloud_dirs = Vec::new();
             ctx.timed("clouds", |ctx| {
-                ctx.progress.stage("clouds", sources.len() as u64);
                 for (role, src) in &sources {
                     cloud_dirs.push(clouds_stage(ctx, role, src)?);
-                    ctx.progress.tick(1);
                 }
                 Ok(())
             })?;
@@ -502,15 +500,26 @@ fn clouds_stage(ctx: &mut Ctx<'_>, role: &str, src: &Source) -> Result<(Key, Opt
                     dir
                 }
                 Err(status) => {
+                    ctx.progress.stage(
+                        "synth",
+                        adapters::synth_scenes(preset, *scenes, *test_scenes),
+                    );
+                    let progress = ctx.progress;
+                    let tick = || progress.tick(1);
                     let dir = ctx.cache.store("clouds", &key, |tmp| {
-                        adapters::synth_generate(preset, *seed, *scenes, *test_scenes, tmp)
+                        adapters::synth_generate(preset, *seed, *scenes, *test_scenes, tmp, &tick)
                             .map_err(|e| PipelineError::stage("clouds", item.clone(), e))
                     })?;
                     ctx.event("clouds", &item, &key, status);
                     dir
                 }
             };
-            Ok((key, Some(dir.join(part))))
+            // the part (train or test) is its own source
+            let part_key = KeyBuilder::new("clouds-part", CLOUDS_FORMAT)
+                .key("clouds", &key)
+                .text("part", part)
+                .finish();
+            Ok((part_key, Some(dir.join(part))))
         }
         Source::Manifest { dir } => {
             let key = hash_folder("clouds", dir)?;
@@ -855,9 +864,8 @@ fn models_stage(
                         all.subset(&fold.train)
                     };
                     let t = Instant::now();
-                    let model =
-                        adapters::fit(&l.name, &r.params, exp.scale, &set.spec, exp.seed, &train)
-                            .map_err(|e| PipelineError::stage("models", item.clone(), e))?;
+                    let model = adapters::fit(&l.name, &r.params, exp.scale, &set.spec, &train)
+                        .map_err(|e| PipelineError::stage("models", item.clone(), e))?;
                     let build_seconds = t.elapsed().as_secs_f64();
                     let info = ModelInfo {
                         run: r.id.clone(),
@@ -867,7 +875,7 @@ fn models_stage(
                         params: r.params.clone(),
                     };
                     ctx.cache.store("models", &key, |tmp| {
-                        adapters::model_save(&model, build_seconds, &tmp.join("model.bin"))
+                        adapters::model_save(&model, &tmp.join("model.bin"))
                             .map_err(|e| PipelineError::stage("models", item.clone(), e))?;
                         write_json(&tmp.join("info.json"), &info)
                     })?;
