@@ -7,8 +7,6 @@ use std::io;
 /// Where in a file something went wrong.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Place {
-    /// The file as a whole (e.g. its extension).
-    File,
     /// A line of a text header or of ascii data (1-based).
     Line(usize),
     /// One whitespace-separated value on a line (both 1-based) and the field it belongs to.
@@ -27,7 +25,6 @@ pub enum Place {
 impl fmt::Display for Place {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Place::File => write!(f, "file"),
             Place::Line(line) => write!(f, "line {line}"),
             Place::Field { line, column, name } => {
                 write!(f, "line {line}, value {column} (field {name})")
