@@ -4,7 +4,7 @@
 //! * [`frames`]: rigid transforms: [`frames::table_from_camera`] (thesis eq. 4.1), haf_grasping's
 //!   grasp frame ([`frames::GraspFrame`]), cropping to a box.
 //! * [`read_cloud`]: a PCD ([`pcd`]) or PLY ([`ply`]) file's points, by extension;
-//!   [`pcd::write_pcd`] writes one (ascii, binary or binary_compressed).
+//!   [`pcd::write_pcd`] writes one (ascii, binary or binary_compressed), [`ply::write_ply`] a PLY.
 //! * [`lzf`]: the LZF codec of PCD's `binary_compressed`.
 //!
 //! ```

@@ -4,6 +4,9 @@
 //! of any scalar type (float and double in practice); every other property (any type, lists
 //! too) and every other element is skipped. Elements after `vertex` are not read at all.
 //!
+//! [`encode_ply`] / [`write_ply`] write a cloud's vertices (`float x y z`) in any of the three
+//! formats, so clouds can be handed to tools that read PLY only.
+//!
 //! A small reader of our own rather than `ply-rs-bw`: that crate builds a map of properties
 //! per vertex (an allocation per point), while this one reads the three coordinates straight
 //! from the bytes, with error messages that name the line or byte offset like the PCD reader's.
@@ -96,15 +99,80 @@ struct Element {
     line: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Format {
+/// The storage format of a PLY file's data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PlyFormat {
+    /// Whitespace-separated numbers, one element per line.
     Ascii,
-    BinaryLe,
-    BinaryBe,
+    /// Packed little-endian values.
+    BinaryLittleEndian,
+    /// Packed big-endian values.
+    BinaryBigEndian,
+}
+
+impl PlyFormat {
+    /// The word after `format` in the header.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            PlyFormat::Ascii => "ascii",
+            PlyFormat::BinaryLittleEndian => "binary_little_endian",
+            PlyFormat::BinaryBigEndian => "binary_big_endian",
+        }
+    }
+
+    /// All formats.
+    pub const ALL: [PlyFormat; 3] = [
+        PlyFormat::Ascii,
+        PlyFormat::BinaryLittleEndian,
+        PlyFormat::BinaryBigEndian,
+    ];
+}
+
+/// A cloud as a PLY file: one `vertex` element with `float` properties `x`, `y`, `z`.
+/// Ascii writes each value in the shortest form that reads back to the same `f32`.
+pub fn encode_ply(cloud: &Cloud, format: PlyFormat) -> Vec<u8> {
+    use std::io::Write;
+    let mut out = format!(
+        "ply\nformat {} 1.0\ncomment written by topograsp\nelement vertex {}\n\
+         property float x\nproperty float y\nproperty float z\nend_header\n",
+        format.keyword(),
+        cloud.len()
+    )
+    .into_bytes();
+    match format {
+        PlyFormat::Ascii => {
+            for p in &cloud.points {
+                // Writing into a Vec cannot fail.
+                let _ = writeln!(out, "{} {} {}", p[0], p[1], p[2]);
+            }
+        }
+        PlyFormat::BinaryLittleEndian => {
+            for v in cloud.points.iter().flatten() {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        PlyFormat::BinaryBigEndian => {
+            for v in cloud.points.iter().flatten() {
+                out.extend_from_slice(&v.to_be_bytes());
+            }
+        }
+    }
+    out
+}
+
+/// Writes a cloud as a PLY file (see [`encode_ply`]), atomically.
+pub fn write_ply(path: &std::path::Path, cloud: &Cloud, format: PlyFormat) -> Result<()> {
+    topograsp_io::write_bytes_atomic(path, &encode_ply(cloud, format)).map_err(|source| {
+        CloudError::Io {
+            file: path.display().to_string(),
+            action: "cannot write",
+            source,
+        }
+    })
 }
 
 struct Header {
-    format: Format,
+    format: PlyFormat,
     elements: Vec<Element>,
     data_start: usize,
     data_line: usize,
@@ -157,9 +225,9 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<Header> {
             ["comment", ..] | ["obj_info", ..] => {}
             ["format", kind, _version] => {
                 format = Some(match *kind {
-                    "ascii" => Format::Ascii,
-                    "binary_little_endian" => Format::BinaryLe,
-                    "binary_big_endian" => Format::BinaryBe,
+                    "ascii" => PlyFormat::Ascii,
+                    "binary_little_endian" => PlyFormat::BinaryLittleEndian,
+                    "binary_big_endian" => PlyFormat::BinaryBigEndian,
                     other => {
                         return Err(err(
                             file,
@@ -287,9 +355,9 @@ pub fn parse_ply(bytes: &[u8], file: &str) -> Result<LoadedCloud> {
             })?;
     }
     let (points, dropped) = match header.format {
-        Format::Ascii => ascii_vertices(bytes, &header, vi, axis, file)?,
-        Format::BinaryLe => binary_vertices(bytes, &header, vi, axis, false, file)?,
-        Format::BinaryBe => binary_vertices(bytes, &header, vi, axis, true, file)?,
+        PlyFormat::Ascii => ascii_vertices(bytes, &header, vi, axis, file)?,
+        PlyFormat::BinaryLittleEndian => binary_vertices(bytes, &header, vi, axis, false, file)?,
+        PlyFormat::BinaryBigEndian => binary_vertices(bytes, &header, vi, axis, true, file)?,
     };
     Ok(LoadedCloud {
         cloud: Cloud { points },

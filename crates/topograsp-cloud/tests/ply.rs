@@ -222,3 +222,35 @@ fn ascii_floats_are_rounded_once_to_f32() {
     let p = topograsp_cloud::pcd::parse_pcd(pcd.as_bytes(), "r.pcd").unwrap();
     assert_eq!(p.cloud.points, vec![[up, up, up]]);
 }
+
+#[test]
+fn written_ply_reads_back_bit_for_bit_in_every_format() {
+    use topograsp_cloud::ply::{encode_ply, write_ply, PlyFormat};
+    use topograsp_cloud::Cloud;
+    let mut points = vec![
+        [0.0, -0.0, 1e-38],
+        [f32::MAX, f32::MIN, 1.0e-45],
+        [0.1, 1.0 / 3.0, -2.5],
+    ];
+    points.extend((0..500).map(|i| [i as f32 * 0.001_7, (i as f32).sin(), -(i as f32) / 7.0]));
+    let cloud = Cloud::from_points(points);
+    let dir = tempfile::tempdir().unwrap();
+    for format in PlyFormat::ALL {
+        let bytes = encode_ply(&cloud, format);
+        let back = parse_ply(&bytes, "w.ply").unwrap();
+        let same = back.cloud.len() == cloud.len()
+            && back
+                .cloud
+                .points
+                .iter()
+                .zip(&cloud.points)
+                .all(|(a, b)| (0..3).all(|k| a[k].to_bits() == b[k].to_bits()));
+        assert!(same, "{format:?}");
+        let path = dir.path().join(format!("w_{}.ply", format.keyword()));
+        write_ply(&path, &cloud, format).unwrap();
+        assert_eq!(topograsp_cloud::read_cloud(&path).unwrap().cloud, cloud);
+    }
+    assert!(String::from_utf8(encode_ply(&Cloud::from_points(vec![[0.5, 1.0, -2.0]]), PlyFormat::Ascii))
+        .unwrap()
+        .ends_with("element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0.5 1 -2\n"));
+}
