@@ -1,22 +1,605 @@
-//! `topograsp grid`, `grids`, `show`.
+//! `topograsp grid`, `grids`, `show`: height grids of point clouds, grid datasets, pictures.
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Arguments of `topograsp grid`.
-#[derive(Debug, clap::Args)]
-pub struct GridArgs {}
-/// Arguments of `topograsp grids`.
-#[derive(Debug, clap::Args)]
-pub struct GridsArgs {}
-/// Arguments of `topograsp show`.
-#[derive(Debug, clap::Args)]
-pub struct ShowArgs {}
+use anyhow::{bail, Context, Result};
+use topograsp_cloud::frames::{table_from_camera, GraspFrame};
+use topograsp_cloud::{read_cloud, Cloud, RigidTransform};
+use topograsp_grid::dataset::{build_dataset, SceneItem};
+use topograsp_grid::picture::{height_map, PictureOptions};
+use topograsp_grid::{build_grid_transformed, Fill, GridConfig, HeightGrid};
 
-pub fn grid(_: GridArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp grid` is not built yet")
+use crate::cmd::common::{parse_floats, progress, vec3};
+
+/// Size, resolution and fill of a grid.
+#[derive(Debug, Clone, clap::Args)]
+pub struct GridOptions {
+    /// Cells per side: the grid has SIZE x SIZE cells (rows from x, columns from y).
+    #[arg(long, default_value_t = 14, value_name = "N")]
+    pub size: usize,
+    /// Cell edge in metres; the grid covers -SIZE*RES/2 < x, y < SIZE*RES/2 around the centre.
+    #[arg(long, default_value_t = 0.01, value_name = "M")]
+    pub resolution: f64,
+    /// What a cell without points holds: zero, nan, min (the grid's lowest height) or a height
+    /// in metres.
+    #[arg(long, default_value = "zero", value_name = "FILL")]
+    pub fill: String,
 }
-pub fn grids(_: GridsArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp grids` is not built yet")
+
+impl GridOptions {
+    fn config(&self) -> Result<GridConfig> {
+        let fill: Fill = self.fill.parse().context("--fill")?;
+        let cfg = GridConfig {
+            rows: self.size,
+            cols: self.size,
+            resolution_m: self.resolution,
+            fill,
+        };
+        cfg.validate().context("--size / --resolution")?;
+        Ok(cfg)
+    }
 }
-pub fn show(_: ShowArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp show` is not built yet")
+
+/// The grasp frame of haf_grasping (see `topograsp_cloud::frames::GraspFrame`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct FrameOptions {
+    /// Grasp-search centre X,Y,Z in the cloud's frame, metres (default 0,0,0).
+    #[arg(long, value_parser = vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub center: Option<[f64; 3]>,
+    /// Approach vector AX,AY,AZ (0,0,1 = from above, the cloud's frame unchanged).
+    #[arg(long, value_parser = vec3, default_value = "0,0,1", value_name = "AX,AY,AZ", allow_hyphen_values = true)]
+    pub approach: [f64; 3],
+    /// Gripper roll about the grasp frame's z axis, degrees.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "DEG",
+        allow_hyphen_values = true
+    )]
+    pub roll: f64,
+    /// Lift added to z after the approach rotation, metres (haf_grasping uses 0.15).
+    #[arg(
+        long = "z-offset",
+        default_value_t = 0.0,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    pub z_offset: f64,
+}
+
+impl FrameOptions {
+    fn frame(&self, centre: [f64; 3]) -> Result<GraspFrame> {
+        if !self.roll.is_finite() || !self.z_offset.is_finite() {
+            bail!("--roll and --z-offset must be finite numbers");
+        }
+        if self.approach.iter().all(|v| *v == 0.0) {
+            bail!("--approach 0,0,0 has no direction (expected e.g. 0,0,1)");
+        }
+        Ok(GraspFrame {
+            centre_m: centre,
+            approach: self.approach,
+            z_offset_m: self.z_offset,
+            roll_rad: self.roll.to_radians(),
+        })
+    }
+}
+
+/// Output format of `topograsp grid`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum GridFormat {
+    /// SIZE lines of SIZE comma-separated heights in metres (6 decimals); line i = row i.
+    Csv,
+    /// {"rows", "cols", "resolution_m", "cells": [[row 0], ...]} (null = NaN).
+    Json,
+    /// NumPy float32 array of shape (SIZE, SIZE); needs -o.
+    Npy,
+}
+
+/// Arguments of `topograsp grid`.
+///
+/// Reads CLOUD (PCD or PLY), moves it into haf_grasping's grasp frame (minus the centre,
+/// rotated for the approach vector, lifted by the z offset, rolled) and bins it: row
+/// i = floor((x + N*res/2) / res), column j likewise from y, each cell the highest z, empty
+/// cells 0 (see --fill). haf_grasping's production grid is `--size 56 --z-offset 0.15
+/// --center X,Y,0`.
+#[derive(Debug, clap::Args)]
+pub struct GridArgs {
+    /// The point cloud (.pcd or .ply).
+    pub cloud: PathBuf,
+    #[command(flatten)]
+    pub grid: GridOptions,
+    #[command(flatten)]
+    pub frame: FrameOptions,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = GridFormat::Csv)]
+    pub format: GridFormat,
+    /// Write to this file (atomically) instead of stdout.
+    #[arg(short = 'o', long = "output", value_name = "OUT")]
+    pub output: Option<PathBuf>,
+}
+
+/// Grid augmentation of `topograsp grids`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Augment {
+    /// Only the originals.
+    None,
+    /// Each original plus its three mirrors (columns, rows, both), in the original's group.
+    Flips,
+}
+
+/// Arguments of `topograsp grids`.
+///
+/// Builds a labelled grid dataset (DATASET/grids.npy float32 n x N x N, index.csv with
+/// index,label,group,flip,source, meta.json) from the clouds (.pcd, .ply) in a positive and a
+/// negative folder, or from a `topograsp synth` split folder. Each cloud is moved to the table
+/// frame (--camera, or each scene's own pose with --dataset) and binned in a grid centred on the
+/// table origin. Clouds are read in parallel; a file that cannot be read is reported and skipped
+/// (exit status 1).
+#[derive(Debug, clap::Args)]
+pub struct GridsArgs {
+    /// Folder of clouds where the grasp succeeds (label +1).
+    #[arg(
+        long,
+        value_name = "DIR",
+        requires = "negative",
+        conflicts_with = "dataset"
+    )]
+    pub positive: Option<PathBuf>,
+    /// Folder of clouds where the grasp fails (label -1).
+    #[arg(
+        long,
+        value_name = "DIR",
+        requires = "positive",
+        conflicts_with = "dataset"
+    )]
+    pub negative: Option<PathBuf>,
+    /// A `topograsp synth` split folder (holding manifest.json): labels, camera poses, and the
+    /// chunk (1-5) as each scene's group.
+    #[arg(long, value_name = "SYNTH_DIR", required_unless_present = "positive")]
+    pub dataset: Option<PathBuf>,
+    /// Output folder of the grid dataset.
+    #[arg(short = 'o', long = "output", value_name = "DATASET")]
+    pub output: PathBuf,
+    /// Camera pose of every cloud: translation DX,DY,DZ (metres) and ROLL,PITCH,YAW (degrees);
+    /// p_table = Rz(yaw) Ry(pitch) Rx(roll) (p - d). Default: the clouds are in the table frame.
+    #[arg(
+        long,
+        value_name = "DX,DY,DZ,ROLL,PITCH,YAW",
+        allow_hyphen_values = true,
+        conflicts_with = "dataset"
+    )]
+    pub camera: Option<String>,
+    /// Add mirrored grids.
+    #[arg(long, value_enum, default_value_t = Augment::None)]
+    pub augment: Augment,
+    #[command(flatten)]
+    pub grid: GridOptions,
+}
+
+/// Arguments of `topograsp show`.
+///
+/// Draws a height map as a PNG with a colour scale: a grid written by `topograsp grid` (.csv,
+/// .json, .npy) or a cloud's top view (.pcd, .ply). A cloud is binned like `topograsp grid`
+/// when --center is given, else the whole cloud is shown from above (empty cells grey).
+#[derive(Debug, clap::Args)]
+pub struct ShowArgs {
+    /// A grid (.csv, .json, .npy) or a point cloud (.pcd, .ply).
+    pub input: PathBuf,
+    /// The PNG to write.
+    #[arg(short = 'o', long = "output", value_name = "PNG")]
+    pub output: PathBuf,
+    /// Cells per side for a cloud with --center (default 56).
+    #[arg(long, value_name = "N")]
+    pub size: Option<usize>,
+    /// Cell edge in metres for a cloud; also the resolution of a csv grid (default 0.01).
+    #[arg(long, default_value_t = 0.01, value_name = "M")]
+    pub resolution: f64,
+    #[command(flatten)]
+    pub frame: FrameOptions,
+    /// Pixels per cell (default: about 448 pixels for the whole grid).
+    #[arg(long, value_name = "PX")]
+    pub cell_px: Option<u32>,
+}
+
+fn load_cloud(path: &Path) -> Result<Cloud> {
+    let loaded = read_cloud(path).with_context(|| format!("reading {}", path.display()))?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    if loaded.dropped_non_finite > 0 {
+        eprintln!(
+            "note: {}: {} points with NaN or infinite coordinates were dropped",
+            path.display(),
+            loaded.dropped_non_finite
+        );
+    }
+    Ok(loaded.cloud)
+}
+
+fn fmt_height(v: f32) -> String {
+    if v.is_nan() {
+        "nan".to_string()
+    } else {
+        format!("{v:.6}")
+    }
+}
+
+/// CSV text of a grid: one line per row.
+fn grid_csv(g: &HeightGrid) -> String {
+    let mut s = String::with_capacity(g.cells.len() * 10);
+    for i in 0..g.rows {
+        let line: Vec<String> = g.row(i).iter().map(|v| fmt_height(*v)).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+fn grid_json(g: &HeightGrid) -> String {
+    let rows: Vec<Vec<serde_json::Value>> = (0..g.rows)
+        .map(|i| {
+            g.row(i)
+                .iter()
+                .map(|v| {
+                    if v.is_finite() {
+                        // Through the shortest decimal of the f32, so the file shows 0.15, not
+                        // 0.15000000596046448.
+                        serde_json::Value::from(v.to_string().parse::<f64>().unwrap_or(0.0))
+                    } else {
+                        serde_json::Value::Null
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let v = serde_json::json!({
+        "rows": g.rows,
+        "cols": g.cols,
+        "resolution_m": g.resolution_m,
+        "cells": rows,
+    });
+    format!("{}\n", serde_json::to_string(&v).expect("json of numbers"))
+}
+
+/// `topograsp grid`.
+pub fn grid(a: GridArgs) -> Result<ExitCode> {
+    let cfg = a.grid.config()?;
+    let frame = a.frame.frame(a.frame.center.unwrap_or([0.0; 3]))?;
+    let cloud = load_cloud(&a.cloud)?;
+    let g = build_grid_transformed(&cloud.points, &frame.grasp_from_input(), &cfg);
+    let occupied = g
+        .cells
+        .iter()
+        .filter(|v| v.is_finite() && **v != 0.0)
+        .count();
+    eprintln!(
+        "{}: {} points, {} of {} cells with a non-zero height",
+        a.cloud.display(),
+        cloud.len(),
+        occupied,
+        g.cells.len()
+    );
+    let bytes = match a.format {
+        GridFormat::Csv => grid_csv(&g).into_bytes(),
+        GridFormat::Json => grid_json(&g).into_bytes(),
+        GridFormat::Npy => {
+            if a.output.is_none() {
+                bail!("--format npy writes binary data: give an output file with -o");
+            }
+            topograsp_io::npy::encode(&[g.rows, g.cols], &g.cells)
+        }
+    };
+    match &a.output {
+        Some(path) => topograsp_io::write_bytes_atomic(path, &bytes)
+            .with_context(|| format!("writing {}", path.display()))?,
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(&bytes)?;
+            out.flush()?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The cloud files (.pcd, .ply, any case) directly inside `dir`, sorted by name.
+fn cloud_files(dir: &Path, what: &str) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir)
+        .with_context(|| format!("{what}: reading folder {}", dir.display()))?;
+    let mut files = Vec::new();
+    for e in entries {
+        let p = e
+            .with_context(|| format!("{what}: reading folder {}", dir.display()))?
+            .path();
+        let ext = p
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if p.is_file() && matches!(ext.as_deref(), Some("pcd") | Some("ply")) {
+            files.push(p);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+fn camera_transform(text: Option<&str>) -> Result<RigidTransform> {
+    let Some(text) = text else {
+        return Ok(RigidTransform::identity());
+    };
+    let [dx, dy, dz, roll, pitch, yaw] = parse_floats::<6>(text, "--camera")?;
+    Ok(table_from_camera(
+        [dx, dy, dz],
+        roll.to_radians(),
+        pitch.to_radians(),
+        yaw.to_radians(),
+    ))
+}
+
+fn items_from_folders(a: &GridsArgs, pos: &Path, neg: &Path) -> Result<Vec<SceneItem>> {
+    let t = camera_transform(a.camera.as_deref())?;
+    let mut items = Vec::new();
+    for (dir, label, what) in [(pos, 1i8, "--positive"), (neg, -1i8, "--negative")] {
+        let files = cloud_files(dir, what)?;
+        if files.is_empty() {
+            bail!("{what}: no .pcd or .ply file in {}", dir.display());
+        }
+        for path in files {
+            let group = items.len() as u64;
+            items.push(SceneItem {
+                path,
+                label,
+                group,
+                table_from_camera: t,
+            });
+        }
+    }
+    Ok(items)
+}
+
+fn items_from_synth(dir: &Path) -> Result<Vec<SceneItem>> {
+    let manifest = topograsp_synth::manifest::Manifest::read(dir)
+        .with_context(|| format!("--dataset {}", dir.display()))?;
+    let folder = topograsp_synth::manifest::Manifest::folder_of(dir);
+    if manifest.scenes.is_empty() {
+        bail!("--dataset {}: the manifest lists no scene", dir.display());
+    }
+    Ok(manifest
+        .scenes
+        .iter()
+        .map(|s| SceneItem {
+            path: folder.join(&s.file),
+            label: s.label,
+            group: s.chunk as u64,
+            table_from_camera: s.camera.table_from_camera(),
+        })
+        .collect())
+}
+
+/// `topograsp grids`.
+pub fn grids(a: GridsArgs) -> Result<ExitCode> {
+    let cfg = a.grid.config()?;
+    let items = match (&a.dataset, &a.positive, &a.negative) {
+        (Some(d), _, _) => items_from_synth(d)?,
+        (None, Some(p), Some(n)) => items_from_folders(&a, p, n)?,
+        _ => bail!("give --positive DIR and --negative DIR, or --dataset SYNTH_DIR"),
+    };
+    let flips = a.augment == Augment::Flips;
+    let pb = progress(items.len() as u64, "grids");
+    let started = std::time::Instant::now();
+    let (ds, skipped) = build_dataset(&items, &cfg, flips, &|| pb.inc(1));
+    pb.finish_and_clear();
+    for s in &skipped {
+        eprintln!("skipped {}: {}", s.path.display(), s.error);
+    }
+    ds.write_with_fill(&a.output, Some(cfg.fill))
+        .with_context(|| format!("writing the grid dataset {}", a.output.display()))?;
+    let meta = ds.meta(Some(cfg.fill));
+    println!(
+        "{}: {} grids of {}x{} ({} clouds{}), {} positive, {} negative, {} groups; {} skipped; {:.2} s",
+        a.output.display(),
+        meta.count,
+        cfg.rows,
+        cfg.cols,
+        items.len() - skipped.len(),
+        if flips { " x 4 flips" } else { "" },
+        meta.positives,
+        meta.negatives,
+        meta.groups,
+        skipped.len(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(if skipped.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// Reads a grid written by `topograsp grid` (.csv, .json or .npy).
+fn read_grid_file(path: &Path, resolution_m: f64) -> Result<HeightGrid> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let name = path.display();
+    match ext.as_str() {
+        "csv" => {
+            let text =
+                std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
+            let mut cells = Vec::new();
+            let mut cols = 0;
+            let mut rows = 0;
+            for (n, line) in text.lines().enumerate() {
+                if line.trim().is_empty() {
+                    continue;
+                }
+                let vals: Vec<&str> = line.split(',').map(str::trim).collect();
+                if rows == 0 {
+                    cols = vals.len();
+                } else if vals.len() != cols {
+                    bail!(
+                        "{name}, line {}: {} values, expected {cols} like line 1",
+                        n + 1,
+                        vals.len()
+                    );
+                }
+                for (k, v) in vals.iter().enumerate() {
+                    let h: f32 = v.parse().map_err(|_| {
+                        anyhow::anyhow!(
+                            "{name}, line {}, value {}: {v:?} is not a number",
+                            n + 1,
+                            k + 1
+                        )
+                    })?;
+                    cells.push(h);
+                }
+                rows += 1;
+            }
+            if rows == 0 {
+                bail!("{name}: no grid rows (expected lines of comma-separated heights)");
+            }
+            Ok(HeightGrid {
+                rows,
+                cols,
+                resolution_m,
+                cells,
+            })
+        }
+        "json" => {
+            let text =
+                std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .with_context(|| format!("{name}: not JSON"))?;
+            let rows_v = v["cells"]
+                .as_array()
+                .with_context(|| format!("{name}: expected a \"cells\" array of rows"))?;
+            let mut cells = Vec::new();
+            let mut cols = 0;
+            for (i, r) in rows_v.iter().enumerate() {
+                let r = r
+                    .as_array()
+                    .with_context(|| format!("{name}: cells[{i}] is not an array"))?;
+                if i == 0 {
+                    cols = r.len();
+                } else if r.len() != cols {
+                    bail!("{name}: cells[{i}] has {} values, expected {cols}", r.len());
+                }
+                for (j, c) in r.iter().enumerate() {
+                    cells.push(match c {
+                        serde_json::Value::Null => f32::NAN,
+                        c => c.as_f64().with_context(|| {
+                            format!("{name}: cells[{i}][{j}] is not a number")
+                        })? as f32,
+                    });
+                }
+            }
+            let res = v["resolution_m"].as_f64().unwrap_or(resolution_m);
+            Ok(HeightGrid {
+                rows: rows_v.len(),
+                cols,
+                resolution_m: res,
+                cells,
+            })
+        }
+        "npy" => {
+            let arr = topograsp_io::npy::read::<f32>(path)?;
+            if arr.shape.len() != 2 {
+                bail!(
+                    "{name}: shape {:?}, expected a 2-D grid (rows, cols)",
+                    arr.shape
+                );
+            }
+            Ok(HeightGrid {
+                rows: arr.shape[0],
+                cols: arr.shape[1],
+                resolution_m,
+                cells: arr.data,
+            })
+        }
+        other => bail!(
+            "{name}: unknown extension {other:?} (expected a grid .csv/.json/.npy or a cloud .pcd/.ply)"
+        ),
+    }
+}
+
+/// The top view of a whole cloud: a grid around the middle of its x-y bounds.
+fn top_view(cloud: &Cloud, resolution_m: f64, name: &str) -> Result<HeightGrid> {
+    let (lo, hi) = cloud
+        .bounds()
+        .with_context(|| format!("{name}: the cloud has no point to show"))?;
+    let centre = [
+        (lo[0] as f64 + hi[0] as f64) / 2.0,
+        (lo[1] as f64 + hi[1] as f64) / 2.0,
+    ];
+    let extent = ((hi[0] - lo[0]).max(hi[1] - lo[1])) as f64;
+    let n = ((extent / resolution_m).ceil() as usize + 2).max(2);
+    if n > 2048 {
+        bail!(
+            "{name}: the cloud spans {extent:.2} m, {n} cells of {resolution_m} m per side (at most 2048): use a larger --resolution"
+        );
+    }
+    let cfg = GridConfig {
+        rows: n,
+        cols: n,
+        resolution_m,
+        fill: Fill::Nan,
+    };
+    let t = RigidTransform::translation([-centre[0], -centre[1], 0.0]);
+    Ok(build_grid_transformed(&cloud.points, &t, &cfg))
+}
+
+/// `topograsp show`.
+pub fn show(a: ShowArgs) -> Result<ExitCode> {
+    let ext = a
+        .input
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let name = a.input.display().to_string();
+    let (grid, title) = if ext == "pcd" || ext == "ply" {
+        let cloud = load_cloud(&a.input)?;
+        match a.frame.center {
+            Some(c) => {
+                let cfg = GridConfig {
+                    rows: a.size.unwrap_or(56),
+                    cols: a.size.unwrap_or(56),
+                    resolution_m: a.resolution,
+                    fill: Fill::Nan,
+                };
+                cfg.validate().context("--size / --resolution")?;
+                let frame = a.frame.frame(c)?;
+                let g = build_grid_transformed(&cloud.points, &frame.grasp_from_input(), &cfg);
+                (g, format!("{name} at {:.3},{:.3},{:.3}", c[0], c[1], c[2]))
+            }
+            None => {
+                if !(a.resolution.is_finite() && a.resolution > 0.0) {
+                    bail!("--resolution {}: expected metres > 0", a.resolution);
+                }
+                (
+                    top_view(&cloud, a.resolution, &name)?,
+                    format!("{name} (top view)"),
+                )
+            }
+        }
+    } else {
+        (read_grid_file(&a.input, a.resolution)?, name.clone())
+    };
+    let pic = height_map(
+        &grid,
+        &PictureOptions {
+            title,
+            cell_px: a.cell_px,
+        },
+    );
+    pic.write_png(&a.output)
+        .with_context(|| format!("writing {}", a.output.display()))?;
+    eprintln!(
+        "{}: {}x{} pixels, grid {}x{}",
+        a.output.display(),
+        pic.width,
+        pic.height,
+        grid.rows,
+        grid.cols
+    );
+    Ok(ExitCode::SUCCESS)
 }
