@@ -161,8 +161,8 @@ impl FeatureDef {
         }
     }
 
-    /// Checks the definition: regions inside the window, 1..=4 HAF regions, SHAF regions of equal
-    /// size that do not overlap, radii in range.
+    /// Checks the definition: regions inside the window with first <= last and finite weights,
+    /// 1..=4 HAF regions, radii in range.
     pub fn check(&self) -> Result<(), String> {
         match self {
             FeatureDef::Haf { regions } => {
@@ -180,29 +180,6 @@ impl FeatureDef {
                 for (k, r) in regions.iter().enumerate() {
                     r.check().map_err(|e| format!("region {}: {e}", k + 1))?;
                 }
-                let (h, w) = (regions[0].height(), regions[0].width());
-                for (k, r) in regions.iter().enumerate().skip(1) {
-                    if r.height() != h || r.width() != w {
-                        return Err(format!(
-                            "SHAF regions must be of equal size: region 1 is {h} x {w} cells, \
-                             region {} is {} x {}",
-                            k + 1,
-                            r.height(),
-                            r.width()
-                        ));
-                    }
-                }
-                for a in 0..3 {
-                    for b in a + 1..3 {
-                        if regions[a].overlaps(&regions[b]) {
-                            return Err(format!(
-                                "SHAF regions must be disjoint: regions {} and {} overlap",
-                                a + 1,
-                                b + 1
-                            ));
-                        }
-                    }
-                }
             }
             FeatureDef::Cf { radius }
             | FeatureDef::Dicf { radius }
@@ -214,6 +191,39 @@ impl FeatureDef {
                         self.family().name(),
                         range.start(),
                         range.end()
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks what the project's format demands of a SHAF beyond [`FeatureDef::check`]: its 3
+    /// regions are of equal size and disjoint (Fischinger's `Features.txt` has SHAFs that are
+    /// not, so this is not checked for that format). Other families pass.
+    pub fn check_shaf_shape(&self) -> Result<(), String> {
+        let FeatureDef::Shaf { regions } = self else {
+            return Ok(());
+        };
+        let (h, w) = (regions[0].height(), regions[0].width());
+        for (k, r) in regions.iter().enumerate().skip(1) {
+            if r.height() != h || r.width() != w {
+                return Err(format!(
+                    "SHAF regions must be of equal size: region 1 is {h} x {w} cells, \
+                     region {} is {} x {}",
+                    k + 1,
+                    r.height(),
+                    r.width()
+                ));
+            }
+        }
+        for a in 0..3 {
+            for b in a + 1..3 {
+                if regions[a].overlaps(&regions[b]) {
+                    return Err(format!(
+                        "SHAF regions must be disjoint: regions {} and {} overlap",
+                        a + 1,
+                        b + 1
                     ));
                 }
             }

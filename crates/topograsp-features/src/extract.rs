@@ -84,7 +84,8 @@ fn region_op(r: &crate::Region) -> RegionOp {
 }
 
 impl Program {
-    /// Compiles checked definitions. `strict_shaf` = haf_grasping's SHAF rule (GDiff > 0).
+    /// Compiles checked definitions. `strict_shaf` = haf_grasping's mode: SHAF rule GDiff > 0
+    /// and a HAF's 4th region ignored.
     pub(crate) fn compile(features: &[NamedFeature], strict_shaf: bool) -> Program {
         let mut instrs = Vec::with_capacity(features.len());
         let mut regions = Vec::new();
@@ -95,7 +96,13 @@ impl Program {
                 FeatureDef::Haf { regions: rs } => {
                     needs_table = true;
                     let start = regions.len() as u32;
-                    regions.extend(rs.iter().map(region_op));
+                    // haf_grasping never stores a 4th weight: in its mode a 4th region is ignored.
+                    let n = if strict_shaf {
+                        rs.len().min(3)
+                    } else {
+                        rs.len()
+                    };
+                    regions.extend(rs[..n].iter().map(region_op));
                     Instr::Haf {
                         start,
                         end: regions.len() as u32,

@@ -426,6 +426,7 @@ mod tests {
         assert_eq!(s.len(), 21);
         for f in &s {
             f.def.check().unwrap();
+            f.def.check_shaf_shape().unwrap();
         }
     }
 

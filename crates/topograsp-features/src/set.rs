@@ -371,10 +371,10 @@ fn check_cells(grid: &HeightGrid) -> Result<()> {
 }
 
 /// The features of one built-in name (`haf`, `shaf`, `cf`, `dicf`, `bcf`; not `all`).
-pub fn builtin(name: &str, compat: bool) -> Result<Vec<NamedFeature>> {
+pub fn builtin(name: &str) -> Result<Vec<NamedFeature>> {
     Ok(match name {
-        "haf" => parse_toml_defs(BUILTIN_HAF_TOML, "built-in haf.toml", compat)?,
-        "shaf" => parse_toml_defs(BUILTIN_SHAF_TOML, "built-in shaf.toml", compat)?,
+        "haf" => parse_toml_defs(BUILTIN_HAF_TOML, "built-in haf.toml")?,
+        "shaf" => parse_toml_defs(BUILTIN_SHAF_TOML, "built-in shaf.toml")?,
         "cf" => circle_family(Family::Cf),
         "dicf" => circle_family(Family::Dicf),
         "bcf" => circle_family(Family::Bcf),
@@ -398,7 +398,7 @@ pub fn read_definitions(path: &Path, opts: &SpecOptions) -> Result<Vec<NamedFeat
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
     if is_toml {
-        parse_toml_defs(&text, &origin, opts.haf_grasping_compat)
+        parse_toml_defs(&text, &origin)
     } else {
         let stem = path
             .file_stem()
@@ -462,12 +462,10 @@ pub fn parse_spec(spec: &str, opts: &SpecOptions) -> Result<FeatureSet> {
         match part {
             "all" => {
                 for n in ["haf", "shaf", "cf", "dicf", "bcf"] {
-                    features.extend(builtin(n, opts.haf_grasping_compat)?);
+                    features.extend(builtin(n)?);
                 }
             }
-            "haf" | "shaf" | "cf" | "dicf" | "bcf" => {
-                features.extend(builtin(part, opts.haf_grasping_compat)?)
-            }
+            "haf" | "shaf" | "cf" | "dicf" | "bcf" => features.extend(builtin(part)?),
             _ => {
                 let p = Path::new(part);
                 if p.is_dir() {

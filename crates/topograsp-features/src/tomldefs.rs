@@ -64,9 +64,9 @@ fn line_of(text: &str, byte: usize) -> usize {
         + 1
 }
 
-/// Parses a definition text in the TOML format. `origin` names the file in errors. When
-/// `compat` is set, a HAF's 4th region is dropped, as haf_grasping would evaluate it.
-pub fn parse_toml_defs(text: &str, origin: &str, compat: bool) -> Result<Vec<NamedFeature>> {
+/// Parses a definition text in the TOML format. `origin` names the file in errors. (The
+/// haf_grasping mode's dropping of a 4th HAF region happens when the set is compiled.)
+pub fn parse_toml_defs(text: &str, origin: &str) -> Result<Vec<NamedFeature>> {
     let raw: RawFile = toml::from_str(text).map_err(|e| {
         let place = match e.span() {
             Some(span) => format!("{origin}:{}", line_of(text, span.start)),
@@ -142,9 +142,6 @@ pub fn parse_toml_defs(text: &str, origin: &str, compat: bool) -> Result<Vec<Nam
                     ));
                 }
                 if family == Family::Haf {
-                    if compat && regions.len() == 4 {
-                        regions.truncate(3);
-                    }
                     FeatureDef::Haf { regions }
                 } else {
                     if regions.len() != 3 {
@@ -183,6 +180,7 @@ pub fn parse_toml_defs(text: &str, origin: &str, compat: bool) -> Result<Vec<Nam
             }
         };
         def.check().map_err(wrap)?;
+        def.check_shaf_shape().map_err(wrap)?;
         out.push(NamedFeature { name: f.name, def });
     }
     Ok(out)
@@ -264,35 +262,29 @@ mod tests {
         });
         feats.extend(circle_family(Family::Dicf));
         let text = to_toml(&feats, "test \"set\"");
-        assert_eq!(parse_toml_defs(&text, "t.toml", false).unwrap(), feats);
+        assert_eq!(parse_toml_defs(&text, "t.toml").unwrap(), feats);
 
         let bad = text.replace(
             "rows = [2, 11], cols = [8, 9]",
             "rows = [2, 11], cols = [8, 10]",
         );
-        let e = parse_toml_defs(&bad, "t.toml", false)
-            .unwrap_err()
-            .to_string();
+        let e = parse_toml_defs(&bad, "t.toml").unwrap_err().to_string();
         assert_eq!(
             e,
             "t.toml:13: feature 2 (\"s1\"): SHAF regions must be of equal size: region 1 is \
              10 x 2 cells, region 3 is 10 x 3"
         );
         let bad = text.replace("radius = 6", "radius = 7");
-        let e = parse_toml_defs(&bad, "t.toml", false)
-            .unwrap_err()
-            .to_string();
+        let e = parse_toml_defs(&bad, "t.toml").unwrap_err().to_string();
         assert!(
             e.ends_with("dicf radius 7 is out of range (expected 1..=6)"),
             "{e}"
         );
         assert!(e.starts_with("t.toml:"), "{e}");
         let bad = text.replace("cols = [0, 4]", "cols = [0, 14]");
-        let e = parse_toml_defs(&bad, "t.toml", false)
-            .unwrap_err()
-            .to_string();
+        let e = parse_toml_defs(&bad, "t.toml").unwrap_err().to_string();
         assert!(e.starts_with("t.toml:5: feature 1 (\"h1\"): region 1: region rows 5..8 columns 0..14 lies outside"), "{e}");
-        let e = parse_toml_defs("version = 1\n[[feature]]\nname = 3\n", "u.toml", false)
+        let e = parse_toml_defs("version = 1\n[[feature]]\nname = 3\n", "u.toml")
             .unwrap_err()
             .to_string();
         assert!(
