@@ -917,13 +917,13 @@ fn results_stage(
         Ok(dir) => {
             let a: ResultArtifact = read_json(&dir.join("result.json"), "results")?;
             ctx.event("results", &r.id, &key, CacheStatus::Reused);
-            return Ok((a.run, a.correct));
+            Ok((a.run, a.correct))
         }
         Err(status) => {
             let test_all = read_features(&ctx.cache, tk, &format!("{test_role}/{}", set.name))?;
             let n_total = test_all.n_rows();
             // pooled over folds, in test-row order
-            let mut scores = vec![f64::NAN; if separate { n_total } else { n_total }];
+            let mut scores = vec![f64::NAN; n_total];
             let mut scored = vec![false; n_total];
             let mut per_fold = Vec::new();
             let mut build_seconds = 0.0;

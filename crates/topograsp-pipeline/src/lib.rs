@@ -1,10 +1,8 @@
 //! The staged, cached, resumable grasp-evaluation experiment and its reports.
 
-#[cfg(feature = "wip")]
 pub mod adapters;
 pub mod cache;
 pub mod config;
-#[cfg(feature = "wip")]
 pub mod engine;
 pub mod error;
 pub mod report;

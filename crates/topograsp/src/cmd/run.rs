@@ -1,22 +1,201 @@
-//! `topograsp init`, `run`, `demo`.
+//! `topograsp init`, `run`, `demo`: experiment files and the staged, cached experiment.
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Mutex;
+
+use anyhow::{bail, Context, Result};
+use indicatif::ProgressBar;
+use topograsp_pipeline::config::EXAMPLE;
+use topograsp_pipeline::engine::{self, Entry, Progress};
+use topograsp_pipeline::results::{CacheStatus, Results};
+use topograsp_pipeline::Experiment;
 
 /// Arguments of `topograsp init`.
 #[derive(Debug, clap::Args)]
-pub struct InitArgs {}
+pub struct InitArgs {
+    /// Write the example experiment to FILE instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Overwrite FILE if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
 /// Arguments of `topograsp run`.
 #[derive(Debug, clap::Args)]
-pub struct RunArgs {}
+pub struct RunArgs {
+    /// The experiment file (TOML; `topograsp init` writes a commented example).
+    experiment: PathBuf,
+    /// Where to start: `pcd` (from point clouds: every stage, reusing valid cached artifacts),
+    /// `grids` (from the grid datasets saved by the last run; clouds are not read), `features`
+    /// (from its saved feature matrices), `model` (test its saved models on the saved test set).
+    #[arg(long, value_name = "STAGE", default_value = "pcd", value_parser = parse_from)]
+    from: Entry,
+    /// Output folder, overriding the experiment's `output`.
+    #[arg(short, long, value_name = "DIR")]
+    output: Option<PathBuf>,
+}
+
 /// Arguments of `topograsp demo`.
 #[derive(Debug, clap::Args)]
-pub struct DemoArgs {}
+pub struct DemoArgs {
+    /// Output folder (the generated data, cache, results and report.html).
+    #[arg(short, long, value_name = "DIR", default_value = "topograsp-demo")]
+    output: PathBuf,
+    /// The same matrix on the `small` preset (a few hundred scenes; seconds, not minutes).
+    #[arg(long)]
+    quick: bool,
+}
 
-pub fn init(_: InitArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp init` is not built yet")
+fn parse_from(s: &str) -> std::result::Result<Entry, String> {
+    Entry::parse(s).ok_or_else(|| format!("{s:?} is not one of pcd, grids, features, model"))
 }
-pub fn run(_: RunArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp run` is not built yet")
+
+pub fn init(a: InitArgs) -> Result<ExitCode> {
+    match a.output {
+        None => {
+            std::io::stdout().write_all(EXAMPLE.as_bytes())?;
+        }
+        Some(p) => {
+            if p.exists() && !a.force {
+                bail!("{} exists; use --force to overwrite it", p.display());
+            }
+            topograsp_io::write_bytes_atomic(&p, EXAMPLE.as_bytes())
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            eprintln!(
+                "wrote {}; edit it, then: topograsp run {}",
+                p.display(),
+                p.display()
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
-pub fn demo(_: DemoArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp demo` is not built yet")
+
+/// Progress bars on stderr, one per stage (hidden when stderr is not a terminal).
+struct Bars {
+    bar: Mutex<Option<ProgressBar>>,
+}
+
+impl Progress for Bars {
+    fn stage(&self, name: &str, total: u64) {
+        let mut b = self.bar.lock().expect("bar lock");
+        if let Some(old) = b.take() {
+            old.finish_and_clear();
+        }
+        *b = Some(super::common::progress(total, name));
+    }
+    fn tick(&self, n: u64) {
+        if let Some(b) = self.bar.lock().expect("bar lock").as_ref() {
+            b.inc(n);
+        }
+    }
+    fn stage_done(&self) {
+        if let Some(b) = self.bar.lock().expect("bar lock").take() {
+            b.finish_and_clear();
+        }
+    }
+    fn warn(&self, message: &str) {
+        match self.bar.lock().expect("bar lock").as_ref() {
+            Some(b) => b.suspend(|| eprintln!("warning: {message}")),
+            None => eprintln!("warning: {message}"),
+        }
+    }
+}
+
+fn execute(exp: &Experiment, from: Entry) -> Result<ExitCode> {
+    let bars = Bars {
+        bar: Mutex::new(None),
+    };
+    let results = engine::run(exp, from, &bars)?;
+    print_cache_summary(&results);
+    let mut out = std::io::stdout().lock();
+    out.write_all(results.summary_table().as_bytes())?;
+    let dir = &exp.output;
+    writeln!(out, "report:  {}", dir.join("report.html").display())?;
+    writeln!(out, "results: {}", dir.join("results.json").display())?;
+    writeln!(out, "         {}", dir.join("results.csv").display())?;
+    let skipped = results.train.skipped + results.test.as_ref().map_or(0, |t| t.skipped);
+    if skipped > 0 {
+        eprintln!(
+            "{skipped} point cloud(s) could not be read and were skipped (see the warnings above)"
+        );
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One stderr line per stage: how many artifacts were reused, computed, recomputed or loaded.
+fn print_cache_summary(r: &Results) {
+    let mut stages: Vec<&str> = Vec::new();
+    for e in &r.cache {
+        if !stages.contains(&e.stage.as_str()) {
+            stages.push(&e.stage);
+        }
+    }
+    for s in stages {
+        let parts: Vec<String> = [
+            CacheStatus::Reused,
+            CacheStatus::Computed,
+            CacheStatus::Recomputed,
+            CacheStatus::Loaded,
+        ]
+        .iter()
+        .filter_map(|st| {
+            let n = r
+                .cache
+                .iter()
+                .filter(|e| e.stage == s && e.status == *st)
+                .count();
+            (n > 0).then(|| format!("{n} {}", st.as_str()))
+        })
+        .collect();
+        eprintln!("{s:>9}: {}", parts.join(", "));
+    }
+    eprintln!("{:>9}: {:.1} s", "total", r.total_seconds);
+}
+
+pub fn run(a: RunArgs) -> Result<ExitCode> {
+    let mut exp = Experiment::read(&a.experiment)?;
+    if let Some(o) = a.output {
+        exp.output = o;
+    }
+    execute(&exp, a.from)
+}
+
+/// The demo's experiment: the thesis's matrix on a synth preset, output in the file's folder.
+pub fn demo_experiment(quick: bool) -> String {
+    let preset = if quick { "small" } else { "thesis" };
+    let body = EXAMPLE
+        .replace(
+            "synth = { preset = \"small\", seed = 7 }",
+            &format!("synth = {{ preset = \"{preset}\", seed = 7 }}"),
+        )
+        .replace("output = \"topograsp-out\"", "output = \".\"");
+    format!(
+        "# Written by `topograsp demo{}`; rerun with `topograsp run <this file>`.\n{body}",
+        if quick { " --quick" } else { "" }
+    )
+}
+
+pub fn demo(a: DemoArgs) -> Result<ExitCode> {
+    let dir = a.output;
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let file = dir.join("experiment.toml");
+    let text = demo_experiment(a.quick);
+    topograsp_io::write_bytes_atomic(&file, text.as_bytes())
+        .with_context(|| format!("cannot write {}", file.display()))?;
+    eprintln!(
+        "demo: the thesis's matrix (6 feature sets x 6 learners) on the {} preset, in {}",
+        if a.quick { "small" } else { "thesis" },
+        dir.display()
+    );
+    let exp = Experiment::read(&file)?;
+    let code = execute(&exp, Entry::Pcd)?;
+    eprintln!(
+        "open {} in a browser",
+        Path::new(&dir).join("report.html").display()
+    );
+    Ok(code)
 }
