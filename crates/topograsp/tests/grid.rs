@@ -466,3 +466,70 @@ fn grid_equals_haf_graspings_rules_on_the_shared_clouds() {
         assert!(occupied > 20, "{}: only {occupied} cells", file.display());
     }
 }
+
+#[test]
+fn grids_reads_a_synth_manifest_with_each_scenes_camera_and_chunk() {
+    use topograsp_cloud::frames::CameraPose;
+    use topograsp_synth::manifest::{Manifest, SceneRecord};
+    let dir = tempfile::tempdir().unwrap();
+    let split = dir.path().join("train");
+    std::fs::create_dir_all(split.join("positive")).unwrap();
+    std::fs::create_dir_all(split.join("negative")).unwrap();
+    let mut scenes = Vec::new();
+    for (k, (label, chunk, dz)) in [(1i8, 2u8, 1.0f64), (-1, 5, 0.5), (1, 2, 2.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let sub = if label > 0 { "positive" } else { "negative" };
+        let file = format!("{sub}/scene_{k:05}.pcd");
+        // The camera sits dz above the table origin, axes aligned: table z = camera z - dz.
+        let c = Cloud::from_points(vec![[0.125, -0.375, dz as f32 + 0.25]]);
+        write_pcd(&split.join(&file), &c, PcdEncoding::BinaryCompressed).unwrap();
+        scenes.push(SceneRecord {
+            index: k as u64,
+            file,
+            label,
+            chunk,
+            camera: CameraPose {
+                translation_m: [0.0, 0.0, dz],
+                ..CameraPose::default()
+            },
+            cause: if label > 0 {
+                "graspable".into()
+            } else {
+                "too_wide".into()
+            },
+            centre_object: None,
+            width_m: None,
+            depth_m: None,
+            points: 1,
+            objects: Vec::new(),
+        });
+    }
+    Manifest::new(1, "train", Default::default(), scenes)
+        .write(&split)
+        .unwrap();
+    let out = dir.path().join("grids");
+    topograsp()
+        .args([
+            "grids",
+            "--dataset",
+            split.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .args(["--size", "4", "--resolution", "0.25", "--augment", "flips"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "12 grids of 4x4 (3 clouds x 4 flips), 8 positive, 4 negative, 2 groups; 0 skipped",
+        ));
+    let ds = topograsp_grid::dataset::GridDataset::read(&out).unwrap();
+    assert_eq!(ds.groups, vec![2, 2, 2, 2, 5, 5, 5, 5, 2, 2, 2, 2]);
+    assert_eq!(ds.labels[4], -1);
+    for k in [0, 4, 8] {
+        // (0.125, -0.375) -> row 2, column 0; table height 0.25 m whatever the camera height.
+        assert!((ds.grid(k).get(2, 0) - 0.25).abs() < 1e-6, "{k}");
+    }
+    assert!(ds.sources[4].ends_with("negative/scene_00001.pcd"));
+}
