@@ -381,6 +381,79 @@ fn every_protocol_runs_from_the_cli() {
     assert_eq!(v["protocol"], "leave-one-chunk-out");
     assert_eq!(v["folds"].as_array().unwrap().len(), 5);
     assert_eq!(tested_rows(&v), 40);
+    // Without a file, group ids are the chunks (as `grids --dataset` stores synth chunks):
+    // a sidecar gives each row the group (i % 5) + 1.
+    let sidecar = serde_json::json!({
+        "format": "topograsp-feature-meta",
+        "version": 1,
+        "n_rows": 40,
+        "feature_names": ["a", "b"],
+        "labels": TRAIN.concat().lines().map(|l| if l.starts_with('+') { 1 } else { -1 }).collect::<Vec<i8>>(),
+        "groups": (0..40).map(|i| i % 5 + 1).collect::<Vec<u64>>(),
+        "sources": vec![""; 40],
+    });
+    let grouped = f.dir.path().join("grouped.svm");
+    std::fs::copy(&f.train, &grouped).unwrap();
+    std::fs::write(
+        f.dir.path().join("grouped.svm.meta.json"),
+        sidecar.to_string(),
+    )
+    .unwrap();
+    let out = tg()
+        .args([
+            "cv",
+            "--features",
+            p(&grouped),
+            "--learner",
+            "tree",
+            "--format",
+            "json",
+            "--chunks",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let by_groups = json_of(&out);
+    assert_eq!(untimed(&by_groups), untimed(&v));
+    // Grouped folds on those 5 groups: 5 folds of 8 rows each.
+    let out = tg()
+        .args([
+            "cv",
+            "--features",
+            p(&grouped),
+            "--learner",
+            "tree",
+            "--format",
+            "json",
+            "--folds",
+            "5",
+            "--grouped",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let g = json_of(&out);
+    assert!(g["folds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|f| f["n_test"] == 8));
+    // Without a sidecar every row is its own group: too many to be chunks.
+    tg().args([
+        "cv",
+        "--features",
+        p(&f.train),
+        "--learner",
+        "knn",
+        "--chunks",
+    ])
+    .assert()
+    .code(2)
+    .stderr(predicate::str::contains("40 distinct group ids"));
     // Text output reports mean and population std.
     tg().args([
         "cv",

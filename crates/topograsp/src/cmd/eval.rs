@@ -166,10 +166,12 @@ pub struct CvArgs {
     /// split; group ids come from the feature file's sidecar.
     #[arg(long)]
     pub grouped: bool,
-    /// Leave-one-chunk-out: one fold per chunk. FILE is a synth `manifest.json` (each row's
-    /// chunk is that of the scene its source names) or a text file of one chunk id per row.
+    /// Leave-one-chunk-out: one fold per chunk (the thesis's 5 disjoint chunks). Without FILE
+    /// the chunk of a row is its group id (what `topograsp grids --dataset` stores for synth
+    /// scenes: the chunk 1-5); FILE is a synth `manifest.json` (each row's chunk is that of the
+    /// scene its source names) or a text file of one chunk id per row.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["folds", "test_portion", "grouped"])]
-    pub chunks: Option<PathBuf>,
+    pub chunks: Option<Option<PathBuf>>,
     /// Seed of the splits.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -469,8 +471,23 @@ fn run_split(
 }
 
 /// Chunk id per row from `--chunks FILE`.
-fn read_chunks(path: &Path, file: &FeatureFile) -> Result<Vec<u8>> {
+fn read_chunks(path: Option<&Path>, file: &FeatureFile) -> Result<Vec<u8>> {
     let n = file.dataset.n_rows();
+    let Some(path) = path else {
+        let groups = &file.dataset.groups;
+        let mut distinct: Vec<u64> = groups.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() > 20 || distinct.last().is_some_and(|&g| g > 255) {
+            bail!(
+                "--chunks without a file uses the group ids as chunks, but the feature file has {} \
+                 distinct group ids (up to {}): they are not chunk ids; give --chunks FILE",
+                distinct.len(),
+                distinct.last().copied().unwrap_or(0)
+            );
+        }
+        return Ok(groups.iter().map(|&g| g as u8).collect());
+    };
     let is_json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"))
@@ -535,7 +552,7 @@ pub fn cv(a: CvArgs) -> Result<ExitCode> {
     let labels = data.labels();
     let groups = &data.groups;
     let (splits, protocol): (Vec<Split>, String) = if let Some(path) = &a.chunks {
-        let chunks = read_chunks(path, &file)?;
+        let chunks = read_chunks(path.as_deref(), &file)?;
         (
             split::leave_one_chunk_out(&chunks)?,
             "leave-one-chunk-out".to_string(),
