@@ -124,13 +124,19 @@ def try_thesis_features(args, work):
     """Makes the `thesis` preset with topograsp; returns (train, test) svmlight paths or None."""
     tg = topograsp_bin(args)
     synth = os.path.join(work, "synth")
-    steps = []
+    done = (os.path.join(work, "train.svm"), os.path.join(work, "test.svm"))
+    if all(os.path.exists(p) for p in done) and not args.regenerate:
+        print(f"reusing {done[0]} and {done[1]} (--regenerate to make them again)", file=sys.stderr)
+        return done
+    if os.path.exists(synth):
+        shutil.rmtree(synth)
+    steps = [[tg, "synth", "--preset", "thesis", "--seed", str(args.seed), "-o", synth]]
     for part in ["train", "test"]:
-        steps.append([tg, "grids", "--synth", os.path.join(synth, part), "-o",
-                      os.path.join(work, f"grids-{part}")])
-        steps.append([tg, "features", "extract", "all", "--grids", os.path.join(work, f"grids-{part}"),
+        grids = os.path.join(work, f"grids-{part}")
+        steps.append([tg, "grids", "--dataset", os.path.join(synth, part), "-o", grids,
+                      "--augment", "flips"])
+        steps.append([tg, "features", "extract", "--defs", "all", "--grids", grids,
                       "-o", os.path.join(work, f"{part}.svm")])
-    steps.insert(0, [tg, "synth", "--preset", "thesis", "--seed", str(args.seed), "-o", synth])
     for cmd in steps:
         print("+", " ".join(cmd), file=sys.stderr)
         r = subprocess.run(cmd, capture_output=True, text=True)
@@ -146,7 +152,7 @@ def make_classification_files(work, seed):
                                n_redundant=60, n_clusters_per_class=4, flip_y=0.05,
                                class_sep=1.0, random_state=seed)
     y = 2 * y - 1
-    paths = (os.path.join(work, "train.svm"), os.path.join(work, "test.svm"))
+    paths = (os.path.join(work, "mc-train.svm"), os.path.join(work, "mc-test.svm"))
     dump_svmlight_file(x[:11476], y[:11476], paths[0], zero_based=False)
     dump_svmlight_file(x[11476:], y[11476:], paths[1], zero_based=False)
     return paths
@@ -244,6 +250,8 @@ def main():
                     help="the topograsp binary (default: target/release/topograsp)")
     ap.add_argument("--learners", help="comma-separated topograsp learner names (default: all)")
     ap.add_argument("--seed", type=int, default=0, help="seed for data and seeded learners")
+    ap.add_argument("--regenerate", action="store_true",
+                    help="make the thesis-preset features again even if bench/out/compare has them")
     ap.add_argument("--no-thesis", action="store_true",
                     help="skip trying the thesis preset; use make_classification")
     ap.add_argument("--metrics-reference", action="store_true",
