@@ -137,7 +137,12 @@ impl Learner for ForestParams {
                 } else {
                     w.fill(1.0);
                 }
-                tree::build(&pre, &w, &self.tree, &mut rng, false)
+                // Few features per split: sort per node (cheaper than partitioning all).
+                if self.tree.max_features.resolve(data.n_features()) * 8 < data.n_features() {
+                    tree::build_sampled(&pre, &w, &self.tree, &mut rng)
+                } else {
+                    tree::build(&pre, &w, &self.tree, &mut rng, false)
+                }
             })
             .collect();
         Ok(ForestModel {

@@ -253,6 +253,8 @@ impl Best {
 
 /// Query rows per block of the brute-force product.
 const QUERY_BLOCK: usize = 128;
+/// Training rows per block of the brute-force product (keeps the block of products in cache).
+const TRAIN_BLOCK: usize = 2048;
 
 impl KnnModel {
     /// Number of neighbours that vote.
@@ -288,6 +290,7 @@ impl KnnModel {
     fn brute(&self, x: MatRef<'_>) -> Vec<Vec<(f64, u32)>> {
         let d = self.n_features;
         let n_t = self.y.len();
+        let k = self.k;
         // Centre on the training mean: distances are unchanged and the norms (hence the
         // rounding-error bound of the f32 product) are smaller.
         let mut mean = vec![0.0f64; d];
@@ -305,7 +308,7 @@ impl KnnModel {
             return (0..x.n_rows())
                 .into_par_iter()
                 .map(|q| {
-                    let mut best = Best::new(self.k);
+                    let mut best = Best::new(k);
                     for (j, t) in self.x.chunks_exact(d).enumerate() {
                         best.offer(sq_dist(x.row(q), t), j as u32);
                     }
@@ -313,23 +316,27 @@ impl KnnModel {
                 })
                 .collect();
         }
-        let t32: Vec<f32> = self
-            .x
-            .chunks_exact(d)
-            .flat_map(|row| row.iter().zip(&mean).map(|(v, m)| (v - m) as f32))
-            .collect();
-        let t_norm2: Vec<f64> = t32
-            .chunks_exact(d)
-            .map(|r| r.iter().map(|&v| (v as f64) * (v as f64)).sum())
-            .collect();
-        let t_norm: Vec<f64> = t_norm2.iter().map(|v| v.sqrt()).collect();
-        // |f32 dot - exact dot of the f64 rows| <= C * |q| * |t| with C covering the conversion
-        // of both operands (2u + u^2 each product) and any summation order of d products
-        // (gamma_d = d u / (1 - d u)); doubled for safety, plus a term for the f64 arithmetic.
+        // The centred training rows in f32, transposed (d x n_t, row-major) so that the
+        // product's packing reads contiguous memory.
+        let mut bt = vec![0.0f32; d * n_t];
+        let mut t_norm2 = vec![0.0f64; n_t];
+        for (j, row) in self.x.chunks_exact(d).enumerate() {
+            let mut s = 0.0f64;
+            for c in 0..d {
+                let v = (row[c] - mean[c]) as f32;
+                bt[c * n_t + j] = v;
+                s += (v as f64) * (v as f64);
+            }
+            t_norm2[j] = s;
+        }
+        let max_t_norm = t_norm2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
+        // Error bound of the approximate squared distance ||q32||^2 + ||t32||^2 - 2 g:
+        // rounding q and t to f32 moves the distance by at most 2u(|q| + |t|)^2, and the f32
+        // dot product g (any summation order, FMA or not) errs by at most gamma_d |q| |t|,
+        // counted twice; the whole bound is doubled for safety.
         let u = f32::EPSILON as f64 / 2.0;
-        let du = (d as f64 + 3.0) * u;
-        let c_dot = 2.0 * du / (1.0 - du);
-        let k = self.k;
+        let du = (d as f64 + 2.0) * u;
+        let gamma = du / (1.0 - du);
         let n_q = x.n_rows();
         let blocks: Vec<usize> = (0..n_q).step_by(QUERY_BLOCK).collect();
         let per_block: Vec<Vec<Vec<(f64, u32)>>> = blocks
@@ -337,71 +344,85 @@ impl KnnModel {
             .map(|&start| {
                 let m = QUERY_BLOCK.min(n_q - start);
                 let mut q32 = vec![0.0f32; m * d];
+                let mut margin = vec![0.0f64; m];
                 for r in 0..m {
                     let row = x.row(start + r);
+                    let mut qn2 = 0.0f64;
                     for c in 0..d {
-                        let v = row[c] - mean[c];
-                        q32[r * d + c] = v as f32;
+                        let v = (row[c] - mean[c]) as f32;
+                        q32[r * d + c] = v;
+                        qn2 += (v as f64) * (v as f64);
                     }
+                    let (qn, tn) = (qn2.sqrt() * (1.0 + 1e-6), max_t_norm * (1.0 + 1e-6));
+                    let e = 2.0 * (2.0 * gamma * qn * tn + 2.0 * u * (qn + tn) * (qn + tn))
+                        + 1e-9 * (qn2 + tn * tn);
+                    // Candidates lie within twice the bound of the k-th approximate distance.
+                    margin[r] = 2.0 * e;
                 }
-                let mut g = vec![0.0f32; m * n_t];
-                // SAFETY: the slices hold m*d, n_t*d and m*n_t elements laid out with the
-                // strides given (A row-major m x d; B = T^T, d x n_t, from row-major T; C
-                // row-major m x n_t), so every access is in bounds.
-                unsafe {
-                    matrixmultiply::sgemm(
-                        m,
-                        d,
-                        n_t,
-                        1.0,
-                        q32.as_ptr(),
-                        d as isize,
-                        1,
-                        t32.as_ptr(),
-                        1,
-                        d as isize,
-                        0.0,
-                        g.as_mut_ptr(),
-                        n_t as isize,
-                        1,
-                    );
+                // Per query: the k smallest approximate values so far and every candidate.
+                let mut kth: Vec<Vec<f64>> = vec![Vec::with_capacity(k + 1); m];
+                let mut cand: Vec<Vec<(f64, u32)>> = vec![Vec::new(); m];
+                let mut g = vec![0.0f32; m * TRAIN_BLOCK.min(n_t)];
+                for c0 in (0..n_t).step_by(TRAIN_BLOCK) {
+                    let nc = TRAIN_BLOCK.min(n_t - c0);
+                    // SAFETY: q32 holds m x d (row-major), bt holds d x n_t (row-major) of
+                    // which columns c0..c0+nc are read, g holds at least m x nc (row-major,
+                    // row stride nc), so every access of the product is in bounds.
+                    unsafe {
+                        matrixmultiply::sgemm(
+                            m,
+                            d,
+                            nc,
+                            1.0,
+                            q32.as_ptr(),
+                            d as isize,
+                            1,
+                            bt.as_ptr().add(c0),
+                            n_t as isize,
+                            1,
+                            0.0,
+                            g.as_mut_ptr(),
+                            nc as isize,
+                            1,
+                        );
+                    }
+                    for r in 0..m {
+                        let top = &mut kth[r];
+                        let cands = &mut cand[r];
+                        let grow = &g[r * nc..(r + 1) * nc];
+                        let mut limit = if top.len() == k {
+                            top[k - 1]
+                        } else {
+                            f64::INFINITY
+                        };
+                        for (jj, &gv) in grow.iter().enumerate() {
+                            let j = c0 + jj;
+                            // ||q||^2 is the same for every j: left out.
+                            let a = t_norm2[j] - 2.0 * gv as f64;
+                            if a <= limit + margin[r] {
+                                cands.push((a, j as u32));
+                                if a < limit || top.len() < k {
+                                    let p = top.partition_point(|&v| v <= a);
+                                    top.insert(p, a);
+                                    top.truncate(k);
+                                    if top.len() == k {
+                                        limit = top[k - 1];
+                                    }
+                                }
+                            }
+                        }
+                    }
                 }
                 let mut out = Vec::with_capacity(m);
-                let mut cand: Vec<u32> = Vec::new();
-                let mut uppers: Vec<f64> = Vec::with_capacity(k + 1);
                 for r in 0..m {
-                    let qrow32 = &q32[r * d..(r + 1) * d];
-                    let qn2: f64 = qrow32.iter().map(|&v| (v as f64) * (v as f64)).sum();
-                    let qn = qn2.sqrt();
-                    let grow = &g[r * n_t..(r + 1) * n_t];
-                    // Pass 1: the k-th smallest upper bound.
-                    uppers.clear();
-                    let approx = |j: usize| qn2 + t_norm2[j] - 2.0 * grow[j] as f64;
-                    let err = |j: usize| 2.0 * c_dot * qn * t_norm[j] + 1e-12 * (qn2 + t_norm2[j]);
-                    for j in 0..n_t {
-                        let up = approx(j) + err(j);
-                        if uppers.len() < k {
-                            let p = uppers.partition_point(|&v| v < up);
-                            uppers.insert(p, up);
-                        } else if up < uppers[k - 1] {
-                            uppers.pop();
-                            let p = uppers.partition_point(|&v| v < up);
-                            uppers.insert(p, up);
-                        }
-                    }
-                    let tau = uppers[k - 1];
-                    // Pass 2: every row that may be among the k nearest, rechecked exactly.
-                    cand.clear();
-                    for j in 0..n_t {
-                        if approx(j) - err(j) <= tau {
-                            cand.push(j as u32);
-                        }
-                    }
+                    let limit = kth[r][k - 1] + margin[r];
                     let qrow = x.row(start + r);
                     let mut best = Best::new(k);
-                    for &j in &cand {
-                        let j = j as usize;
-                        best.offer(sq_dist(qrow, &self.x[j * d..(j + 1) * d]), j as u32);
+                    for &(a, j) in &cand[r] {
+                        if a <= limit {
+                            let j = j as usize;
+                            best.offer(sq_dist(qrow, &self.x[j * d..(j + 1) * d]), j as u32);
+                        }
                     }
                     out.push(best.items);
                 }

@@ -425,6 +425,8 @@ pub(crate) struct Presorted {
     d: usize,
     /// `d * n` entries, feature-major.
     entries: Vec<Entry>,
+    /// `rank[f * n + i]`: position of row `i` in feature `f`'s sorted entries.
+    rank: Vec<u32>,
     /// +1 / -1 per row.
     y: Vec<i8>,
 }
@@ -446,10 +448,19 @@ impl Presorted {
                 }
                 col.sort_unstable_by(|a, b| a.v.total_cmp(&b.v).then(a.i.cmp(&b.i)));
             });
+        let mut rank = vec![0u32; n * d];
+        rank.par_chunks_mut(n.max(1))
+            .zip(entries.par_chunks(n.max(1)))
+            .for_each(|(r, col)| {
+                for (pos, e) in col.iter().enumerate() {
+                    r[e.i as usize] = pos as u32;
+                }
+            });
         Self {
             n,
             d,
             entries,
+            rank,
             y: data.labels().to_vec(),
         }
     }
@@ -513,11 +524,9 @@ fn best_split_of(
     for p in 1..n {
         let e = seg[p - 1];
         let wi = w[e.i as usize];
-        if y[e.i as usize] > 0 {
-            lp += wi;
-        } else {
-            ln += wi;
-        }
+        let pos = f64::from(u8::from(y[e.i as usize] > 0));
+        lp += wi * pos;
+        ln += wi - wi * pos;
         let (a, b) = (e.v as f64, seg[p].v as f64);
         if b <= a + FEATURE_THRESHOLD {
             continue;
@@ -710,6 +719,130 @@ pub(crate) fn build(
     }
 }
 
+/// Grows one tree like [`build`] (same random draws, same splits, the same tree) but without
+/// presorted per-node lists: each node sorts only the features it examines (from the global
+/// ranks), which is cheaper when `max_features` is much smaller than the feature count (forests).
+pub(crate) fn build_sampled(
+    pre: &Presorted,
+    weights: &[f64],
+    p: &TreeParams,
+    rng: &mut ChaCha8Rng,
+) -> TreeModel {
+    let (n_all, d) = (pre.n, pre.d);
+    let y = &pre.y;
+    let mtry = p.max_features.resolve(d);
+    let mut samples: Vec<u32> = (0..n_all as u32)
+        .filter(|&i| weights[i as usize] > 0.0)
+        .collect();
+    let m = samples.len();
+    let mut features: Vec<usize> = (0..d).collect();
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut mark = vec![u32::MAX; n_all];
+    let mut ranks: Vec<u32> = Vec::with_capacity(m);
+    let mut seg: Vec<Entry> = Vec::with_capacity(m);
+    let mut stack: Vec<(usize, usize, usize, u32, bool)> = vec![(0, m, 0, u32::MAX, false)];
+    while let Some((s, e, depth, parent, is_left)) = stack.pop() {
+        let id = nodes.len() as u32;
+        if parent != u32::MAX {
+            if is_left {
+                nodes[parent as usize].left = id;
+            } else {
+                nodes[parent as usize].right = id;
+            }
+        }
+        let (mut tp, mut tn) = (0.0, 0.0);
+        for &i in &samples[s..e] {
+            let wi = weights[i as usize];
+            if y[i as usize] > 0 {
+                tp += wi;
+            } else {
+                tn += wi;
+            }
+        }
+        let w = tp + tn;
+        nodes.push(Node {
+            feature: u32::MAX,
+            threshold: 0.0,
+            left: 0,
+            right: 0,
+            proba: tp / w,
+        });
+        let n_node = e - s;
+        let is_leaf = p.max_depth.is_some_and(|md| depth >= md)
+            || n_node < p.min_samples_split
+            || n_node < 2 * p.min_samples_leaf
+            || impurity(p.criterion, tp, tn, w) <= f64::EPSILON;
+        if is_leaf {
+            continue;
+        }
+        // Big nodes filter the global sorted list; small ones sort their ranks.
+        let filter = n_node * 16 >= n_all;
+        if filter {
+            for &i in &samples[s..e] {
+                mark[i as usize] = id;
+            }
+        }
+        let mut best: Option<(usize, Split)> = None;
+        let mut drawn = 0;
+        let mut any_varies = false;
+        while drawn < d && (drawn < mtry || !any_varies) {
+            let f = if mtry >= d {
+                drawn
+            } else {
+                let j = rng.random_range(drawn..d);
+                features.swap(drawn, j);
+                features[drawn]
+            };
+            drawn += 1;
+            let col = &pre.entries[f * n_all..(f + 1) * n_all];
+            seg.clear();
+            if filter {
+                seg.extend(col.iter().filter(|en| mark[en.i as usize] == id));
+            } else {
+                ranks.clear();
+                ranks.extend(
+                    samples[s..e]
+                        .iter()
+                        .map(|&i| pre.rank[f * n_all + i as usize]),
+                );
+                ranks.sort_unstable();
+                seg.extend(ranks.iter().map(|&r| col[r as usize]));
+            }
+            if (seg[n_node - 1].v as f64) <= (seg[0].v as f64) + FEATURE_THRESHOLD {
+                continue;
+            }
+            any_varies = true;
+            if let Some(sp) =
+                best_split_of(&seg, y, weights, tp, tn, p.min_samples_leaf, p.criterion)
+            {
+                if best.is_none_or(|b| sp.proxy > b.1.proxy) {
+                    best = Some((f, sp));
+                }
+            }
+        }
+        let Some((bf, sp)) = best else { continue };
+        let col = &pre.entries[bf * n_all..(bf + 1) * n_all];
+        let value = |i: u32| col[pre.rank[bf * n_all + i as usize] as usize].v as f64;
+        // Stable partition keeps the children's sample order independent of the split path.
+        let (left, right): (Vec<u32>, Vec<u32>) = samples[s..e]
+            .iter()
+            .partition(|&&i| value(i) <= sp.threshold);
+        debug_assert_eq!(left.len(), sp.pos);
+        let pos = s + left.len();
+        samples[s..pos].copy_from_slice(&left);
+        samples[pos..e].copy_from_slice(&right);
+        let node = &mut nodes[id as usize];
+        node.feature = bf as u32;
+        node.threshold = sp.threshold;
+        stack.push((pos, e, depth + 1, id, false));
+        stack.push((s, pos, depth + 1, id, true));
+    }
+    TreeModel {
+        n_features: d,
+        nodes,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -730,6 +863,45 @@ mod tests {
             m.predict_proba(q).unwrap().unwrap(),
             vec![0.0, 1.0, 0.0, 1.0]
         );
+    }
+
+    #[test]
+    fn both_builders_grow_the_same_tree() {
+        use rand::Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (n, d) = (300, 12);
+        let x: Vec<f64> = (0..n * d)
+            .map(|_| (rng.random_range(0..40) as f64) / 8.0)
+            .collect();
+        let y: Vec<i8> = (0..n)
+            .map(|i| {
+                if x[i * d] + x[i * d + 1] - x[i * d + 2] > 2.0 || rng.random_bool(0.1) {
+                    1
+                } else {
+                    -1
+                }
+            })
+            .collect();
+        let data = Dataset::new(x, d, y).unwrap();
+        let pre = Presorted::new(&data);
+        let mut w = vec![0.0; n];
+        for _ in 0..n {
+            w[rng.random_range(0..n)] += 1.0;
+        }
+        for mf in [MaxFeatures::All, MaxFeatures::Sqrt, MaxFeatures::Count(5)] {
+            for crit in [Criterion::Gini, Criterion::Entropy] {
+                let p = TreeParams {
+                    max_features: mf,
+                    criterion: crit,
+                    min_samples_leaf: 2,
+                    ..Default::default()
+                };
+                let a = build(&pre, &w, &p, &mut ChaCha8Rng::seed_from_u64(9), true);
+                let b = build_sampled(&pre, &w, &p, &mut ChaCha8Rng::seed_from_u64(9));
+                assert_eq!(a, b, "{mf:?} {crit:?}");
+                assert!(a.n_leaves() > 5);
+            }
+        }
     }
 
     #[test]
