@@ -220,7 +220,14 @@ impl SvmLinearParams {
             LinearLoss::SquaredHinge => (0.5 / self.c, f64::INFINITY),
         };
         let b2 = self.bias * self.bias;
-        let qd: Vec<f64> = x.rows().map(|r| dot(r, r) + b2 + diag).collect();
+        // The passes stream the rows again and again, so they read an f32 copy: half the
+        // memory traffic; the weights and all sums stay f64 (rounding the features to f32
+        // changes them by < 6e-8 relative, far below any feature's noise).
+        let xf: Vec<f32> = x.data.iter().map(|&v| v as f32).collect();
+        let row = |i: usize| &xf[i * d..(i + 1) * d];
+        let qd: Vec<f64> = (0..l)
+            .map(|i| dot_f32(row(i), row(i)) + b2 + diag)
+            .collect();
         let mut w = vec![0.0; d];
         let mut wb = 0.0;
         let mut alpha = vec![0.0; l];
@@ -237,9 +244,9 @@ impl SvmLinearParams {
             let mut s = 0;
             while s < active {
                 let i = index[s];
-                let xi = x.row(i);
+                let xi = row(i);
                 let yi = y[i];
-                let g = yi * (dot(&w, xi) + wb * self.bias) - 1.0 + diag * alpha[i];
+                let g = yi * (dot_mixed(&w, xi) + wb * self.bias) - 1.0 + diag * alpha[i];
                 let mut pg = 0.0;
                 if alpha[i] == 0.0 {
                     if g > pg_max_old && self.shrinking {
@@ -267,7 +274,7 @@ impl SvmLinearParams {
                     alpha[i] = (old - g / qd[i]).clamp(0.0, upper);
                     let step = (alpha[i] - old) * yi;
                     for (wk, &xk) in w.iter_mut().zip(xi) {
-                        *wk += step * xk;
+                        *wk += step * f64::from(xk);
                     }
                     wb += step * self.bias;
                 }
@@ -325,6 +332,32 @@ impl crate::Learner for SvmLinearParams {
         }
         Ok(model)
     }
+}
+
+/// `w . x` for f64 weights and f32 features, eight accumulators (vectorises).
+#[inline]
+fn dot_mixed(w: &[f64], x: &[f32]) -> f64 {
+    let n = w.len().min(x.len());
+    let (w, x) = (&w[..n], &x[..n]);
+    let mut acc = [0.0f64; 8];
+    let chunks = n / 8;
+    for c in 0..chunks {
+        for k in 0..8 {
+            acc[k] += w[c * 8 + k] * f64::from(x[c * 8 + k]);
+        }
+    }
+    let mut tail = 0.0;
+    for k in chunks * 8..n {
+        tail += w[k] * f64::from(x[k]);
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+fn dot_f32(a: &[f32], b: &[f32]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(&u, &v)| f64::from(u) * f64::from(v))
+        .sum()
 }
 
 /// A fitted `svm-linear` model: decision = `w . x + intercept`.
