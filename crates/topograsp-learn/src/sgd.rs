@@ -438,6 +438,7 @@ impl crate::Learner for SgdParams {
         let mut u = 0.0;
         let mut t = 1.0f64;
         let mut order: Vec<usize> = (0..n).collect();
+        let x_sq: Vec<f64> = x.rows().map(|r| dot(r, r)).collect();
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         let mut best_objective = f64::INFINITY;
         let mut no_improvement = 0;
@@ -455,7 +456,8 @@ impl crate::Learner for SgdParams {
             for &i in &order {
                 let xi = x.row(i);
                 let yi = y[i];
-                let p = dot(&v, xi) * wscale + intercept;
+                let vx = dot(&v, xi);
+                let p = vx * wscale + intercept;
                 let eta = 1.0 / (alpha * (optimal_init + t - 1.0));
                 objective_sum += self.loss.loss(p, yi, eps);
                 if has_penalty {
@@ -464,6 +466,7 @@ impl crate::Learner for SgdParams {
                 }
                 let dl = self.loss.dloss(p, yi, eps).clamp(-MAX_DLOSS, MAX_DLOSS);
                 let update = -eta * dl;
+                let mut was_reset = false;
                 if shrink_l2 {
                     let c = (1.0 - (1.0 - l1_ratio) * eta * alpha).max(0.0);
                     wscale *= c;
@@ -474,18 +477,35 @@ impl crate::Learner for SgdParams {
                             *vk *= wscale;
                         }
                         wscale = 1.0;
+                        was_reset = true;
                     }
                 }
                 if update != 0.0 {
                     let c = update / wscale;
-                    let (mut s2, mut s1) = (0.0, 0.0);
-                    for (vk, &xk) in v.iter_mut().zip(xi) {
-                        *vk += xk * c;
-                        s2 += *vk * *vk;
-                        s1 += vk.abs();
+                    if l1_ratio > 0.0 {
+                        // The L1 norm enters the objective: recompute both norms.
+                        let (mut s2, mut s1) = (0.0, 0.0);
+                        for (vk, &xk) in v.iter_mut().zip(xi) {
+                            *vk += xk * c;
+                            s2 += *vk * *vk;
+                            s1 += vk.abs();
+                        }
+                        sq_norm = s2 * wscale * wscale;
+                        l1_norm = s1 * wscale;
+                    } else {
+                        // Only |w|^2 is needed: |v + c x|^2 = |v|^2 + 2c v.x + c^2 |x|^2,
+                        // so the update is a plain (vectorised) axpy. When wscale was
+                        // just reset, v.x is stale, so recompute the norm then.
+                        for (vk, &xk) in v.iter_mut().zip(xi) {
+                            *vk += xk * c;
+                        }
+                        let s2 = if was_reset {
+                            dot(&v, &v)
+                        } else {
+                            (sq_norm / (wscale * wscale) + 2.0 * c * vx + c * c * x_sq[i]).max(0.0)
+                        };
+                        sq_norm = s2 * wscale * wscale;
                     }
-                    sq_norm = s2 * wscale * wscale;
-                    l1_norm = s1 * wscale;
                     if self.fit_intercept {
                         intercept += update;
                     }
