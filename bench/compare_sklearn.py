@@ -187,18 +187,19 @@ def learner_table(n_features, seed):
     from sklearn.neighbors import KNeighborsClassifier
     from sklearn.tree import DecisionTreeClassifier
     from sklearn.ensemble import RandomForestClassifier
+    # Cheapest first, so that a run cut short still reports most learners.
     return [
-        ("svm-linear", [], "SVC(kernel='linear')", lambda: SVC(kernel="linear", C=1.0), "decision"),
-        ("svm-linear", [], "LinearSVC()", lambda: LinearSVC(C=1.0), "decision"),
-        ("svm-rbf", [], "SVC(rbf, gamma=1/d)",
-         lambda: SVC(kernel="rbf", C=1.0, gamma=1.0 / n_features), "decision"),
-        ("sgd", [], "SGDClassifier(modified_huber)",
-         lambda: SGDClassifier(loss="modified_huber", alpha=0.0001, random_state=seed), "decision"),
         ("knn", [], "KNeighborsClassifier(3)", lambda: KNeighborsClassifier(3), "proba"),
         ("tree", [], "DecisionTreeClassifier()",
          lambda: DecisionTreeClassifier(random_state=seed), "proba"),
         ("forest", [], "RandomForestClassifier(10)",
          lambda: RandomForestClassifier(10, random_state=seed), "proba"),
+        ("sgd", [], "SGDClassifier(modified_huber)",
+         lambda: SGDClassifier(loss="modified_huber", alpha=0.0001, random_state=seed), "decision"),
+        ("svm-linear", [], "LinearSVC()", lambda: LinearSVC(C=1.0), "decision"),
+        ("svm-rbf", [], "SVC(rbf, gamma=1/d)",
+         lambda: SVC(kernel="rbf", C=1.0, gamma=1.0 / n_features), "decision"),
+        ("svm-linear", [], "SVC(kernel='linear')", lambda: SVC(kernel="linear", C=1.0), "decision"),
     ]
 
 
@@ -285,31 +286,30 @@ def main():
     print(f"train {xtr.shape[0]} x {xtr.shape[1]}, test {xte.shape[0]}; min-max [0, 1] scaled; "
           f"scikit-learn {sklearn.__version__}; {os.cpu_count()} cores")
     wanted = set(args.learners.split(",")) if args.learners else None
+    hdr = (f"{'learner':<11} {'scikit-learn':<29} {'train s tg':>10} {'sk':>9} {'x':>6} "
+           f"{'pred s tg':>10} {'sk':>9} {'x':>6} {'acc tg':>7} {'sk':>7} {'AUROC tg':>8} {'sk':>7}")
+    print(hdr)
+    print("-" * len(hdr), flush=True)
     rows = []
     cache = {}
     for name, params, skname, factory, kind in learner_table(xtr.shape[1], args.seed):
         if wanted and name not in wanted:
             continue
-        print(f"  {name} vs {skname} ...", file=sys.stderr)
+        print(f"  {name} vs {skname} ...", file=sys.stderr, flush=True)
         if name not in cache:
             cache[name] = run_topograsp(args, name, params, strain, stest, work)
         tg = cache[name]
         sk = run_sklearn(factory, kind, xtr, ytr, xte, yte)
         rows.append({"learner": name, "sklearn": skname, "topograsp": tg, "scikit_learn": sk})
-    hdr = (f"{'learner':<11} {'scikit-learn':<29} {'train s tg':>10} {'sk':>9} {'x':>6} "
-           f"{'pred s tg':>10} {'sk':>9} {'x':>6} {'acc tg':>7} {'sk':>7} {'AUROC tg':>8} {'sk':>7}")
-    print(hdr)
-    print("-" * len(hdr))
-    for r in rows:
-        tg, sk = r["topograsp"], r["scikit_learn"]
         if "error" in tg:
-            print(f"{r['learner']:<11} {r['sklearn']:<29} topograsp failed: {tg['error'][:80]}")
+            print(f"{name:<11} {skname:<29} topograsp failed: {tg['error'][:80]}", flush=True)
             continue
         tr = sk["train_s"] / tg["train_s"] if tg["train_s"] > 0 else None
         pr = sk["predict_s"] / tg["predict_s"] if tg["predict_s"] > 0 else None
-        print(f"{r['learner']:<11} {r['sklearn']:<29} {tg['train_s']:>10.3f} {sk['train_s']:>9.3f} "
+        print(f"{name:<11} {skname:<29} {tg['train_s']:>10.3f} {sk['train_s']:>9.3f} "
               f"{fmt(tr, '>6.1f')} {tg['predict_s']:>10.3f} {sk['predict_s']:>9.3f} {fmt(pr, '>6.1f')} "
-              f"{tg['accuracy']:>7.4f} {sk['accuracy']:>7.4f} {fmt(tg['auroc'], '>8.4f')} {sk['auroc']:>7.4f}")
+              f"{tg['accuracy']:>7.4f} {sk['accuracy']:>7.4f} {fmt(tg['auroc'], '>8.4f')} {sk['auroc']:>7.4f}",
+              flush=True)
     print("x = scikit-learn seconds / topograsp seconds (> 1: topograsp faster)")
     with open(os.path.join(OUT, "compare.json"), "w") as f:
         json.dump({"data": source, "rows": rows}, f, indent=1)
