@@ -213,6 +213,35 @@ fn grids_builds_a_dataset_and_skips_bad_files() {
     assert_eq!(&ds.labels[7..9], &[1, -1]);
     let g = ds.grid(4);
     assert!((g.get(2, 3) - 0.2).abs() < 1e-6);
+    let png = dir.path().join("k5.png");
+    topograsp()
+        .args([
+            "show",
+            out.to_str().unwrap(),
+            "--index",
+            "5",
+            "-o",
+            png.to_str().unwrap(),
+        ])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("grid 4x4"));
+    assert!(png.is_file());
+    topograsp()
+        .args([
+            "show",
+            out.to_str().unwrap(),
+            "--index",
+            "12",
+            "-o",
+            png.to_str().unwrap(),
+        ])
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("--index 12: the dataset")
+                .and(predicate::str::contains("holds 12 grids (0..=11)")),
+        );
     assert!((g.get(0, 0) - 0.1).abs() < 1e-6);
     let mirrored = ds.grid(5);
     assert!((mirrored.get(2, 0) - 0.2).abs() < 1e-6);

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use topograsp_cloud::frames::{table_from_camera, GraspFrame};
 use topograsp_cloud::{read_cloud, Cloud, RigidTransform};
-use topograsp_grid::dataset::{build_dataset, SceneItem};
+use topograsp_grid::dataset::{build_dataset, GridDataset, SceneItem};
 use topograsp_grid::picture::{height_map, PictureOptions};
 use topograsp_grid::{build_grid_transformed, Fill, GridConfig, HeightGrid};
 
@@ -180,12 +180,16 @@ pub struct GridsArgs {
 /// Arguments of `topograsp show`.
 ///
 /// Draws a height map as a PNG with a colour scale: a grid written by `topograsp grid` (.csv,
-/// .json, .npy) or a cloud's top view (.pcd, .ply). A cloud is binned like `topograsp grid`
-/// when --center is given, else the whole cloud is shown from above (empty cells grey).
+/// .json, .npy), one grid of a dataset folder written by `topograsp grids` (--index), or a
+/// cloud's top view (.pcd, .ply). A cloud is binned like `topograsp grid` when --center is
+/// given, else the whole cloud is shown from above (empty cells grey).
 #[derive(Debug, clap::Args)]
 pub struct ShowArgs {
-    /// A grid (.csv, .json, .npy) or a point cloud (.pcd, .ply).
+    /// A grid (.csv, .json, .npy), a grid dataset folder, or a point cloud (.pcd, .ply).
     pub input: PathBuf,
+    /// Which grid of a dataset folder to draw (0-based, the index column of index.csv).
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    pub index: usize,
     /// The PNG to write.
     #[arg(short = 'o', long = "output", value_name = "PNG")]
     pub output: PathBuf,
@@ -556,7 +560,24 @@ pub fn show(a: ShowArgs) -> Result<ExitCode> {
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     let name = a.input.display().to_string();
-    let (grid, title) = if ext == "pcd" || ext == "ply" {
+    let (grid, title) = if a.input.is_dir() {
+        let ds = GridDataset::read(&a.input)
+            .with_context(|| format!("reading the grid dataset {name}"))?;
+        if a.index >= ds.len() {
+            bail!(
+                "--index {}: the dataset {name} holds {} grids (0..={})",
+                a.index,
+                ds.len(),
+                ds.len().saturating_sub(1)
+            );
+        }
+        let k = a.index;
+        let title = format!(
+            "#{k} label {:+} group {} {}: {}",
+            ds.labels[k], ds.groups[k], ds.flips[k], ds.sources[k]
+        );
+        (ds.grid(k), title)
+    } else if ext == "pcd" || ext == "ply" {
         let cloud = load_cloud(&a.input)?;
         match a.frame.center {
             Some(c) => {
