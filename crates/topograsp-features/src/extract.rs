@@ -20,10 +20,10 @@ pub const CELLS: usize = WINDOW * WINDOW;
 /// Side of the local summed-area table.
 const P: usize = WINDOW + 1;
 
+/// One weighted rectangle of a HAF or SHAF: index into the program's unique rectangles.
 #[derive(Debug, Clone, Copy)]
-struct RegionOp {
-    /// Offsets into the local table: `+c[0] - c[1] - c[2] + c[3]`.
-    c: [u8; 4],
+struct Term {
+    rect: u16,
     weight: f64,
 }
 
@@ -40,17 +40,32 @@ enum Instr {
 #[derive(Debug, Clone)]
 pub(crate) struct Program {
     instrs: Vec<Instr>,
-    regions: Vec<RegionOp>,
+    /// Unique rectangles: offsets into the local table, `+c[0] - c[1] - c[2] + c[3]`.
+    rects: Vec<[u8; 4]>,
+    terms: Vec<Term>,
     needs_table: bool,
     /// Rings whose statistics are needed (max radius + 1, or 0).
     rings_needed: usize,
+    /// Cells (`i * 14 + j`) of rings `0..rings_needed`, ring by ring, and their BCF weights.
+    ring_cells: Vec<u8>,
+    ring_weights: Vec<f64>,
+    ring_starts: [usize; RINGS + 1],
+    /// |B_r|, |I_r| and the sum of the BCF weights of B_r.
+    n_border: [f64; RINGS],
+    n_inside: [f64; RINGS],
+    bcf_sum: [f64; RINGS],
     strict_shaf: bool,
 }
 
-/// Per-thread working memory for one window (on the stack, reused).
+/// Most unique rectangles a program may hold (the local buffer of rectangle sums).
+const MAX_RECTS: usize = 4096;
+
+/// Per-thread working memory for one window (reused across windows).
 pub(crate) struct Scratch {
-    pub(crate) cells: [f64; CELLS],
+    /// The window's heights, row-major (`i * 14 + j`); 256 long so a `u8` index needs no check.
+    pub(crate) cells: [f64; 256],
     table: [f64; 256],
+    rect_sums: Vec<f64>,
     sum: [f64; RINGS],
     wsum: [f64; RINGS],
     max: [f64; RINGS],
@@ -60,8 +75,9 @@ pub(crate) struct Scratch {
 impl Scratch {
     pub(crate) fn new() -> Self {
         Scratch {
-            cells: [0.0; CELLS],
+            cells: [0.0; 256],
             table: [0.0; 256],
+            rect_sums: Vec::new(),
             sum: [0.0; RINGS],
             wsum: [0.0; RINGS],
             max: [0.0; RINGS],
@@ -70,17 +86,14 @@ impl Scratch {
     }
 }
 
-fn region_op(r: &crate::Region) -> RegionOp {
+fn corners(r: &crate::Region) -> [u8; 4] {
     let (x1, x2, y1, y2) = (r.x1 as usize, r.x2 as usize, r.y1 as usize, r.y2 as usize);
-    RegionOp {
-        c: [
-            ((x2 + 1) * P + y2 + 1) as u8,
-            (x1 * P + y2 + 1) as u8,
-            ((x2 + 1) * P + y1) as u8,
-            (x1 * P + y1) as u8,
-        ],
-        weight: r.weight,
-    }
+    [
+        ((x2 + 1) * P + y2 + 1) as u8,
+        (x1 * P + y2 + 1) as u8,
+        ((x2 + 1) * P + y1) as u8,
+        (x1 * P + y1) as u8,
+    ]
 }
 
 impl Program {
@@ -88,30 +101,44 @@ impl Program {
     /// and a HAF's 4th region ignored.
     pub(crate) fn compile(features: &[NamedFeature], strict_shaf: bool) -> Program {
         let mut instrs = Vec::with_capacity(features.len());
-        let mut regions = Vec::new();
-        let mut needs_table = false;
+        let mut rects: Vec<[u8; 4]> = Vec::new();
+        let mut index: std::collections::HashMap<[u8; 4], u16> = Default::default();
+        let mut terms = Vec::new();
         let mut rings_needed = 0usize;
+        let mut term = |r: &crate::Region, rects: &mut Vec<[u8; 4]>| {
+            let c = corners(r);
+            let k = *index.entry(c).or_insert_with(|| {
+                rects.push(c);
+                (rects.len() - 1) as u16
+            });
+            Term {
+                rect: k,
+                weight: r.weight,
+            }
+        };
         for f in features {
             let ins = match &f.def {
                 FeatureDef::Haf { regions: rs } => {
-                    needs_table = true;
-                    let start = regions.len() as u32;
+                    let start = terms.len() as u32;
                     // haf_grasping never stores a 4th weight: in its mode a 4th region is ignored.
                     let n = if strict_shaf {
                         rs.len().min(3)
                     } else {
                         rs.len()
                     };
-                    regions.extend(rs[..n].iter().map(region_op));
+                    for r in &rs[..n] {
+                        terms.push(term(r, &mut rects));
+                    }
                     Instr::Haf {
                         start,
-                        end: regions.len() as u32,
+                        end: terms.len() as u32,
                     }
                 }
                 FeatureDef::Shaf { regions: rs } => {
-                    needs_table = true;
-                    let start = regions.len() as u32;
-                    regions.extend(rs.iter().map(region_op));
+                    let start = terms.len() as u32;
+                    for r in rs {
+                        terms.push(term(r, &mut rects));
+                    }
                     Instr::Shaf { start }
                 }
                 FeatureDef::Cf { radius } => {
@@ -130,16 +157,67 @@ impl Program {
             };
             instrs.push(ins);
         }
+        assert!(rects.len() <= MAX_RECTS, "too many distinct rectangles");
+        let rt = rings();
+        let mut ring_cells = Vec::new();
+        let mut ring_weights = Vec::new();
+        let mut ring_starts = [0usize; RINGS + 1];
+        let mut n_border = [0.0; RINGS];
+        let mut n_inside = [0.0; RINGS];
+        let mut bcf_sum = [0.0; RINGS];
+        for r in 0..RINGS {
+            ring_starts[r] = ring_cells.len();
+            if r < rings_needed {
+                for c in rt.ring(r) {
+                    ring_cells.push(c.cell);
+                    ring_weights.push(c.bcf_weight);
+                }
+            }
+            n_border[r] = rt.count(r) as f64;
+            n_inside[r] = rt.starts[r] as f64;
+            bcf_sum[r] = rt.bcf_weight_sums[r];
+        }
+        ring_starts[RINGS] = ring_cells.len();
         Program {
             instrs,
-            regions,
-            needs_table,
+            needs_table: !rects.is_empty(),
+            rects,
+            terms,
             rings_needed,
+            ring_cells,
+            ring_weights,
+            ring_starts,
+            n_border,
+            n_inside,
+            bcf_sum,
             strict_shaf,
         }
     }
 
-    /// Evaluates the window whose heights are in `s.cells` into `out` (`out.len() == len()`).
+    /// Loads the heights the program reads of the window at (`top`, `left`) of a row-major
+    /// grid with `cols` columns into `s.cells`: all 196 when it has rectangles, else only the
+    /// cells of the rings it needs.
+    #[inline]
+    pub(crate) fn load(
+        &self,
+        cells: &[f32],
+        cols: usize,
+        top: usize,
+        left: usize,
+        s: &mut Scratch,
+    ) {
+        if self.needs_table {
+            load_window(cells, cols, top, left, &mut s.cells);
+        } else {
+            let base = &cells[top * cols + left..];
+            for &c in &self.ring_cells {
+                let (a, b) = (c as usize / WINDOW, c as usize % WINDOW);
+                s.cells[c as usize] = base[a * cols + b] as f64;
+            }
+        }
+    }
+
+    /// Evaluates the window whose heights are in `s.cells` into `out` (`out.len()` = features).
     #[inline]
     pub(crate) fn eval(&self, s: &mut Scratch, out: &mut [f64]) {
         assert_eq!(out.len(), self.instrs.len(), "output row length");
@@ -156,43 +234,45 @@ impl Program {
                     s.table[(a + 1) * P + b + 1] = s.table[a * P + b + 1] + row_sum;
                 }
             }
+            let t = &s.table;
+            s.rect_sums.clear();
+            s.rect_sums.extend(self.rects.iter().map(|c| {
+                t[c[0] as usize] - t[c[1] as usize] - t[c[2] as usize] + t[c[3] as usize]
+            }));
         }
-        if self.rings_needed > 0 {
-            let rt = rings();
-            for r in 0..self.rings_needed {
-                let (mut sum, mut wsum) = (0.0f64, 0.0f64);
-                let (mut max, mut min) = (f64::NEG_INFINITY, f64::INFINITY);
-                for rc in rt.ring(r) {
-                    let h = s.cells[rc.cell as usize];
-                    sum += h;
-                    wsum += rc.bcf_weight * h;
-                    max = max.max(h);
-                    min = min.min(h);
-                }
-                s.sum[r] = sum;
-                s.wsum[r] = wsum;
-                s.max[r] = max;
-                s.min[r] = min;
+        for r in 0..self.rings_needed {
+            let (lo, hi) = (self.ring_starts[r], self.ring_starts[r + 1]);
+            let (mut sum, mut wsum) = (0.0f64, 0.0f64);
+            let (mut max, mut min) = (f64::NEG_INFINITY, f64::INFINITY);
+            for (&c, &w) in self.ring_cells[lo..hi]
+                .iter()
+                .zip(&self.ring_weights[lo..hi])
+            {
+                let h = s.cells[c as usize];
+                sum += h;
+                wsum += w * h;
+                max = if h > max { h } else { max };
+                min = if h < min { h } else { min };
             }
+            s.sum[r] = sum;
+            s.wsum[r] = wsum;
+            s.max[r] = max;
+            s.min[r] = min;
         }
-        let t = &s.table;
-        let rsum = |op: &RegionOp| -> f64 {
-            t[op.c[0] as usize] - t[op.c[1] as usize] - t[op.c[2] as usize] + t[op.c[3] as usize]
-        };
+        let rs = &s.rect_sums[..];
+        let value = |t: &Term| t.weight * rs[t.rect as usize];
         for (o, ins) in out.iter_mut().zip(&self.instrs) {
             *o = match *ins {
                 Instr::Haf { start, end } => {
                     let mut v = 0.0;
-                    for op in &self.regions[start as usize..end as usize] {
-                        v += op.weight * rsum(op);
+                    for t in &self.terms[start as usize..end as usize] {
+                        v += value(t);
                     }
                     v
                 }
                 Instr::Shaf { start } => {
-                    let ops = &self.regions[start as usize..start as usize + 3];
-                    let first = ops[0].weight * rsum(&ops[0]);
-                    let mid = ops[1].weight * rsum(&ops[1]);
-                    let last = ops[2].weight * rsum(&ops[2]);
+                    let t = &self.terms[start as usize..start as usize + 3];
+                    let (first, mid, last) = (value(&t[0]), value(&t[1]), value(&t[2]));
                     let gdiff = mid - first.max(last);
                     let ok = if self.strict_shaf {
                         mid > first && mid > last
@@ -207,18 +287,17 @@ impl Program {
                 }
                 Instr::Cf(r) => {
                     let r = r as usize;
-                    let rt = rings();
-                    let border = s.sum[r] / rt.count(r) as f64;
-                    let inside = if r == 0 {
-                        0.0
+                    let border = s.sum[r] / self.n_border[r];
+                    if r == 0 {
+                        // Avg of the empty I_0 is 0.
+                        border
                     } else {
-                        let mut sum = 0.0;
+                        let mut inside = 0.0;
                         for k in 0..r {
-                            sum += s.sum[k];
+                            inside += s.sum[k];
                         }
-                        sum / rt.starts[r] as f64
-                    };
-                    border - inside
+                        border - inside / self.n_inside[r]
+                    }
                 }
                 Instr::Dicf(r) => {
                     let (mut max, mut min) = (f64::NEG_INFINITY, f64::INFINITY);
@@ -228,7 +307,7 @@ impl Program {
                     }
                     max - min
                 }
-                Instr::Bcf(r) => s.wsum[r as usize] / rings().bcf_weight_sums[r as usize],
+                Instr::Bcf(r) => s.wsum[r as usize] / self.bcf_sum[r as usize],
             };
         }
     }
@@ -241,7 +320,7 @@ pub(crate) fn load_window(
     cols: usize,
     top: usize,
     left: usize,
-    out: &mut [f64; CELLS],
+    out: &mut [f64; 256],
 ) {
     for a in 0..WINDOW {
         let src = &cells[(top + a) * cols + left..(top + a) * cols + left + WINDOW];

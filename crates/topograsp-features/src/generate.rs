@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 
 use crate::defs::{FeatureDef, NamedFeature, Region};
-use crate::extract::{load_window, CELLS};
+use crate::extract::load_window;
 use crate::{FeatureError, Result, WINDOW};
 
 /// Settings of a generation run.
@@ -247,7 +247,7 @@ impl Tables {
         let n = grids.len() / per;
         let (top, left) = ((rows - WINDOW) / 2, (cols - WINDOW) / 2);
         let mut t = vec![0.0; P * P * n];
-        let mut cells = [0.0f64; CELLS];
+        let mut cells = [0.0f64; 256];
         for g in 0..n {
             load_window(&grids[g * per..(g + 1) * per], cols, top, left, &mut cells);
             let mut local = [0.0f64; P * P];

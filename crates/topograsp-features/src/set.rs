@@ -10,7 +10,7 @@ use topograsp_grid::{HeightGrid, IntegralImage};
 use topograsp_learn::Dataset;
 
 use crate::defs::{check_name, circle_family, NamedFeature};
-use crate::extract::{load_window, Program, Scratch, CELLS};
+use crate::extract::{Program, Scratch, CELLS};
 use crate::fischinger::{parse_fischinger, HAF_GRASPING_HAF_COUNT};
 use crate::tomldefs::parse_toml_defs;
 use crate::{Family, FeatureError, Result, WINDOW};
@@ -181,7 +181,7 @@ impl FeatureSet {
     /// Features of the 14 x 14 window whose heights (row-major, `f64`) are `cells`.
     pub fn extract_cells(&self, cells: &[f64; CELLS], out: &mut [f64]) {
         let mut s = Scratch::new();
-        s.cells = *cells;
+        s.cells[..CELLS].copy_from_slice(cells);
         self.program.eval(&mut s, out);
     }
 
@@ -216,7 +216,7 @@ impl FeatureSet {
     ) -> Result<()> {
         check_fits(grid.rows, grid.cols, top, left)?;
         let mut s = Scratch::new();
-        load_window(&grid.cells, grid.cols, top, left, &mut s.cells);
+        self.program.load(&grid.cells, grid.cols, top, left, &mut s);
         self.program.eval(&mut s, out);
         Ok(())
     }
@@ -251,7 +251,7 @@ impl FeatureSet {
             .for_each(|(top, row)| {
                 let mut s = Scratch::new();
                 for (left, out) in row.chunks_exact_mut(nf).enumerate() {
-                    load_window(&grid.cells, grid.cols, top, left, &mut s.cells);
+                    self.program.load(&grid.cells, grid.cols, top, left, &mut s);
                     self.program.eval(&mut s, out);
                 }
             });
@@ -287,7 +287,8 @@ impl FeatureSet {
             .for_each(|(rows, ws)| {
                 let mut s = Scratch::new();
                 for (out, &w) in rows.chunks_exact_mut(nf).zip(ws) {
-                    load_window(&grid.cells, grid.cols, w / n_left, w % n_left, &mut s.cells);
+                    self.program
+                        .load(&grid.cells, grid.cols, w / n_left, w % n_left, &mut s);
                     self.program.eval(&mut s, out);
                 }
             });
@@ -323,13 +324,8 @@ impl FeatureSet {
                 let mut s = Scratch::new();
                 for (k, out) in rows_out.chunks_exact_mut(nf).enumerate() {
                     let g = b * BLOCK + k;
-                    load_window(
-                        &grids[g * per..(g + 1) * per],
-                        cols,
-                        top,
-                        left,
-                        &mut s.cells,
-                    );
+                    self.program
+                        .load(&grids[g * per..(g + 1) * per], cols, top, left, &mut s);
                     self.program.eval(&mut s, out);
                 }
             });
