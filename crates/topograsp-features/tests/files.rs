@@ -53,9 +53,8 @@ fn round_trips_are_exact_in_every_format() {
         assert_eq!(back.dataset, ds, "{name}");
         assert_eq!(back.sources, sources, "{name}");
         for (a, b) in back.dataset.features().data.iter().zip(ds.features().data) {
-            assert_eq!(
+            assert!(
                 a.to_bits() == b.to_bits() || (*a == 0.0 && *b == 0.0),
-                true,
                 "{name}: {a} vs {b}"
             );
         }
