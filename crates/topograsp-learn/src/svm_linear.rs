@@ -10,7 +10,9 @@
 //! `bias = 1`; the only difference left is the `0.5 w_b^2` term on the bias, which is small
 //! against `C * sum(loss)` when the features are scaled (the thesis scales to [-1, 1]) and
 //! the data has thousands of rows. A larger `bias` shrinks that penalty further (at the price
-//! of slower convergence). `loss = squared_hinge` is LinearSVC's default and converges faster.
+//! of slower convergence). `loss = squared_hinge` is LinearSVC's default loss (LinearSVC
+//! solves it in the primal by a Newton method when rows outnumber features; here it is the
+//! same dual coordinate descent, which on the thesis-sized data needs more passes than hinge).
 //!
 //! | parameter | default | range | meaning |
 //! |---|---|---|---|
