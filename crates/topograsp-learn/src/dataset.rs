@@ -14,7 +14,7 @@ pub struct MatRef<'a> {
 impl<'a> MatRef<'a> {
     /// A view of `data` with `n_cols` columns; `data.len()` must be a multiple of `n_cols`.
     pub fn new(data: &'a [f64], n_cols: usize) -> Result<Self> {
-        if n_cols == 0 || data.len() % n_cols != 0 {
+        if n_cols == 0 || !data.len().is_multiple_of(n_cols) {
             return Err(LearnError::Shape(format!(
                 "{} values do not form rows of {n_cols} columns",
                 data.len()
