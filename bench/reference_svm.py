@@ -11,8 +11,9 @@ Writes into crates/topograsp-learn/tests/data/:
   reference_svm.json   per reference model: parameters, coefficients, intercepts, support
                        indices and dual coefficients, decision values and predictions on the
                        200 rows (fitted on all 200).
-  libsvm_rbf.model     (when the libsvm Python package is installed) a model written by
-                       libsvm's own svm_save_model, plus its decision values in the JSON.
+  libsvm_rbf.model     (when libsvm's own Python package is installed in the venv:
+                       `pip install libsvm-official`) a model written by libsvm's
+                       svm_save_model, plus its decision values in the JSON.
 """
 import json
 import os
