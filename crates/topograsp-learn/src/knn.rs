@@ -255,6 +255,8 @@ impl Best {
 const QUERY_BLOCK: usize = 128;
 /// Training rows per block of the brute-force product (keeps the block of products in cache).
 const TRAIN_BLOCK: usize = 2048;
+/// Approximate distances tested at once for a candidate.
+const SCAN_CHUNK: usize = 32;
 
 impl KnnModel {
     /// Number of neighbours that vote.
@@ -319,16 +321,27 @@ impl KnnModel {
         // The centred training rows in f32, transposed (d x n_t, row-major) so that the
         // product's packing reads contiguous memory.
         let mut bt = vec![0.0f32; d * n_t];
-        let mut t_norm2 = vec![0.0f64; n_t];
-        for (j, row) in self.x.chunks_exact(d).enumerate() {
-            let mut s = 0.0f64;
-            for c in 0..d {
-                let v = (row[c] - mean[c]) as f32;
-                bt[c * n_t + j] = v;
-                s += (v as f64) * (v as f64);
+        bt.par_chunks_mut(n_t).enumerate().for_each(|(c, out)| {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = (self.x[j * d + c] - mean[c]) as f32;
             }
-            t_norm2[j] = s;
-        }
+        });
+        let t_norm2: Vec<f64> = self
+            .x
+            .par_chunks(d)
+            .map(|row| {
+                row.iter()
+                    .zip(&mean)
+                    .map(|(v, m)| {
+                        let f = (v - m) as f32 as f64;
+                        f * f
+                    })
+                    .sum()
+            })
+            .collect();
+        // ||t||^2 in f32, broadcast into every product block (the product then yields
+        // ||t||^2 - 2 q.t directly).
+        let t_norm2_f32: Vec<f32> = t_norm2.iter().map(|&v| v as f32).collect();
         let max_t_norm = t_norm2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
         // Error bound of the approximate squared distance ||q32||^2 + ||t32||^2 - 2 g:
         // rounding q and t to f32 moves the distance by at most 2u(|q| + |t|)^2, and the f32
@@ -354,7 +367,11 @@ impl KnnModel {
                         qn2 += (v as f64) * (v as f64);
                     }
                     let (qn, tn) = (qn2.sqrt() * (1.0 + 1e-6), max_t_norm * (1.0 + 1e-6));
-                    let e = 2.0 * (2.0 * gamma * qn * tn + 2.0 * u * (qn + tn) * (qn + tn))
+                    // Plus the f32 rounding of ||t||^2 and of the sum ||t||^2 - 2 q.t.
+                    let e = 2.0
+                        * (2.0 * gamma * qn * tn
+                            + 2.0 * u * (qn + tn) * (qn + tn)
+                            + 4.0 * u * (tn * tn + 2.0 * qn * tn))
                         + 1e-9 * (qn2 + tn * tn);
                     // Candidates lie within twice the bound of the k-th approximate distance.
                     margin[r] = 2.0 * e;
@@ -365,6 +382,9 @@ impl KnnModel {
                 let mut g = vec![0.0f32; m * TRAIN_BLOCK.min(n_t)];
                 for c0 in (0..n_t).step_by(TRAIN_BLOCK) {
                     let nc = TRAIN_BLOCK.min(n_t - c0);
+                    for r in 0..m {
+                        g[r * nc..(r + 1) * nc].copy_from_slice(&t_norm2_f32[c0..c0 + nc]);
+                    }
                     // SAFETY: q32 holds m x d (row-major), bt holds d x n_t (row-major) of
                     // which columns c0..c0+nc are read, g holds at least m x nc (row-major,
                     // row stride nc), so every access of the product is in bounds.
@@ -373,14 +393,14 @@ impl KnnModel {
                             m,
                             d,
                             nc,
-                            1.0,
+                            -2.0,
                             q32.as_ptr(),
                             d as isize,
                             1,
                             bt.as_ptr().add(c0),
                             n_t as isize,
                             1,
-                            0.0,
+                            1.0,
                             g.as_mut_ptr(),
                             nc as isize,
                             1,
@@ -395,18 +415,25 @@ impl KnnModel {
                         } else {
                             f64::INFINITY
                         };
-                        for (jj, &gv) in grow.iter().enumerate() {
-                            let j = c0 + jj;
-                            // ||q||^2 is the same for every j: left out.
-                            let a = t_norm2[j] - 2.0 * gv as f64;
-                            if a <= limit + margin[r] {
-                                cands.push((a, j as u32));
-                                if a < limit || top.len() < k {
-                                    let p = top.partition_point(|&v| v <= a);
-                                    top.insert(p, a);
-                                    top.truncate(k);
-                                    if top.len() == k {
-                                        limit = top[k - 1];
+                        for (ci, chunk) in grow.chunks(SCAN_CHUNK).enumerate() {
+                            // Most chunks hold no candidate: a branch-free test first.
+                            let thr = (limit + margin[r]) as f32;
+                            if !chunk.iter().fold(false, |acc, &v| acc | (v <= thr)) {
+                                continue;
+                            }
+                            for (jj, &gv) in chunk.iter().enumerate() {
+                                // ||q||^2 is the same for every j: left out.
+                                let a = gv as f64;
+                                if a <= limit + margin[r] {
+                                    let j = c0 + ci * SCAN_CHUNK + jj;
+                                    cands.push((a, j as u32));
+                                    if a < limit || top.len() < k {
+                                        let p = top.partition_point(|&v| v <= a);
+                                        top.insert(p, a);
+                                        top.truncate(k);
+                                        if top.len() == k {
+                                            limit = top[k - 1];
+                                        }
                                     }
                                 }
                             }
@@ -645,7 +672,7 @@ mod tests {
 
     #[test]
     fn brute_and_kd_tree_equal_an_exact_scan() {
-        for &d in &[2usize, 7, 40] {
+        for &d in &[2usize, 7, 40, 343] {
             let train = random(600, d, d as u64);
             let test = random(150, d, 100 + d as u64);
             for alg in [KnnAlgorithm::Brute, KnnAlgorithm::KdTree] {
