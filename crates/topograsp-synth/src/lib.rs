@@ -6,6 +6,28 @@
 //!   closing axis, fingers at least 4 cm deep), evaluated on the exact geometry.
 //! * [`manifest`]: the `manifest.json` of a dataset split folder.
 //! * [`config`]: every parameter, with defaults, and the `thesis` and `small` presets.
+//! * [`sensor`]: the simulated Kinect (ray casting, shadows, noise, quantisation, dropouts).
+//! * [`generate`]: scenes drawn for a target verdict; [`dataset`]: the split folders on disk.
+//!
+//! ```
+//! use topograsp_synth::{generate, Manifest, SynthConfig};
+//! let dir = tempfile::tempdir().unwrap();
+//! let config = SynthConfig {
+//!     seed: 7,
+//!     train_scenes: 5,
+//!     test_scenes: 2,
+//!     ..SynthConfig::default() // the thesis preset's parameters
+//! };
+//! let summary = generate(&config, dir.path(), &|| {}).unwrap();
+//! assert_eq!(summary.splits[0].positives, 2); // round(5 * 0.36)
+//! let train = Manifest::read(&dir.path().join("train")).unwrap();
+//! let scene = &train.scenes[0];
+//! // the points are in the camera frame; this maps them to the table frame (thesis eq. 4.1)
+//! let table_from_camera = scene.camera.table_from_camera();
+//! let cloud = topograsp_cloud::read_cloud(&dir.path().join("train").join(&scene.file)).unwrap();
+//! let p = table_from_camera.apply_f32(cloud.cloud.points[0]);
+//! assert!(p[0].abs() <= 0.09 + 0.01 && p[1].abs() <= 0.09 + 0.01);
+//! ```
 
 pub mod config;
 pub mod dataset;
