@@ -273,20 +273,20 @@ pub fn metrics(
     truth: &[i8],
     pred: &[i8],
     scores: &[f64],
-) -> (crate::results::Scores, Vec<[f64; 2]>) {
+) -> Result<(crate::results::Scores, Vec<[f64; 2]>), String> {
     let m = topograsp_learn::metrics::Metrics::compute(truth, pred, scores)
-        .expect("labels are +1/-1 and scores finite");
-    (
+        .map_err(|e| e.to_string())?;
+    Ok((
         crate::results::Scores {
             precision: m.precision,
             recall: m.recall,
             f1: m.f1,
             accuracy: m.accuracy,
-            auroc: m.auroc.unwrap_or(f64::NAN),
+            auroc: m.auroc,
             confusion_matrix: m.confusion_matrix,
         },
         m.roc,
-    )
+    ))
 }
 
 /// McNemar's exact two-sided p-value from the discordant counts.

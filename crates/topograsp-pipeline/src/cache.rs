@@ -398,6 +398,38 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path().join("t")).unwrap().count(), 0);
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Any change of one byte, or a truncation, of a stored file is found.
+        #[test]
+        fn any_damage_is_detected(
+            bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 1..2000),
+            at in proptest::prelude::any::<proptest::sample::Index>(),
+            flip in 1u8..=255,
+            truncate in proptest::prelude::any::<bool>(),
+        ) {
+            let dir = tempfile::tempdir().unwrap();
+            let cache = Cache::new(dir.path());
+            let k = key("p");
+            let p = cache
+                .store("t", &k, |d| {
+                    std::fs::write(d.join("f"), &bytes).unwrap();
+                    Ok(())
+                })
+                .unwrap();
+            proptest::prop_assert_eq!(cache.lookup("t", &k), Lookup::Valid(p.clone()));
+            let mut damaged = bytes.clone();
+            let i = at.index(bytes.len());
+            if truncate {
+                damaged.truncate(i);
+            } else {
+                damaged[i] ^= flip;
+            }
+            std::fs::write(p.join("f"), &damaged).unwrap();
+            proptest::prop_assert!(matches!(cache.lookup("t", &k), Lookup::Corrupt(_)));
+        }
+    }
+
     #[test]
     fn temporaries_of_killed_runs_are_removed() {
         let dir = tempfile::tempdir().unwrap();

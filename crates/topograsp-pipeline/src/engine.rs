@@ -27,7 +27,7 @@ const CLOUDS_FORMAT: u32 = 1;
 const GRIDS_FORMAT: u32 = 1;
 const FEATURES_FORMAT: u32 = 1;
 const MODELS_FORMAT: u32 = 1;
-const RESULTS_FORMAT: u32 = 1;
+const RESULTS_FORMAT: u32 = 2;
 const STATE_FORMAT: u32 = 1;
 
 /// Where a run starts (the thesis's four modes).
@@ -952,7 +952,8 @@ fn results_stage(
                 predict_seconds += t.elapsed().as_secs_f64();
                 let truth = test.labels();
                 let pred: Vec<i8> = s.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect();
-                let (fs, _) = adapters::metrics(truth, &pred, &s);
+                let (fs, _) = adapters::metrics(truth, &pred, &s)
+                    .map_err(|e| PipelineError::stage("results", r.id.clone(), e))?;
                 per_fold.push(fs);
                 for (i, &row) in fold.test.iter().enumerate() {
                     scores[row] = s[i];
@@ -964,7 +965,8 @@ fn results_stage(
             let truth: Vec<i8> = rows.iter().map(|&i| test_all.labels()[i]).collect();
             let s: Vec<f64> = rows.iter().map(|&i| scores[i]).collect();
             let pred: Vec<i8> = s.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect();
-            let (scores_all, roc) = adapters::metrics(&truth, &pred, &s);
+            let (scores_all, roc) = adapters::metrics(&truth, &pred, &s)
+                .map_err(|e| PipelineError::stage("results", r.id.clone(), e))?;
             let correct: Vec<bool> = truth.iter().zip(&pred).map(|(a, b)| a == b).collect();
             let fold_summary = (folds.len() > 1).then(|| summarise(per_fold));
             let n_test = rows.len();
@@ -1021,27 +1023,34 @@ fn thin_roc(roc: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 }
 
 fn summarise(per_fold: Vec<Scores>) -> FoldSummary {
-    let k = per_fold.len();
-    let vals = |s: &Scores| [s.precision, s.recall, s.f1, s.accuracy, s.auroc];
-    let mut mean = [0.0; 5];
-    for s in &per_fold {
-        for (m, v) in mean.iter_mut().zip(vals(s)) {
-            *m += v / k as f64;
+    let vals = |s: &Scores| {
+        [
+            Some(s.precision),
+            Some(s.recall),
+            Some(s.f1),
+            Some(s.accuracy),
+            s.auroc,
+        ]
+    };
+    let mut mean = [None; 5];
+    let mut std = [None; 5];
+    for m in 0..5 {
+        let xs: Vec<f64> = per_fold.iter().filter_map(|s| vals(s)[m]).collect();
+        if xs.is_empty() {
+            continue;
         }
-    }
-    let mut std = [0.0; 5];
-    if k > 1 {
-        for s in &per_fold {
-            for ((sd, v), m) in std.iter_mut().zip(vals(s)).zip(mean) {
-                *sd += (v - m) * (v - m) / (k - 1) as f64;
-            }
-        }
-        for sd in &mut std {
-            *sd = sd.sqrt();
-        }
+        let n = xs.len() as f64;
+        let mu = xs.iter().sum::<f64>() / n;
+        let var = if xs.len() > 1 {
+            xs.iter().map(|x| (x - mu) * (x - mu)).sum::<f64>() / (n - 1.0)
+        } else {
+            0.0
+        };
+        mean[m] = Some(mu);
+        std[m] = Some(var.sqrt());
     }
     FoldSummary {
-        folds: k,
+        folds: per_fold.len(),
         per_fold,
         mean,
         std,
@@ -1056,7 +1065,8 @@ fn best_index(runs: &[RunResult]) -> Option<usize> {
             None => true,
             Some(b) => {
                 let (x, y) = (&r.scores, &runs[b].scores);
-                (x.accuracy, x.f1, x.auroc) > (y.accuracy, y.f1, y.auroc)
+                (x.accuracy, x.f1, x.auroc.unwrap_or(-1.0))
+                    > (y.accuracy, y.f1, y.auroc.unwrap_or(-1.0))
             }
         };
         if better {
@@ -1113,12 +1123,19 @@ mod tests {
             recall: a,
             f1: a,
             accuracy: a,
-            auroc: a,
+            auroc: Some(a),
             confusion_matrix: [[0, 0], [0, 0]],
         };
         let f = summarise(vec![s(0.5), s(0.7), s(0.9)]);
-        assert!((f.mean[3] - 0.7).abs() < 1e-12);
-        assert!((f.std[3] - 0.2).abs() < 1e-12);
+        assert!((f.mean[3].unwrap() - 0.7).abs() < 1e-12);
+        assert!((f.std[3].unwrap() - 0.2).abs() < 1e-12);
         assert_eq!(f.folds, 3);
+        let mut one_class = s(0.5);
+        one_class.auroc = None;
+        let f = summarise(vec![one_class, s(0.7)]);
+        assert_eq!(f.mean[4], Some(0.7));
+        assert_eq!(f.std[4], Some(0.0));
+        assert_eq!(f.mean[3], Some(0.6));
+        assert_eq!(f.folds, 2);
     }
 }

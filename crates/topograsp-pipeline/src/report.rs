@@ -103,7 +103,7 @@ pub fn render(results: &Results) -> String {
                  b = right only by the best run, c = right only by the other; p &lt; 0.05 marked.</p>",
                 esc(&m.best)
             );
-            h.push_str("<table class=\"mcnemar\">\n<thead><tr><th>run</th><th>b</th><th>c</th><th>p-value</th></tr></thead>\n<tbody>\n");
+            h.push_str("<table class=\"mcnemar\">\n<thead><tr><th class=\"l\">run</th><th>b</th><th>c</th><th>p-value</th></tr></thead>\n<tbody>\n");
             for row in &m.rows {
                 let sig = if row.p_value < 0.05 {
                     " class=\"sig\""
@@ -112,7 +112,7 @@ pub fn render(results: &Results) -> String {
                 };
                 let _ = writeln!(
                     h,
-                    "<tr><td>{}</td><td>{}</td><td>{}</td><td{sig}>{}</td></tr>",
+                    "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td{sig}>{}</td></tr>",
                     esc(&row.other),
                     row.best_only_right,
                     row.other_only_right,
@@ -155,7 +155,7 @@ fn table(runs: &[RunResult]) -> String {
         1 => r.scores.recall,
         2 => r.scores.f1,
         3 => r.scores.accuracy,
-        _ => r.scores.auroc,
+        _ => r.scores.auroc.unwrap_or(f64::NAN),
     };
     let best: Vec<f64> = (0..5)
         .map(|k| {
@@ -180,7 +180,11 @@ fn table(runs: &[RunResult]) -> String {
         for k in 0..5 {
             let v = metric(r, k);
             let cls = if v == best[k] { " class=\"best\"" } else { "" };
-            let _ = write!(h, "<td{cls}>{v:.3}</td>");
+            if v.is_nan() {
+                let _ = write!(h, "<td>n/a</td>");
+            } else {
+                let _ = write!(h, "<td{cls}>{v:.3}</td>");
+            }
         }
         let c = r.scores.confusion_matrix;
         let _ = writeln!(
@@ -193,7 +197,7 @@ fn table(runs: &[RunResult]) -> String {
     h
 }
 
-const W: f64 = 420.0;
+const W: f64 = 480.0;
 const H: f64 = 380.0;
 const ML: f64 = 50.0;
 const MT: f64 = 30.0;
@@ -244,13 +248,15 @@ fn roc_chart(learner: &str, runs: &[&RunResult]) -> String {
         let lx = ML + PW + 12.0;
         let _ = writeln!(
             s,
-            "<rect x=\"{lx}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{}\"/><text class=\"legend\" x=\"{}\" y=\"{}\" font-size=\"11\">{} (AUROC {:.3})</text>",
+            "<rect x=\"{lx}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{}\"/><text class=\"legend\" x=\"{}\" y=\"{}\" font-size=\"11\">{} (AUROC {})</text>",
             ly - 4.0,
             colour(i),
             lx + 16.0,
             ly,
             esc(&r.feature_set),
-            r.scores.auroc
+            r.scores
+                .auroc
+                .map_or_else(|| "n/a".to_string(), |a| format!("{a:.3}"))
         );
     }
     s.push_str("</svg>\n");

@@ -22,8 +22,9 @@ pub struct Scores {
     pub f1: f64,
     /// (TP + TN) / n.
     pub accuracy: f64,
-    /// Area under the ROC curve (ties counted half).
-    pub auroc: f64,
+    /// Area under the ROC curve (ties counted half); `None` when the test rows hold one
+    /// class only.
+    pub auroc: Option<f64>,
     /// `[[TN, FP], [FN, TP]]`: rows = truth, negatives first.
     pub confusion_matrix: [[u64; 2]; 2],
 }
@@ -35,10 +36,10 @@ pub struct FoldSummary {
     pub folds: usize,
     /// Metrics of each fold.
     pub per_fold: Vec<Scores>,
-    /// Mean of precision, recall, f1, accuracy, auroc over folds.
-    pub mean: [f64; 5],
+    /// Mean of precision, recall, f1, accuracy, auroc over the folds where each is defined.
+    pub mean: [Option<f64>; 5],
     /// Sample standard deviation of the same (0 for one fold).
-    pub std: [f64; 5],
+    pub std: [Option<f64>; 5],
 }
 
 /// One (feature set, learner) run.
@@ -241,7 +242,7 @@ impl Results {
                 r.scores.recall.to_string(),
                 r.scores.f1.to_string(),
                 r.scores.accuracy.to_string(),
-                r.scores.auroc.to_string(),
+                r.scores.auroc.map(|a| a.to_string()).unwrap_or_default(),
                 c[0][0].to_string(),
                 c[0][1].to_string(),
                 c[1][0].to_string(),
@@ -280,7 +281,9 @@ impl Results {
                 format!("{:.3}", r.scores.recall),
                 format!("{:.3}", r.scores.f1),
                 format!("{:.3}", r.scores.accuracy),
-                format!("{:.3}", r.scores.auroc),
+                r.scores
+                    .auroc
+                    .map_or_else(|| "-".to_string(), |a| format!("{a:.3}")),
                 format!("{:.3}", r.build_seconds),
                 format!("{:.3}", r.predict_seconds),
             ]);
@@ -368,7 +371,7 @@ pub(crate) mod tests {
                 recall: 0.25,
                 f1: 1.0 / 3.0,
                 accuracy: acc,
-                auroc: 0.75,
+                auroc: Some(0.75),
                 confusion_matrix: [[20, 4], [12, 4]],
             },
             roc: vec![[0.0, 0.0], [0.25, 0.5], [1.0, 1.0]],
