@@ -1,7 +1,7 @@
 //! Fit / predict of `knn`, `tree` and `forest` on the workload size: 11,476 training
 //! rows x 343 features, 2,240 query rows (a fixed synthetic dataset built here, outside the
 //! timed loops). scikit-learn on the same size (docs/DEPENDENCIES.md): 3-NN predict 0.22 s,
-//! tree fit 6.8 s, forest (10 trees) fit 1.57 s.
+//! tree fit 6.8 s, forest (10 trees) fit 1.57 s; kiddo's k-d tree at 7-D: 0.016 s.
 //!
 //! `cargo bench -p topograsp-learn --bench trees -- --warm-up-time 1 --measurement-time 3`
 
@@ -58,6 +58,21 @@ fn benches(c: &mut Criterion) {
     g.bench_function(
         BenchmarkId::new("knn_predict", format!("{id}_q{TEST}")),
         |b| b.iter(|| knn.predict(test.features()).expect("predicts")),
+    );
+    // Low dimension (the first 7 columns): `auto` picks the k-d tree.
+    let cols: Vec<usize> = (0..7).collect();
+    let low = |d: &Dataset| {
+        let x: Vec<f64> = (0..d.n_rows())
+            .flat_map(|i| cols.iter().map(move |&c| d.row(i)[c]))
+            .collect();
+        Dataset::new(x, cols.len(), d.labels().to_vec()).expect("valid")
+    };
+    let (train7, test7) = (low(&train), low(&test));
+    let kd = KnnParams::default().fit(&train7).expect("knn fits");
+    assert!(kd.uses_kd_tree());
+    g.bench_function(
+        BenchmarkId::new("knn_kd_tree_predict", format!("{TRAIN}x7_q{TEST}")),
+        |b| b.iter(|| kd.predict(test7.features()).expect("predicts")),
     );
     g.bench_function(BenchmarkId::new("tree_fit", &id), |b| {
         b.iter(|| TreeParams::default().fit(&train).expect("fits"))
