@@ -434,6 +434,17 @@ pub struct StackModel {
 }
 
 impl StackModel {
+    /// Checks the base and final models (for models read from files).
+    pub fn check(&self) -> std::result::Result<(), String> {
+        for m in &self.base {
+            m.check()?;
+        }
+        if self.final_model.n_features() != self.base.len() {
+            return Err("the final model does not take one value per base learner".into());
+        }
+        self.final_model.check()
+    }
+
     /// The base learners' decision values: one column per base learner.
     fn meta(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;

@@ -165,6 +165,20 @@ impl ForestModel {
         &self.trees
     }
 
+    /// Checks every tree (for models read from files).
+    pub fn check(&self) -> std::result::Result<(), String> {
+        if self.trees.is_empty() {
+            return Err("a forest without trees".into());
+        }
+        for (t, tree) in self.trees.iter().enumerate() {
+            if tree.n_features() != self.n_features {
+                return Err(format!("tree {t} has another feature count"));
+            }
+            tree.check().map_err(|e| format!("tree {t}: {e}"))?;
+        }
+        Ok(())
+    }
+
     fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;
         x.check_finite()?;

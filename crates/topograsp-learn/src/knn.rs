@@ -264,6 +264,38 @@ impl KnnModel {
         self.k
     }
 
+    /// Checks the stored data (for models read from files): shapes, `k`, the k-d tree.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let n = self.y.len();
+        if self.n_features == 0 || self.x.len() != n * self.n_features {
+            return Err("training rows and labels do not match".into());
+        }
+        if self.k == 0 || self.k > n {
+            return Err(format!("k = {} for {n} training rows", self.k));
+        }
+        if let Some(kd) = &self.kd {
+            let nodes = kd.nodes.len();
+            if kd.perm.len() != n
+                || kd.perm.iter().any(|&i| i as usize >= n)
+                || kd.boxes.len() != nodes * 2 * self.n_features
+            {
+                return Err("k-d tree does not match the training rows".into());
+            }
+            for (i, node) in kd.nodes.iter().enumerate() {
+                let bad_range = node.start > node.end || node.end as usize > n;
+                let bad_child = node.left != 0
+                    && (node.left as usize <= i
+                        || node.right as usize <= i
+                        || node.left as usize >= nodes
+                        || node.right as usize >= nodes);
+                if bad_range || bad_child {
+                    return Err(format!("k-d tree node {i} is invalid"));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Whether the model searches with a k-d tree (else brute force).
     pub fn uses_kd_tree(&self) -> bool {
         self.kd.is_some()

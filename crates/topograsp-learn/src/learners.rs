@@ -110,6 +110,20 @@ macro_rules! registry {
                 }
             }
 
+            /// Checks the structure of a model read from a file (children in range, shapes
+            /// consistent), so that a crafted file cannot make prediction panic. Learners
+            /// without such a check pass.
+            pub fn check(&self) -> std::result::Result<(), String> {
+                match self {
+                    AnyModel::Knn(m) => m.check(),
+                    AnyModel::Tree(m) => m.check(),
+                    AnyModel::Forest(m) => m.check(),
+                    AnyModel::Vote(m) => m.members().iter().try_for_each(|m| m.check()),
+                    AnyModel::Stack(m) => m.check(),
+                    _ => Ok(()),
+                }
+            }
+
             fn inner(&self) -> &dyn Model {
                 match self {
                     $( AnyModel::$variant(m) => m, )*

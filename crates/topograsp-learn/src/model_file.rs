@@ -156,6 +156,9 @@ impl ModelFile {
                 file.format_version
             )));
         }
+        file.model
+            .check()
+            .map_err(|e| bad(format!("the {} model is inconsistent: {e}", file.learner)))?;
         Ok(file)
     }
 

@@ -367,6 +367,28 @@ impl TreeModel {
         rec(&self.nodes, 0)
     }
 
+    /// Checks the structure (for models read from files): children after their parent and in
+    /// range, split features in range, probabilities in [0, 1].
+    pub fn check(&self) -> std::result::Result<(), String> {
+        if self.nodes.is_empty() {
+            return Err("a tree without nodes".into());
+        }
+        let n = self.nodes.len();
+        for (i, node) in self.nodes.iter().enumerate() {
+            if !(0.0..=1.0).contains(&node.proba) {
+                return Err(format!("node {i} has probability {}", node.proba));
+            }
+            if node.feature == u32::MAX {
+                continue;
+            }
+            let (l, r) = (node.left as usize, node.right as usize);
+            if node.feature as usize >= self.n_features || l <= i || r <= i || l >= n || r >= n {
+                return Err(format!("node {i} has an invalid split or children"));
+            }
+        }
+        Ok(())
+    }
+
     /// Leaf probability for one row (no checks).
     #[inline]
     pub(crate) fn proba_row(&self, row: &[f64]) -> f64 {

@@ -470,3 +470,22 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_model_file_with_a_consistent_checksum_but_broken_tree_is_refused() {
+    let (train, _) = split(&small(), 150);
+    let spec = LearnerSpec::parse("tree", &pairs(&[("max_depth", "2")])).unwrap();
+    let model = spec.fit(&train).unwrap();
+    // A crafted model: the root's left child points past the nodes.
+    let mut v = serde_json::to_value(&model).unwrap();
+    v["Tree"]["nodes"][0]["left"] = serde_json::json!(999);
+    let broken: AnyModel = serde_json::from_value(v).unwrap();
+    let file = ModelFile::new(&spec, broken, Scaler::None, "custom", &train, 0.0);
+    let e = ModelFile::from_bytes(&file.to_bytes().unwrap(), std::path::Path::new("x.model"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "x.model: the tree model is inconsistent: node 0 has an invalid split or children"
+    );
+}
