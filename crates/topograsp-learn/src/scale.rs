@@ -135,9 +135,14 @@ pub fn fit_minmax(train: &Dataset, lower: f64, upper: f64) -> Result<Scaler> {
     let mut mins = vec![f64::INFINITY; d];
     let mut maxs = vec![f64::NEG_INFINITY; d];
     for row in train.features().rows() {
-        for k in 0..d {
-            mins[k] = mins[k].min(row[k]);
-            maxs[k] = maxs[k].max(row[k]);
+        // Plain comparisons (the values are finite) so that the loop vectorises.
+        for ((lo, hi), &v) in mins.iter_mut().zip(maxs.iter_mut()).zip(row) {
+            if v < *lo {
+                *lo = v;
+            }
+            if v > *hi {
+                *hi = v;
+            }
         }
     }
     Ok(Scaler::MinMax {
@@ -240,12 +245,39 @@ impl Scaler {
 
     /// Scales a row-major matrix with `n_cols` columns in place.
     pub fn transform_in_place(&self, data: &mut [f64], n_cols: usize) {
-        if matches!(self, Scaler::None) || n_cols == 0 {
+        if n_cols == 0 {
             return;
         }
-        for row in data.chunks_exact_mut(n_cols) {
-            for (k, v) in row.iter_mut().enumerate() {
-                *v = self.transform_value(k, *v);
+        match self {
+            Scaler::None => {}
+            // Same arithmetic as `transform_value`, with the match hoisted out of the loop.
+            Scaler::MinMax {
+                lower,
+                upper,
+                mins,
+                maxs,
+            } if mins.len() >= n_cols && maxs.len() >= n_cols => {
+                let (lower, upper) = (*lower, *upper);
+                for row in data.chunks_exact_mut(n_cols) {
+                    for ((v, &lo), &hi) in row.iter_mut().zip(mins.iter()).zip(maxs.iter()) {
+                        *v = if lo == hi {
+                            0.0
+                        } else if *v == lo {
+                            lower
+                        } else if *v == hi {
+                            upper
+                        } else {
+                            lower + (upper - lower) * (*v - lo) / (hi - lo)
+                        };
+                    }
+                }
+            }
+            _ => {
+                for row in data.chunks_exact_mut(n_cols) {
+                    for (k, v) in row.iter_mut().enumerate() {
+                        *v = self.transform_value(k, *v);
+                    }
+                }
             }
         }
     }
@@ -631,6 +663,10 @@ mod tests {
                 ((got - printed) / printed).abs()
             };
             assert!(rel < 5e-6, "feature {k}: {got} vs svm-scale's {printed}");
+            let mut row = vec![0.0; 323];
+            row[k - 1] = v;
+            s.transform_in_place(&mut row, 323);
+            assert_eq!(row[k - 1], expected, "in place: feature {k}");
         }
     }
 
