@@ -9,11 +9,11 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Poisson};
 use topograsp_cloud::frames::{CameraPose, RigidTransform};
 
 use crate::config::SynthConfig;
 use crate::label::{judge, Cause, Verdict};
+use crate::math;
 use crate::scene::{ObjectKind, Scene, SceneObject, Shape};
 use crate::sensor::{look_at, pose_of, render, RenderStats};
 
@@ -81,7 +81,7 @@ fn object_for(
             } else {
                 uniform(rng, 0.02, 0.2)
             };
-            let (s, c) = yaw.sin_cos();
+            let (s, c) = math::sin_cos(yaw);
             if c.abs() < 0.2 {
                 return None;
             }
@@ -207,7 +207,7 @@ fn rests_on(top: &Shape, base: &Shape) -> bool {
             size_m,
             yaw_rad,
         } => {
-            let (s, c) = yaw_rad.sin_cos();
+            let (s, c) = math::sin_cos(yaw_rad);
             let (dx, dy) = (x - centre_m[0], y - centre_m[1]);
             let u = c * dx + s * dy;
             let v = -s * dx + c * dy;
@@ -215,7 +215,7 @@ fn rests_on(top: &Shape, base: &Shape) -> bool {
         }
         Shape::Cylinder {
             base_m, radius_m, ..
-        } => (x - base_m[0]).hypot(y - base_m[1]) + r <= radius_m,
+        } => math::hypot(x - base_m[0], y - base_m[1]) + r <= radius_m,
         _ => false,
     }
 }
@@ -226,7 +226,7 @@ fn touches(a: &Shape, b: &Shape) -> bool {
     let (ax, ay) = a.footprint_centre();
     let (bx, by) = b.footprint_centre();
     let (ra, rb) = (a.footprint_radius(), b.footprint_radius());
-    if (ax - bx).hypot(ay - by) >= ra + rb + 0.002 {
+    if math::hypot(ax - bx, ay - by) >= ra + rb + 0.002 {
         return false;
     }
     let (s, t, cx, cy, r) = if ra <= rb {
@@ -586,7 +586,7 @@ fn draw_once(rng: &mut ChaCha8Rng, target: Cause, cfg: &SynthConfig) -> (Scene, 
         // something close to the centre that does not cover it
         if let Some(o) = clutter_object(rng) {
             let (x, y) = o.shape.footprint_centre();
-            let d = x.hypot(y).max(1e-6);
+            let d = math::hypot(x, y).max(1e-6);
             let reach = o.shape.footprint_radius() * uniform(rng, 0.7, 1.1);
             let moved = shift(&o, (x / d * reach - x, y / d * reach - y));
             scene.objects.push(moved);
@@ -597,13 +597,7 @@ fn draw_once(rng: &mut ChaCha8Rng, target: Cause, cfg: &SynthConfig) -> (Scene, 
         return (scene, verdict);
     }
     // clutter that leaves the verdict as it is
-    let n = if cfg.clutter > 0.0 {
-        Poisson::new(cfg.clutter)
-            .map(|p| p.sample(rng) as usize)
-            .unwrap_or(0)
-    } else {
-        0
-    };
+    let n = math::poisson(rng, cfg.clutter);
     let n = if target == Cause::NothingAtCentre {
         n.max(1)
     } else {
@@ -667,9 +661,9 @@ pub fn draw_camera(rng: &mut ChaCha8Rng, cfg: &SynthConfig) -> RigidTransform {
         uniform(rng, 0.0, 0.03),
     ];
     let pos = [
-        target[0] + dist * el.cos() * az.cos(),
-        target[1] + dist * el.cos() * az.sin(),
-        target[2] + dist * el.sin(),
+        target[0] + dist * math::sin_cos(el).1 * math::sin_cos(az).1,
+        target[1] + dist * math::sin_cos(el).1 * math::sin_cos(az).0,
+        target[2] + dist * math::sin_cos(el).0,
     ];
     look_at(pos, target, uniform(rng, -0.04, 0.04))
 }

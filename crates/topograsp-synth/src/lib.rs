@@ -35,6 +35,7 @@ pub mod error;
 pub mod generate;
 pub mod label;
 pub mod manifest;
+pub mod math;
 pub mod scene;
 pub mod sensor;
 

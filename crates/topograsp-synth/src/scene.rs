@@ -133,13 +133,13 @@ fn nearer(best: &mut Option<Hit>, t: f64, normal: [f64; 3]) {
 
 /// Turns (x, y) by `-yaw` (into an object's own frame).
 fn unyaw(x: f64, y: f64, yaw_rad: f64) -> (f64, f64) {
-    let (s, c) = yaw_rad.sin_cos();
+    let (s, c) = crate::math::sin_cos(yaw_rad);
     (c * x + s * y, -s * x + c * y)
 }
 
 /// Turns (x, y) by `+yaw` (out of an object's own frame).
 fn yaw(x: f64, y: f64, yaw_rad: f64) -> (f64, f64) {
-    let (s, c) = yaw_rad.sin_cos();
+    let (s, c) = crate::math::sin_cos(yaw_rad);
     (c * x - s * y, s * x + c * y)
 }
 
@@ -462,13 +462,13 @@ impl Shape {
     /// Radius of a circle around [`Shape::footprint_centre`] that holds the footprint.
     pub fn footprint_radius(&self) -> f64 {
         match *self {
-            Shape::Box { size_m, .. } => 0.5 * size_m[0].hypot(size_m[1]),
+            Shape::Box { size_m, .. } => 0.5 * crate::math::hypot(size_m[0], size_m[1]),
             Shape::Cylinder { radius_m, .. }
             | Shape::Cup { radius_m, .. }
             | Shape::Sphere { radius_m, .. } => radius_m,
             Shape::LyingCylinder {
                 radius_m, length_m, ..
-            } => 0.5 * length_m.hypot(2.0 * radius_m),
+            } => 0.5 * crate::math::hypot(length_m, 2.0 * radius_m),
         }
     }
 

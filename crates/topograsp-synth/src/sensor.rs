@@ -14,10 +14,10 @@
 //!   `z = 1 / (q k)`, so the step is `q z^2` (`q = quantisation_at_1m_m`).
 
 use rand::Rng;
-use rand_distr::StandardNormal;
 use topograsp_cloud::frames::{CameraPose, RigidTransform};
 
 use crate::config::SensorConfig;
+use crate::math;
 use crate::scene::Scene;
 
 /// Distance between the camera and the pattern projector along camera x, metres (Kinect: 7.5 cm).
@@ -35,7 +35,7 @@ pub fn look_at(position_m: [f64; 3], target_m: [f64; 3], roll_rad: f64) -> Rigid
     ]);
     let right0 = normalise(cross(f, [0.0, 0.0, 1.0]));
     let down0 = cross(f, right0);
-    let (s, c) = roll_rad.sin_cos();
+    let (s, c) = math::sin_cos(roll_rad);
     let right = [
         c * right0[0] + s * down0[0],
         c * right0[1] + s * down0[1],
@@ -57,9 +57,9 @@ pub fn look_at(position_m: [f64; 3], target_m: [f64; 3], roll_rad: f64) -> Rigid
 /// `R = Rz(yaw) Ry(pitch) Rx(roll)`) of a rigid `table_from_camera` transform.
 pub fn pose_of(table_from_camera: &RigidTransform) -> CameraPose {
     let r = &table_from_camera.rotation;
-    let pitch = (-r[2][0]).clamp(-1.0, 1.0).asin();
-    let roll = r[2][1].atan2(r[2][2]);
-    let yaw = r[1][0].atan2(r[0][0]);
+    let pitch = math::asin((-r[2][0]).clamp(-1.0, 1.0));
+    let roll = math::atan2(r[2][1], r[2][2]);
+    let yaw = math::atan2(r[1][0], r[0][0]);
     // t = -R d  =>  d = -R^T t
     let t = table_from_camera.translation;
     let d = [
@@ -213,7 +213,7 @@ pub fn render<R: Rng>(
                     [cx + r, cy + r, z1],
                 ),
                 centre: [cx, cy, 0.5 * (z0 + z1)],
-                radius: r.hypot(0.5 * (z1 - z0)),
+                radius: math::hypot(r, 0.5 * (z1 - z0)),
             }
         })
         .collect();
@@ -305,14 +305,14 @@ pub fn render<R: Rng>(
             // one draw per kept hit for each random effect, always in the same order
             let r_missing: f64 = rng.random();
             let r_grazing: f64 = rng.random();
-            let r_noise: f64 = rng.sample(StandardNormal);
+            let r_noise = math::standard_normal(rng);
             if shadowed {
                 stats.shadowed += 1;
                 continue;
             }
             let dn = (d[0] * best_n[0] + d[1] * best_n[1] + d[2] * best_n[2]).abs();
             let dl = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let incidence = (dn / dl).clamp(0.0, 1.0).acos();
+            let incidence = math::acos((dn / dl).clamp(0.0, 1.0));
             if incidence >= s.grazing_full_rad
                 || (incidence > start && r_grazing < (incidence - start) / span)
             {
