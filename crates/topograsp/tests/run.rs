@@ -399,8 +399,21 @@ name = "tree"
     );
     let exp = dir.path().join("exp.toml");
     std::fs::write(&exp, text).unwrap();
-    run(&exp, "pcd");
+    // one unreadable cloud: reported, skipped, exit status 1, the rest still runs
+    std::fs::write(
+        dir.path().join("negative/broken.pcd"),
+        "FIELDS x y z\nDATA ascii\n",
+    )
+    .unwrap();
+    let out = bin().args(["run", exp.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("skipped") && err.contains("broken.pcd"),
+        "{err}"
+    );
     let v = results(&dir.path().join("out"));
+    assert_eq!(v["train"]["skipped"], 1);
     assert_eq!(v["train"]["instances"], 96);
     assert_eq!(v["train"]["groups"], 24);
     assert!(v["test"].is_null());
