@@ -1,0 +1,435 @@
+//! The search's parameters, with documented defaults, and the evaluation kernel.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{PlannerError, Result};
+
+/// How per-window answers become an evaluation value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Evaluation {
+    /// topograsp's default: the kernel-weighted mean of the neighbouring windows' decision
+    /// values (a neighbour that was not scored counts as the lowest decision value seen in the
+    /// search). The value is in the model's decision units, so a threshold of 0 means "the
+    /// neighbourhood on average says graspable".
+    Scores,
+    /// haf_grasping's rule: each window votes +1 (decision > 0) or -1 (otherwise, and when it
+    /// was not scored); the evaluation is the kernel-weighted sum of the votes (an integer,
+    /// at most the sum of the kernel's weights, 123 for [`EvalKernel::haf_grasping`]).
+    Votes,
+}
+
+/// Weights of neighbouring windows in the evaluation of a position: `(d_row, d_col, weight)`.
+/// Rows run along the gripper's closing direction, columns along the fingers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalKernel {
+    /// The taps; offsets are in windows (= cells).
+    pub taps: Vec<(i32, i32, f64)>,
+}
+
+impl EvalKernel {
+    /// haf_grasping's kernel (29 taps, weights summing to 123):
+    ///
+    /// ```text
+    ///  d_row -2:            1  2  3  2  1
+    ///  d_row -1:            2  3  4  3  2
+    ///  d_row  0:   2  2  3  4 55  4  3  2  2      (d_col -4..=4)
+    ///  d_row +1:            2  3  4  3  2
+    ///  d_row +2:            1  2  3  2  1
+    /// ```
+    pub fn haf_grasping() -> Self {
+        let mut taps = Vec::with_capacity(29);
+        let outer = [1.0, 2.0, 3.0, 2.0, 1.0];
+        let inner = [2.0, 3.0, 4.0, 3.0, 2.0];
+        let centre = [2.0, 2.0, 3.0, 4.0, 55.0, 4.0, 3.0, 2.0, 2.0];
+        for (dr, row) in [(-2, &outer), (-1, &inner), (1, &inner), (2, &outer)] {
+            for (k, &w) in row.iter().enumerate() {
+                taps.push((dr, k as i32 - 2, w));
+            }
+        }
+        for (k, &w) in centre.iter().enumerate() {
+            taps.push((0, k as i32 - 4, w));
+        }
+        taps.sort_by_key(|&(r, c, _)| (r, c));
+        EvalKernel { taps }
+    }
+
+    /// Only the position itself (weight 1).
+    pub fn single() -> Self {
+        EvalKernel {
+            taps: vec![(0, 0, 1.0)],
+        }
+    }
+
+    /// Sum of the weights.
+    pub fn weight_sum(&self) -> f64 {
+        self.taps.iter().map(|t| t.2).sum()
+    }
+
+    /// Parses `d_row:d_col:weight` triples separated by commas, or the names `haf` / `single`.
+    pub fn parse(text: &str) -> Result<Self> {
+        match text.trim() {
+            "haf" | "haf_grasping" => return Ok(Self::haf_grasping()),
+            "single" => return Ok(Self::single()),
+            _ => {}
+        }
+        let mut taps = Vec::new();
+        for (n, part) in text.split(',').map(str::trim).enumerate() {
+            let f: Vec<&str> = part.split(':').collect();
+            let bad = || {
+                PlannerError::Config(format!(
+                    "kernel tap {} {part:?}: expected d_row:d_col:weight (e.g. 0:0:55), or the \
+                     names haf / single",
+                    n + 1
+                ))
+            };
+            if f.len() != 3 {
+                return Err(bad());
+            }
+            let dr: i32 = f[0].trim().parse().map_err(|_| bad())?;
+            let dc: i32 = f[1].trim().parse().map_err(|_| bad())?;
+            let w: f64 = f[2].trim().parse().map_err(|_| bad())?;
+            taps.push((dr, dc, w));
+        }
+        let k = EvalKernel { taps };
+        k.validate()?;
+        Ok(k)
+    }
+
+    /// Checks: at least one tap, finite weights with a positive sum, a tap at (0, 0) with a
+    /// positive weight, offsets within 20 windows, no offset twice.
+    pub fn validate(&self) -> Result<()> {
+        if self.taps.is_empty() {
+            return Err(PlannerError::Config("the kernel has no taps".into()));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for &(r, c, w) in &self.taps {
+            if !w.is_finite() {
+                return Err(PlannerError::Config(format!(
+                    "kernel tap ({r}, {c}) has weight {w}: expected a finite number"
+                )));
+            }
+            if r.abs() > 20 || c.abs() > 20 {
+                return Err(PlannerError::Config(format!(
+                    "kernel tap ({r}, {c}): offsets must be within -20..=20"
+                )));
+            }
+            if !seen.insert((r, c)) {
+                return Err(PlannerError::Config(format!(
+                    "kernel tap ({r}, {c}) appears twice"
+                )));
+            }
+        }
+        if !self
+            .taps
+            .iter()
+            .any(|&(r, c, w)| r == 0 && c == 0 && w > 0.0)
+        {
+            return Err(PlannerError::Config(
+                "the kernel needs a tap at (0, 0) with a positive weight".into(),
+            ));
+        }
+        if self.weight_sum() <= 0.0 {
+            return Err(PlannerError::Config(
+                "the kernel's weights must have a positive sum".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// How to search a scene for grasps.
+///
+/// | field | default | range | meaning |
+/// |---|---|---|---|
+/// | `centre_m` | (0, 0, 0) | finite | search centre, input frame, metres |
+/// | `area_m` | (0.18, 0.30) | 0 < a <= 2 | the rectangle (x by y of the approach frame at roll 0) in which grasp centres are searched |
+/// | `approach` | (0, 0, 1) = straight down | finite, non-zero | approach vector (haf_grasping's convention, see `topograsp_cloud::GraspFrame`) |
+/// | `roll_step_rad` | 15 degrees | (0, pi] | rolls tested: 0, step, 2 step, ... below pi |
+/// | `z_offset_m` | 0 | finite | lift added to heights in the grasp frame (haf_grasping: 0.15) |
+/// | `resolution_m` | 0.01 | (0, 0.1] | cell edge |
+/// | `grid_side` | `None` = derived | 14..=1024 | cells per side of the square grid of each roll |
+/// | `kernel` | [`EvalKernel::haf_grasping`] | see [`EvalKernel::validate`] | neighbour weights |
+/// | `evaluation` | [`Evaluation::Scores`] | | how window answers are combined |
+/// | `empty_radius_cells` | 4 | 1..=7 | half side of the emptiness test square (8 x 8 cells) |
+/// | `empty_min_sum_m` | 0.03 | >= 0 | a position is scored only when the heights of that square sum to more than this |
+/// | `min_score` | 0 | finite | a grasp is returned only when its evaluation is above this |
+/// | `top_n` | 5 | >= 1 | grasps returned at most |
+/// | `nms_distance_m` | 0.02 | >= 0 | returned grasps' centres are at least this far apart |
+/// | `opening_m` | `None` = fitted | > 0 | fixed distance between the finger points (haf_grasping: 0.06); `None` puts each finger half a cell beyond the object along the closing line (at most 7 cells from the centre) |
+/// | `object_min_height_m` | 0.01 | >= 0 | with a fitted opening: a cell belongs to the object when it is this much above the window's lowest cell |
+/// | `finger_depth_m` | 0.01 | >= 0 | finger points sit this far below the highest cell near the centre |
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerConfig {
+    /// Search centre, input frame, metres.
+    pub centre_m: [f64; 3],
+    /// Search rectangle (x, y) for grasp centres, metres.
+    pub area_m: [f64; 2],
+    /// Approach vector, input frame.
+    pub approach: [f64; 3],
+    /// Roll step, radians.
+    pub roll_step_rad: f64,
+    /// Lift added to z in the grasp frame, metres.
+    pub z_offset_m: f64,
+    /// Cell edge, metres.
+    pub resolution_m: f64,
+    /// Cells per side of each roll's grid; `None` derives it from the area.
+    pub grid_side: Option<usize>,
+    /// Neighbour weights of the evaluation.
+    pub kernel: EvalKernel,
+    /// How window answers are combined.
+    pub evaluation: Evaluation,
+    /// Half side of the emptiness test square, cells.
+    pub empty_radius_cells: usize,
+    /// Height sum the emptiness square must exceed, metres.
+    pub empty_min_sum_m: f64,
+    /// Evaluation a grasp must exceed.
+    pub min_score: f64,
+    /// Grasps returned at most.
+    pub top_n: usize,
+    /// Smallest distance between returned grasp centres, metres.
+    pub nms_distance_m: f64,
+    /// Fixed distance between the finger points, metres; `None` fits it to the object.
+    pub opening_m: Option<f64>,
+    /// With a fitted opening: height above the window's lowest cell that makes a cell part
+    /// of the object, metres.
+    pub object_min_height_m: f64,
+    /// Depth of the finger points below the local top, metres.
+    pub finger_depth_m: f64,
+    /// haf_grasping's exact window range and emptiness square (see docs/planner.md).
+    pub haf_grasping_quirks: bool,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            centre_m: [0.0; 3],
+            area_m: [0.18, 0.30],
+            approach: [0.0, 0.0, 1.0],
+            roll_step_rad: 15f64.to_radians(),
+            z_offset_m: 0.0,
+            resolution_m: 0.01,
+            grid_side: None,
+            kernel: EvalKernel::haf_grasping(),
+            evaluation: Evaluation::Scores,
+            empty_radius_cells: 4,
+            empty_min_sum_m: 0.03,
+            min_score: 0.0,
+            top_n: 5,
+            nms_distance_m: 0.02,
+            opening_m: None,
+            object_min_height_m: 0.01,
+            finger_depth_m: 0.01,
+            haf_grasping_quirks: false,
+        }
+    }
+}
+
+impl PlannerConfig {
+    /// haf_grasping's settings: vote evaluation, 0.15 m lift, its window range and emptiness
+    /// square, only the best grasp.
+    pub fn haf_grasping() -> Self {
+        Self {
+            evaluation: Evaluation::Votes,
+            z_offset_m: 0.15,
+            opening_m: Some(0.06),
+            haf_grasping_quirks: true,
+            ..Self::default()
+        }
+    }
+
+    /// Checks the ranges of the table above; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(PlannerError::Config(m));
+        if !self.centre_m.iter().all(|v| v.is_finite()) {
+            return bad(format!(
+                "centre_m = {:?}: expected finite metres",
+                self.centre_m
+            ));
+        }
+        if !self
+            .area_m
+            .iter()
+            .all(|&a| a.is_finite() && a > 0.0 && a <= 2.0)
+        {
+            return bad(format!(
+                "area_m = {:?}: expected two sizes in (0, 2] metres",
+                self.area_m
+            ));
+        }
+        let a = self.approach;
+        if !a.iter().all(|v| v.is_finite()) || a.iter().all(|&v| v == 0.0) {
+            return bad(format!(
+                "approach = {a:?}: expected a finite, non-zero vector"
+            ));
+        }
+        if !(self.roll_step_rad.is_finite()
+            && self.roll_step_rad > 0.0
+            && self.roll_step_rad <= std::f64::consts::PI + 1e-12)
+        {
+            return bad(format!(
+                "roll_step_rad = {}: expected (0, pi] (0 to 180 degrees)",
+                self.roll_step_rad
+            ));
+        }
+        if !self.z_offset_m.is_finite() {
+            return bad(format!("z_offset_m = {}: expected finite", self.z_offset_m));
+        }
+        if !(self.resolution_m.is_finite() && self.resolution_m > 0.0 && self.resolution_m <= 0.1) {
+            return bad(format!(
+                "resolution_m = {}: expected (0, 0.1] metres",
+                self.resolution_m
+            ));
+        }
+        if let Some(n) = self.grid_side {
+            if !(14..=1024).contains(&n) {
+                return bad(format!("grid_side = {n}: expected 14..=1024 cells"));
+            }
+        }
+        if self.grid_side() > 1024 {
+            return bad(format!(
+                "the search area {:?} m at {} m cells needs a {} x {} grid; at most 1024",
+                self.area_m,
+                self.resolution_m,
+                self.grid_side(),
+                self.grid_side()
+            ));
+        }
+        self.kernel.validate()?;
+        if !(1..=7).contains(&self.empty_radius_cells) {
+            return bad(format!(
+                "empty_radius_cells = {}: expected 1..=7",
+                self.empty_radius_cells
+            ));
+        }
+        if !(self.empty_min_sum_m.is_finite() && self.empty_min_sum_m >= 0.0) {
+            return bad(format!(
+                "empty_min_sum_m = {}: expected >= 0",
+                self.empty_min_sum_m
+            ));
+        }
+        if !self.min_score.is_finite() {
+            return bad(format!("min_score = {}: expected finite", self.min_score));
+        }
+        if self.top_n == 0 {
+            return bad("top_n = 0: expected at least 1".into());
+        }
+        if !(self.nms_distance_m.is_finite() && self.nms_distance_m >= 0.0) {
+            return bad(format!(
+                "nms_distance_m = {}: expected >= 0",
+                self.nms_distance_m
+            ));
+        }
+        if let Some(o) = self.opening_m {
+            if !(o.is_finite() && o > 0.0) {
+                return bad(format!("opening_m = {o}: expected > 0 metres"));
+            }
+        }
+        if !(self.object_min_height_m.is_finite() && self.object_min_height_m >= 0.0) {
+            return bad(format!(
+                "object_min_height_m = {}: expected >= 0",
+                self.object_min_height_m
+            ));
+        }
+        if !(self.finger_depth_m.is_finite() && self.finger_depth_m >= 0.0) {
+            return bad(format!(
+                "finger_depth_m = {}: expected >= 0",
+                self.finger_depth_m
+            ));
+        }
+        Ok(())
+    }
+
+    /// The rolls tested, radians: 0, step, 2 step, ... below pi (12 for 15 degrees).
+    pub fn rolls_rad(&self) -> Vec<f64> {
+        let n = ((std::f64::consts::PI / self.roll_step_rad) - 1e-9)
+            .ceil()
+            .max(1.0) as usize;
+        (0..n).map(|k| k as f64 * self.roll_step_rad).collect()
+    }
+
+    /// Cells per side of each roll's grid: `grid_side`, or the next even number at or above
+    /// the diagonal of the area plus a 14-cell window (56 for the default 18 x 30 cm area,
+    /// as haf_grasping's 32 x 44 cm "box" gives).
+    pub fn grid_side(&self) -> usize {
+        if let Some(n) = self.grid_side {
+            return n;
+        }
+        let cells = |a: f64| (a / self.resolution_m - 1e-9).ceil() + 14.0;
+        let (x, y) = (cells(self.area_m[0]), cells(self.area_m[1]));
+        let d = (x * x + y * y).sqrt().ceil() as usize;
+        d + d % 2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn haf_kernel_matches_haf_grasping() {
+        let k = EvalKernel::haf_grasping();
+        assert_eq!(k.taps.len(), 29);
+        assert_eq!(k.weight_sum(), 123.0);
+        let w = |r, c| k.taps.iter().find(|t| t.0 == r && t.1 == c).map(|t| t.2);
+        assert_eq!(w(0, 0), Some(55.0));
+        assert_eq!(w(0, 1), Some(4.0));
+        assert_eq!(w(1, 0), Some(4.0));
+        assert_eq!(w(-2, -2), Some(1.0));
+        assert_eq!(w(0, -4), Some(2.0));
+        assert_eq!(w(3, 0), None);
+        assert!(k.validate().is_ok());
+    }
+
+    #[test]
+    fn kernel_parses_and_rejects() {
+        let k = EvalKernel::parse("0:0:2, 1:0:1").unwrap();
+        assert_eq!(k.taps, vec![(0, 0, 2.0), (1, 0, 1.0)]);
+        assert_eq!(
+            EvalKernel::parse("haf").unwrap(),
+            EvalKernel::haf_grasping()
+        );
+        let e = EvalKernel::parse("0:0").unwrap_err().to_string();
+        assert!(
+            e.contains("kernel tap 1 \"0:0\": expected d_row:d_col:weight"),
+            "{e}"
+        );
+        let e = EvalKernel::parse("1:0:3").unwrap_err().to_string();
+        assert!(e.contains("tap at (0, 0)"), "{e}");
+        assert!(EvalKernel::parse("0:0:1,0:0:2").is_err());
+    }
+
+    #[test]
+    fn defaults_give_haf_grasping_grid_and_rolls() {
+        let c = PlannerConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.grid_side(), 56);
+        let rolls = c.rolls_rad();
+        assert_eq!(rolls.len(), 12);
+        assert!((rolls[11].to_degrees() - 165.0).abs() < 1e-9);
+        let c90 = PlannerConfig {
+            roll_step_rad: 90f64.to_radians(),
+            ..c.clone()
+        };
+        assert_eq!(c90.rolls_rad().len(), 2);
+        let e = PlannerConfig {
+            area_m: [0.0, 0.3],
+            ..c.clone()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("area_m"), "{e}");
+        assert!(PlannerConfig {
+            top_n: 0,
+            ..c.clone()
+        }
+        .validate()
+        .is_err());
+        assert!(PlannerConfig {
+            approach: [0.0; 3],
+            ..c
+        }
+        .validate()
+        .is_err());
+    }
+}

@@ -1,0 +1,159 @@
+//! A picture of the search: the scene's height map at roll 0 with the grasps drawn on it.
+//!
+//! Layout: the roll-0 grid (row `i` = grasp-frame x going down, column `j` = y going right),
+//! `cell_px` pixels per cell, coloured by height on the viridis ramp of
+//! `topograsp_grid::picture::colour`; the search rectangle as a thin white frame; each grasp
+//! as a line between its two finger points (the closing direction) with a square dot on each
+//! finger point: red for the best grasp, orange for the others (drawn first, so the best is
+//! on top). Encoded as an 8-bit RGB PNG by the caller through [`Picture`].
+
+use topograsp_grid::picture::{colour, height_range};
+use topograsp_grid::HeightGrid;
+
+use crate::{Grasp, Planner};
+
+/// An 8-bit RGB picture, row-major from the top-left pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Picture {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height * 3` bytes.
+    pub rgb: Vec<u8>,
+}
+
+/// The best grasp's colour.
+pub const BEST: [u8; 3] = [230, 20, 20];
+/// The other grasps' colour.
+pub const OTHER: [u8; 3] = [255, 150, 0];
+const FRAME: [u8; 3] = [255, 255, 255];
+
+impl Picture {
+    fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
+        if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
+            let k = ((y as u32 * self.width + x as u32) * 3) as usize;
+            self.rgb[k..k + 3].copy_from_slice(&c);
+        }
+    }
+
+    /// The colour of pixel (x, y).
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let k = ((y * self.width + x) * 3) as usize;
+        [self.rgb[k], self.rgb[k + 1], self.rgb[k + 2]]
+    }
+
+    fn dot(&mut self, x: f64, y: f64, r: i64, c: [u8; 3]) {
+        let (x, y) = (x.round() as i64, y.round() as i64);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                self.put(x + dx, y + dy, c);
+            }
+        }
+    }
+
+    fn line(&mut self, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
+        let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+        for k in 0..=steps {
+            let t = k as f64 / steps as f64;
+            self.dot(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, 1, c);
+        }
+    }
+
+    /// The picture as PNG bytes.
+    pub fn encode_png(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, self.width, self.height);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc
+                .write_header()
+                .expect("writing a PNG header into memory cannot fail");
+            w.write_image_data(&self.rgb)
+                .expect("writing PNG data into memory cannot fail");
+        }
+        out
+    }
+}
+
+/// The pixel of a grasp-frame point `(x, y)` of grid `g` drawn with `cell_px` pixels per cell.
+fn to_px(g: &HeightGrid, cell_px: u32, x: f64, y: f64) -> (f64, f64) {
+    let res = g.resolution_m;
+    let row = x / res + g.rows as f64 / 2.0;
+    let col = y / res + g.cols as f64 / 2.0;
+    (col * cell_px as f64, row * cell_px as f64)
+}
+
+/// Draws `grasps` (best first, as [`Planner::plan`] returns them) over the roll-0 height map
+/// of `points`.
+pub fn draw_grasps(
+    planner: &Planner,
+    points: &[[f32; 3]],
+    grasps: &[Grasp],
+    cell_px: u32,
+) -> Picture {
+    let cell_px = cell_px.max(1);
+    let g = planner.roll_grid(points, 0.0);
+    let (w, h) = (g.cols as u32 * cell_px, g.rows as u32 * cell_px);
+    let mut pic = Picture {
+        width: w,
+        height: h,
+        rgb: vec![0; (w * h * 3) as usize],
+    };
+    let (lo, hi) = height_range(&g).unwrap_or((0.0, 0.0));
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    for i in 0..g.rows {
+        for j in 0..g.cols {
+            let v = g.get(i, j);
+            let c = if v.is_finite() {
+                colour((v - lo) / span)
+            } else {
+                [160, 160, 160]
+            };
+            for yy in 0..cell_px {
+                for xx in 0..cell_px {
+                    pic.put(
+                        (j as u32 * cell_px + xx) as i64,
+                        (i as u32 * cell_px + yy) as i64,
+                        c,
+                    );
+                }
+            }
+        }
+    }
+    // The search rectangle.
+    let [ax, ay] = planner.config().area_m;
+    let corners = [
+        (-ax / 2.0, -ay / 2.0),
+        (ax / 2.0, -ay / 2.0),
+        (ax / 2.0, ay / 2.0),
+        (-ax / 2.0, ay / 2.0),
+    ];
+    for k in 0..4 {
+        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        let pa = to_px(&g, cell_px, a.0, a.1);
+        let pb = to_px(&g, cell_px, b.0, b.1);
+        let steps = ((pb.0 - pa.0).abs().max((pb.1 - pa.1).abs()).ceil() as usize).max(1);
+        for s in 0..=steps {
+            let t = s as f64 / steps as f64;
+            pic.put(
+                (pa.0 + (pb.0 - pa.0) * t).round() as i64,
+                (pa.1 + (pb.1 - pa.1) * t).round() as i64,
+                FRAME,
+            );
+        }
+    }
+    let to_frame = planner.frame(0.0).grasp_from_input();
+    let r = (cell_px as i64 / 2).max(2);
+    for (k, grasp) in grasps.iter().enumerate().rev() {
+        let c = if k == 0 { BEST } else { OTHER };
+        let [f1, f2] = grasp.finger_points.map(|p| to_frame.apply(p));
+        let p1 = to_px(&g, cell_px, f1[0], f1[1]);
+        let p2 = to_px(&g, cell_px, f2[0], f2[1]);
+        pic.line(p1, p2, c);
+        pic.dot(p1.0, p1.1, r, c);
+        pic.dot(p2.0, p2.1, r, c);
+    }
+    pic
+}

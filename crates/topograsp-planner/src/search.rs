@@ -1,0 +1,579 @@
+//! The search: every roll's grid, every non-empty window scored, the evaluation grid, the
+//! choice of the best grasp and the top-N distinct ones.
+//!
+//! # Geometry
+//! For roll `θ` the cloud is moved into the grasp frame of `topograsp_cloud::GraspFrame`
+//! (minus the centre, the approach rotation, `z_offset_m`, then the roll) and binned into a
+//! square `n x n` grid of `resolution_m` cells centred on the search centre. The 14 x 14
+//! window whose top-left cell is `(t, l)` is centred on the cell corner between rows
+//! `t + 6` / `t + 7` and columns `l + 6` / `l + 7`, at `x = (t + 7 - n/2) res`,
+//! `y = (l + 7 - n/2) res` in the grasp frame: that is the point the training grids are
+//! centred on, and the grasp centre reported. The gripper closes along the grasp frame's x.
+//!
+//! A window is scored when its centre, turned back by `-θ`, lies in the search rectangle
+//! (`|x| <= area_x/2`, `|y| <= area_y/2`) and the heights of the `2r x 2r` cells around its
+//! centre (`r = empty_radius_cells`) sum to more than `empty_min_sum_m`.
+
+use rayon::prelude::*;
+use serde::Serialize;
+use topograsp_cloud::frames::GraspFrame;
+use topograsp_cloud::RigidTransform;
+use topograsp_features::WINDOW;
+use topograsp_grid::{build_grid_into, GridConfig, HeightGrid, IntegralImage};
+use topograsp_learn::{MatRef, Model};
+
+use crate::{Evaluation, GraspModel, PlannerConfig, PlannerError, Result};
+
+/// One grasp, in the input frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Grasp {
+    /// The two finger contact points, metres (first on the -x side of the grasp frame).
+    pub finger_points: [[f64; 3]; 2],
+    /// Their midpoint, the grasp point, metres.
+    pub center: [f64; 3],
+    /// The approach vector (unit length).
+    pub approach: [f64; 3],
+    /// The gripper roll, degrees (0..180).
+    pub roll_deg: f64,
+    /// Distance between the finger points, metres.
+    pub opening_m: f64,
+    /// The evaluation value (see [`Evaluation`]).
+    pub score: f64,
+    /// Where it came from in the search: roll index and the window's top-left cell.
+    #[serde(skip)]
+    pub cell: GraspCell,
+}
+
+/// A position in the search: roll index, window top-left row and column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct GraspCell {
+    /// Index into [`PlannerConfig::rolls_rad`].
+    pub roll: usize,
+    /// Window top row.
+    pub top: usize,
+    /// Window left column.
+    pub left: usize,
+}
+
+/// The result of one search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspSearch {
+    /// Grasps, best first (at most `top_n`, all above `min_score`).
+    pub grasps: Vec<Grasp>,
+    /// Windows scored by the model, over all rolls.
+    pub windows_scored: usize,
+    /// Rolls searched.
+    pub rolls: usize,
+    /// Cells per side of each roll's grid.
+    pub grid_side: usize,
+}
+
+/// Per-roll answers: the decision value of every window (`NaN` = not scored).
+struct RollScores {
+    grid: HeightGrid,
+    n_win: usize,
+    scores: Vec<f64>,
+    scored: usize,
+}
+
+/// The planner: a model and a configuration, checked once; [`Planner::plan`] is the one call.
+/// It is `Send + Sync`, does no file I/O and keeps no state between calls.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    model: GraspModel,
+    config: PlannerConfig,
+}
+
+impl Planner {
+    /// Checks the configuration.
+    pub fn new(model: GraspModel, config: PlannerConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Planner { model, config })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The model.
+    pub fn model(&self) -> &GraspModel {
+        &self.model
+    }
+
+    /// The grasp frame of roll `roll_rad`.
+    pub fn frame(&self, roll_rad: f64) -> GraspFrame {
+        GraspFrame {
+            centre_m: self.config.centre_m,
+            approach: self.config.approach,
+            z_offset_m: self.config.z_offset_m,
+            roll_rad,
+        }
+    }
+
+    /// The grid configuration of every roll.
+    pub fn grid_config(&self) -> GridConfig {
+        GridConfig::square(self.config.grid_side(), self.config.resolution_m)
+    }
+
+    /// The height grid of roll `roll_rad` (for pictures and inspection).
+    pub fn roll_grid(&self, points: &[[f32; 3]], roll_rad: f64) -> HeightGrid {
+        let mut g = HeightGrid::zeros(0, 0, self.config.resolution_m);
+        let t = self.frame(roll_rad).grasp_from_input();
+        build_grid_into(points, Some(&t), &self.grid_config(), &mut g);
+        g
+    }
+
+    /// Searches `points` (input frame, e.g. the robot's, z up) for grasps.
+    ///
+    /// Errors: an empty cloud, a cloud without a single finite point, or a model failure. A
+    /// cloud with nothing graspable gives `Ok` with no grasps.
+    pub fn plan(&self, points: &[[f32; 3]]) -> Result<GraspSearch> {
+        if points.is_empty() {
+            return Err(PlannerError::EmptyCloud);
+        }
+        if !points.iter().any(|p| p.iter().all(|v| v.is_finite())) {
+            return Err(PlannerError::NoFinitePoints { n: points.len() });
+        }
+        let cfg = &self.config;
+        let rolls = cfg.rolls_rad();
+        let gcfg = self.grid_config();
+        let n = gcfg.rows;
+        let per_roll: Vec<Result<RollScores>> = rolls
+            .par_iter()
+            .map(|&roll| self.score_roll(points, roll, &gcfg))
+            .collect();
+        let mut rs = Vec::with_capacity(rolls.len());
+        for r in per_roll {
+            rs.push(r?);
+        }
+        let windows_scored = rs.iter().map(|r| r.scored).sum();
+        let lowest = rs
+            .iter()
+            .flat_map(|r| r.scores.iter().copied().filter(|v| !v.is_nan()))
+            .fold(f64::INFINITY, f64::min);
+        let missing = match cfg.evaluation {
+            Evaluation::Votes => -1.0,
+            Evaluation::Scores => {
+                if lowest.is_finite() {
+                    lowest.min(0.0)
+                } else {
+                    -1.0
+                }
+            }
+        };
+        let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
+        let chosen = choose(&evals, rs.first().map_or(0, |r| r.n_win), cfg);
+        let grasps = chosen
+            .into_iter()
+            .map(|(cell, score)| {
+                self.grasp_at(points, &rs[cell.roll].grid, cell, rolls[cell.roll], score)
+            })
+            .collect();
+        Ok(GraspSearch {
+            grasps,
+            windows_scored,
+            rolls: rolls.len(),
+            grid_side: n,
+        })
+    }
+
+    /// Scores every window of one roll that passes the area and emptiness tests.
+    fn score_roll(&self, points: &[[f32; 3]], roll: f64, gcfg: &GridConfig) -> Result<RollScores> {
+        let n = gcfg.rows;
+        let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
+        let t: RigidTransform = self.frame(roll).grasp_from_input();
+        build_grid_into(points, Some(&t), gcfg, &mut grid);
+        let n_win = n + 1 - WINDOW;
+        let ii = IntegralImage::new(&grid);
+        let keep = self.window_mask(&ii, roll, n);
+        let scored = keep.iter().filter(|&&k| k).count();
+        let mut scores = vec![f64::NAN; n_win * n_win];
+        if scored > 0 {
+            let fs = self.model.features();
+            let mut feats = fs.extract_windows_masked(&grid, &keep)?;
+            let nf = feats.n_features;
+            self.model.scaler().transform_in_place(&mut feats.data, nf);
+            let d = self
+                .model
+                .model()
+                .decision_function(MatRef::new(&feats.data, nf)?)?;
+            for (&w, &s) in feats.windows.iter().zip(&d) {
+                scores[w] = if s.is_nan() { f64::NEG_INFINITY } else { s };
+            }
+        }
+        Ok(RollScores {
+            grid,
+            n_win,
+            scores,
+            scored,
+        })
+    }
+
+    /// Which windows to score: centre inside the search rectangle and a non-empty
+    /// neighbourhood.
+    fn window_mask(&self, ii: &IntegralImage, roll: f64, n: usize) -> Vec<bool> {
+        let cfg = &self.config;
+        let res = cfg.resolution_m;
+        let n_win = n + 1 - WINDOW;
+        let half = WINDOW / 2;
+        let (c, s) = (roll.cos(), roll.sin());
+        let (hx, hy) = (cfg.area_m[0] / 2.0 + 1e-9, cfg.area_m[1] / 2.0 + 1e-9);
+        let r = cfg.empty_radius_cells;
+        // haf_grasping leaves out the last window row and column and sums an off-centre
+        // 9 x 9 square (rows i-5..=i+3 around the corner i).
+        let (last, lo_off, hi_off) = if cfg.haf_grasping_quirks {
+            (n_win - 1, r + 1, r)
+        } else {
+            (n_win, r, r)
+        };
+        let mut keep = vec![false; n_win * n_win];
+        for t in 0..last {
+            for l in 0..last {
+                let (i, j) = (t + half, l + half);
+                let x = (i as f64 - n as f64 / 2.0) * res;
+                let y = (j as f64 - n as f64 / 2.0) * res;
+                // Back to the roll-0 frame: rotate by -roll.
+                let (x0, y0) = (c * x + s * y, -s * x + c * y);
+                if x0.abs() > hx || y0.abs() > hy {
+                    continue;
+                }
+                if i < lo_off || j < lo_off || i + hi_off > n || j + hi_off > n {
+                    continue;
+                }
+                let sum = ii.rect_sum(i - lo_off, i + hi_off - 1, j - lo_off, j + hi_off - 1);
+                if sum > cfg.empty_min_sum_m {
+                    keep[t * n_win + l] = true;
+                }
+            }
+        }
+        keep
+    }
+
+    /// The grasp of the window at `cell` of roll grid `g`.
+    fn grasp_at(
+        &self,
+        points: &[[f32; 3]],
+        g: &HeightGrid,
+        cell: GraspCell,
+        roll: f64,
+        score: f64,
+    ) -> Grasp {
+        let cfg = &self.config;
+        let n = g.rows;
+        let res = cfg.resolution_m;
+        let half = WINDOW / 2;
+        let (i, j) = (cell.top + half, cell.left + half);
+        let x = (i as f64 - n as f64 / 2.0) * res;
+        let y = (j as f64 - n as f64 / 2.0) * res;
+        // The highest cell of the 8 x 8 cells around the centre, minus the finger depth.
+        let mut top = f32::NEG_INFINITY;
+        for a in i.saturating_sub(4)..(i + 4).min(n) {
+            for b in j.saturating_sub(4)..(j + 4).min(n) {
+                top = top.max(g.get(a, b));
+            }
+        }
+        let z = if top.is_finite() { top as f64 } else { 0.0 } - cfg.finger_depth_m;
+        let back = self.frame(roll).input_from_grasp();
+        let (x1, x2) = match cfg.opening_m {
+            Some(o) => (x - o / 2.0, x + o / 2.0),
+            None => {
+                let (lo, hi, base) = fitted_fingers(g, i, j, cfg.object_min_height_m);
+                let cell_x = |r: f64| (r - n as f64 / 2.0) * res;
+                // Refined on the points: the object's points on the closing line (within a
+                // cell of it, in the object's rows) give its exact extent; each finger goes
+                // half a cell beyond it.
+                let to_grasp = self.frame(roll).grasp_from_input();
+                let (edge_lo, edge_hi) = (cell_x(lo as f64 + 1.0), cell_x(hi as f64));
+                let min_z = base as f64 + cfg.object_min_height_m;
+                let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
+                for p in points {
+                    let q = to_grasp.apply_f32(*p);
+                    let (qx, qy, qz) = (q[0] as f64, q[1] as f64, q[2] as f64);
+                    if (qy - y).abs() <= res && qx >= edge_lo && qx < edge_hi && qz > min_z {
+                        xmin = xmin.min(qx);
+                        xmax = xmax.max(qx);
+                    }
+                }
+                if xmin <= xmax {
+                    (xmin - res / 2.0, xmax + res / 2.0)
+                } else {
+                    (cell_x(lo as f64 + 0.5), cell_x(hi as f64 + 0.5))
+                }
+            }
+        };
+        let f1 = back.apply([x1, y, z]);
+        let f2 = back.apply([x2, y, z]);
+        let centre = back.apply([(x1 + x2) / 2.0, y, z]);
+        let a = cfg.approach;
+        let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        Grasp {
+            finger_points: [f1, f2],
+            center: centre,
+            approach: [a[0] / norm, a[1] / norm, a[2] / norm],
+            roll_deg: roll.to_degrees(),
+            opening_m: x2 - x1,
+            score,
+            cell,
+        }
+    }
+}
+
+/// The rows of the two fingers for the window centred on corner (`i`, `j`): walking out from
+/// the centre along the closing direction (rows) over the two columns `j - 1`, `j`, each
+/// finger goes into the first row where neither cell is `min_height_m` above the window's
+/// lowest cell, at most 7 rows from the centre (the window's edge).
+/// Also returns the window's lowest height.
+fn fitted_fingers(g: &HeightGrid, i: usize, j: usize, min_height_m: f64) -> (usize, usize, f32) {
+    let half = WINDOW / 2;
+    let mut base = f32::INFINITY;
+    for a in i - half..i + half {
+        for b in j - half..j + half {
+            base = base.min(g.get(a, b));
+        }
+    }
+    let object = |a: usize| -> bool {
+        [j - 1, j]
+            .iter()
+            .any(|&b| (g.get(a, b) as f64) > base as f64 + min_height_m)
+    };
+    let mut lo = i - half;
+    for a in (i - half..i).rev() {
+        if !object(a) {
+            lo = a;
+            break;
+        }
+    }
+    let mut hi = i + half - 1;
+    for a in i..i + half {
+        if !object(a) {
+            hi = a;
+            break;
+        }
+    }
+    (lo, hi, base)
+}
+
+/// The evaluation grid of one roll (`NaN` where there is no candidate): positions whose own
+/// window says graspable, valued by the kernel over their neighbours.
+fn evaluate(r: &RollScores, cfg: &PlannerConfig, missing: f64) -> Vec<f64> {
+    let nw = r.n_win as i64;
+    let wsum = cfg.kernel.weight_sum();
+    let value = |s: f64| -> f64 {
+        match cfg.evaluation {
+            Evaluation::Votes => {
+                if s > 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            }
+            Evaluation::Scores => s,
+        }
+    };
+    let mut out = vec![f64::NAN; r.scores.len()];
+    for t in 0..nw {
+        for l in 0..nw {
+            let s = r.scores[(t * nw + l) as usize];
+            if s.is_nan() || s <= 0.0 {
+                continue;
+            }
+            let mut e = 0.0;
+            for &(dr, dc, w) in &cfg.kernel.taps {
+                let (a, b) = (t + dr as i64, l + dc as i64);
+                let v = if a >= 0 && b >= 0 && a < nw && b < nw {
+                    let v = r.scores[(a * nw + b) as usize];
+                    if v.is_nan() {
+                        missing
+                    } else {
+                        value(v)
+                    }
+                } else {
+                    missing
+                };
+                e += w * v;
+            }
+            out[(t * nw + l) as usize] = match cfg.evaluation {
+                Evaluation::Votes => e,
+                Evaluation::Scores => e / wsum,
+            };
+        }
+    }
+    out
+}
+
+/// The best position (haf_grasping's tie-break) followed by the next best distinct ones.
+fn choose(evals: &[Vec<f64>], n_win: usize, cfg: &PlannerConfig) -> Vec<(GraspCell, f64)> {
+    let mut best: Option<(GraspCell, f64)> = None;
+    for (roll, ev) in evals.iter().enumerate() {
+        let top = ev
+            .iter()
+            .copied()
+            .filter(|v| !v.is_nan())
+            .fold(f64::NEG_INFINITY, f64::max);
+        if !(top.is_finite() && top > cfg.min_score) {
+            continue;
+        }
+        // A later roll wins only with a strictly higher value.
+        if best.is_some_and(|(_, b)| top <= b) {
+            continue;
+        }
+        // The middle of the longest run of equal best values along a row (first one wins).
+        let (mut longest, mut at) = (0usize, (0usize, 0usize));
+        for t in 0..n_win {
+            let mut run = 0usize;
+            for l in 0..n_win {
+                if ev[t * n_win + l] == top {
+                    run += 1;
+                    if run > longest {
+                        longest = run;
+                        at = (t, l - run / 2);
+                    }
+                } else {
+                    run = 0;
+                }
+            }
+        }
+        best = Some((
+            GraspCell {
+                roll,
+                top: at.0,
+                left: at.1,
+            },
+            top,
+        ));
+    }
+    let Some(first) = best else {
+        return Vec::new();
+    };
+    let mut all: Vec<(GraspCell, f64)> = Vec::new();
+    for (roll, ev) in evals.iter().enumerate() {
+        for (k, &v) in ev.iter().enumerate() {
+            if !v.is_nan() && v > cfg.min_score {
+                all.push((
+                    GraspCell {
+                        roll,
+                        top: k / n_win,
+                        left: k % n_win,
+                    },
+                    v,
+                ));
+            }
+        }
+    }
+    // Highest first; equal values in search order (roll, row, column).
+    all.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut out = vec![first];
+    let res = cfg.resolution_m;
+    let rolls = cfg.rolls_rad();
+    let centre_xy = |c: &GraspCell| -> (f64, f64) {
+        // The window centre in the roll-0 frame (same for every roll's grid: centred).
+        let half = (WINDOW / 2) as f64;
+        let n = n_win as f64 + WINDOW as f64 - 1.0;
+        let x = (c.top as f64 + half - n / 2.0) * res;
+        let y = (c.left as f64 + half - n / 2.0) * res;
+        let (co, si) = (rolls[c.roll].cos(), rolls[c.roll].sin());
+        (co * x + si * y, -si * x + co * y)
+    };
+    for cand in all {
+        if out.len() >= cfg.top_n {
+            break;
+        }
+        let p = centre_xy(&cand.0);
+        let far = out.iter().all(|o| {
+            let q = centre_xy(&o.0);
+            ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt() >= cfg.nms_distance_m - 1e-12
+        });
+        if far {
+            out.push(cand);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::EvalKernel;
+
+    fn cfg_votes() -> PlannerConfig {
+        PlannerConfig {
+            evaluation: Evaluation::Votes,
+            kernel: EvalKernel::single(),
+            top_n: 3,
+            nms_distance_m: 0.0,
+            ..PlannerConfig::default()
+        }
+    }
+
+    #[test]
+    fn tie_break_takes_the_middle_of_the_longest_run() {
+        // 5 x 5 windows; row 1 has a run of 2 best values, row 3 a run of 4 at columns 1..=4.
+        let n = 5;
+        let mut ev = vec![f64::NAN; n * n];
+        ev[n + 2] = 7.0;
+        ev[n + 3] = 7.0;
+        for l in 1..5 {
+            ev[3 * n + l] = 7.0;
+        }
+        ev[0] = 3.0;
+        let got = choose(&[ev], n, &cfg_votes());
+        // The run ends at column 4 with length 4: 4 - 4/2 = 2.
+        assert_eq!(
+            got[0].0,
+            GraspCell {
+                roll: 0,
+                top: 3,
+                left: 2
+            }
+        );
+        assert_eq!(got[0].1, 7.0);
+        // Then the other candidates, highest first, in search order.
+        assert_eq!(got.len(), 3);
+        assert_eq!(got[1].1, 7.0);
+    }
+
+    #[test]
+    fn a_later_roll_needs_a_strictly_higher_value() {
+        let n = 2;
+        let a = vec![5.0, f64::NAN, f64::NAN, f64::NAN];
+        let b = vec![f64::NAN, 5.0, f64::NAN, f64::NAN];
+        let c = vec![f64::NAN, f64::NAN, 6.0, f64::NAN];
+        let cfg = cfg_votes();
+        assert_eq!(choose(&[a.clone(), b.clone()], n, &cfg)[0].0.roll, 0);
+        assert_eq!(choose(&[a, b, c], n, &cfg)[0].0.roll, 2);
+        // Nothing above min_score: nothing.
+        let z = vec![0.0, f64::NAN, f64::NAN, f64::NAN];
+        assert!(choose(&[z], n, &cfg).is_empty());
+    }
+
+    #[test]
+    fn votes_follow_haf_grasping_weights() {
+        // 9 x 9 windows, all scored positive except one direct neighbour (-) and one
+        // unscored window at a diagonal: 123 - 2*4 - 2*3.
+        let n_win = 9;
+        let mut scores = vec![1.0; n_win * n_win];
+        scores[4 * n_win + 5] = -0.5;
+        scores[3 * n_win + 3] = f64::NAN;
+        let r = RollScores {
+            grid: HeightGrid::zeros(0, 0, 0.01),
+            n_win,
+            scores,
+            scored: 80,
+        };
+        let cfg = PlannerConfig::haf_grasping();
+        let ev = evaluate(&r, &cfg, -1.0);
+        assert_eq!(ev[4 * n_win + 4], 123.0 - 8.0 - 6.0);
+        // Not a candidate: its own window says no.
+        assert!(ev[4 * n_win + 5].is_nan());
+        // Scores mode: the weighted mean.
+        let cfg = PlannerConfig {
+            kernel: EvalKernel::parse("0:0:3,0:1:1").unwrap(),
+            ..PlannerConfig::default()
+        };
+        let ev = evaluate(&r, &cfg, -2.0);
+        assert_eq!(ev[4 * n_win + 4], (3.0 * 1.0 + 1.0 * -0.5) / 4.0);
+        // The last column's right neighbour is outside: it counts as missing.
+        assert_eq!(ev[4 * n_win + 8], (3.0 - 2.0) / 4.0);
+    }
+}

@@ -1,0 +1,176 @@
+//! Issue 8's tests: a graspable box at a known place, rotation, nothing graspable, bad clouds.
+//! The model is the built-in default (trained on the synth `thesis` preset).
+
+use topograsp_planner::{GraspModel, Planner, PlannerConfig, PlannerError};
+
+/// A table (z = 0) sampled every 4 mm over +-0.25 m around (cx, cy), with axis-aligned boxes
+/// (centre x, centre y, half size x, half size y, height) standing on it.
+fn scene(cx: f32, cy: f32, boxes: &[(f32, f32, f32, f32, f32)]) -> Vec<[f32; 3]> {
+    let mut pts = Vec::new();
+    for a in -62..=62 {
+        for b in -62..=62 {
+            let (x, y) = (cx + a as f32 * 0.004, cy + b as f32 * 0.004);
+            let mut z = 0.0f32;
+            for &(bx, by, hx, hy, h) in boxes {
+                if (x - bx).abs() <= hx && (y - by).abs() <= hy {
+                    z = z.max(h);
+                }
+            }
+            pts.push([x, y, z]);
+        }
+    }
+    pts
+}
+
+fn planner(centre: [f64; 3]) -> Planner {
+    let cfg = PlannerConfig {
+        centre_m: centre,
+        ..PlannerConfig::default()
+    };
+    Planner::new(GraspModel::builtin().unwrap(), cfg).unwrap()
+}
+
+/// Distance from `p` (x, y) to the rectangle of centre (x0, y0), half sizes (hx, hy); 0 inside.
+fn dist_to_box(p: [f64; 3], x0: f64, y0: f64, hx: f64, hy: f64) -> f64 {
+    let dx = ((p[0] - x0).abs() - hx).max(0.0);
+    let dy = ((p[1] - y0).abs() - hy).max(0.0);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// Checks that the grasp sits on the box (x0, y0) of half sizes (hx, hy): its centre on the
+/// box, both fingers outside it, on opposite sides (the segment between them crosses the
+/// box), each within 1 cm of the box.
+fn check_box_grasp(g: &topograsp_planner::Grasp, x0: f64, y0: f64, hx: f64, hy: f64) {
+    let c = g.center;
+    assert!(
+        (c[0] - x0).abs() <= hx && (c[1] - y0).abs() <= hy,
+        "centre {c:?} is not on the box at ({x0}, {y0})"
+    );
+    let [f1, f2] = g.finger_points;
+    let (dx, dy) = (f2[0] - f1[0], f2[1] - f1[1]);
+    let len = (dx * dx + dy * dy).sqrt();
+    assert!((len - g.opening_m).abs() < 1e-9);
+    for f in [f1, f2] {
+        let d = dist_to_box(f, x0, y0, hx, hy);
+        assert!(
+            d > 0.0 && d <= 0.01 + 1e-9,
+            "finger {f:?} is {d} m from the box (expected outside, within 1 cm); grasp {g:?}"
+        );
+    }
+    // Opposite sides: the centre (on the box) lies between them on the closing line.
+    let t = ((c[0] - f1[0]) * dx + (c[1] - f1[1]) * dy) / (len * len);
+    assert!(t > 0.0 && t < 1.0);
+}
+
+#[test]
+fn issue8_best_grasp_lies_on_the_box_with_fingers_on_both_sides() {
+    // A 4 cm (x) by 6 cm (y), 6 cm high box 5 cm off the search centre.
+    let (x0, y0) = (0.35f32, -0.15f32);
+    let pts = scene(0.3, -0.1, &[(x0, y0, 0.02, 0.03, 0.06)]);
+    let r = planner([0.3, -0.1, 0.0]).plan(&pts).unwrap();
+    assert!(!r.grasps.is_empty(), "no grasp found on a graspable box");
+    let g = &r.grasps[0];
+    check_box_grasp(g, x0 as f64, y0 as f64, 0.02, 0.03);
+    // The fingers sit below the top of the box (6 cm), above the table.
+    assert!(g.center[2] > 0.0 && g.center[2] < 0.06, "{:?}", g.center);
+    assert_eq!(g.approach, [0.0, 0.0, 1.0]);
+    // Ranked, distinct, above the threshold.
+    for w in r.grasps.windows(2) {
+        assert!(w[0].score >= w[1].score);
+    }
+    assert!(r.grasps.iter().all(|g| g.score > 0.0));
+}
+
+#[test]
+fn issue8_rotating_the_scene_by_90_degrees_rotates_the_answer() {
+    let (x0, y0) = (0.03f32, 0.02f32);
+    let pts = scene(0.0, 0.0, &[(x0, y0, 0.02, 0.03, 0.06)]);
+    let p = planner([0.0; 3]);
+    let a = p.plan(&pts).unwrap();
+    // (x, y) -> (-y, x), exact in floating point.
+    let rotated: Vec<[f32; 3]> = pts.iter().map(|q| [-q[1], q[0], q[2]]).collect();
+    let b = p.plan(&rotated).unwrap();
+    let (ga, gb) = (&a.grasps[0], &b.grasps[0]);
+    let expect = [-ga.center[1], ga.center[0]];
+    assert!(
+        (gb.center[0] - expect[0]).abs() <= 0.0101 && (gb.center[1] - expect[1]).abs() <= 0.0101,
+        "rotated answer {:?}, expected about {expect:?}",
+        gb.center
+    );
+    let droll = (gb.roll_deg - ga.roll_deg).rem_euclid(180.0);
+    assert!(
+        (droll - 90.0).abs() <= 15.0 + 1e-9,
+        "rolls {} and {}",
+        ga.roll_deg,
+        gb.roll_deg
+    );
+    check_box_grasp(gb, -(y0 as f64), x0 as f64, 0.03, 0.02);
+}
+
+#[test]
+fn issue8_nothing_graspable_gives_no_grasp() {
+    let p = planner([0.0; 3]);
+    // An empty table: no window is even scored.
+    let flat = scene(0.0, 0.0, &[]);
+    let r = p.plan(&flat).unwrap();
+    assert_eq!(r.windows_scored, 0);
+    assert!(r.grasps.is_empty());
+    // A block far wider than the gripper under the whole search area.
+    let wide = scene(0.0, 0.0, &[(0.0, 0.0, 0.25, 0.25, 0.08)]);
+    let r = p.plan(&wide).unwrap();
+    assert!(r.windows_scored > 0);
+    assert!(
+        r.grasps.is_empty(),
+        "a 50 cm block gave grasps {:?}",
+        r.grasps.first()
+    );
+}
+
+#[test]
+fn issue8_bad_clouds_give_errors_or_nothing_never_a_panic() {
+    let p = planner([0.0; 3]);
+    assert!(matches!(p.plan(&[]), Err(PlannerError::EmptyCloud)));
+    let e = p.plan(&[[f32::NAN, 0.0, 0.0]; 10]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "none of the cloud's 10 points has three finite coordinates"
+    );
+    // One low point: its neighbourhood is "empty" (heights sum to 1 cm < 3 cm), nothing scored.
+    let one = p.plan(&[[0.0, 0.0, 0.01]]).unwrap();
+    assert_eq!(one.windows_scored, 0);
+    assert!(one.grasps.is_empty());
+    // A lone 5 cm spike is scored (whatever the model thinks of it), without a panic.
+    assert!(p.plan(&[[0.0, 0.0, 0.05]]).unwrap().windows_scored > 0);
+    assert!(p
+        .plan(&[
+            [f32::INFINITY, 0.0, 0.0],
+            [1e30, -1e30, 1e30],
+            [0.0, 0.0, 0.0]
+        ])
+        .unwrap()
+        .grasps
+        .is_empty());
+    // NaN points mixed into a good scene change nothing.
+    let pts = scene(0.0, 0.0, &[(0.03, 0.02, 0.02, 0.03, 0.06)]);
+    let mut noisy = pts.clone();
+    for k in 0..pts.len() / 10 {
+        noisy.insert(k * 10, [f32::NAN, 0.1, f32::NAN]);
+    }
+    assert_eq!(p.plan(&pts).unwrap(), p.plan(&noisy).unwrap());
+}
+
+#[test]
+fn same_answer_from_several_threads() {
+    let pts = scene(0.0, 0.0, &[(0.03, 0.02, 0.02, 0.03, 0.06)]);
+    let p = std::sync::Arc::new(planner([0.0; 3]));
+    let one = p.plan(&pts).unwrap();
+    let hs: Vec<_> = (0..3)
+        .map(|_| {
+            let (p, pts) = (p.clone(), pts.clone());
+            std::thread::spawn(move || p.plan(&pts).unwrap())
+        })
+        .collect();
+    for h in hs {
+        assert_eq!(h.join().unwrap(), one);
+    }
+}
