@@ -2,7 +2,7 @@
 //! verifying a cached artifact (re-hashing its files against the manifest) and rendering the
 //! report of the thesis's 36-run matrix.
 //!
-//! `cargo bench -p topograsp-pipeline -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p topograsp-pipeline --bench pipeline -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use topograsp_pipeline::cache::{Cache, KeyBuilder, Lookup};
