@@ -29,6 +29,7 @@ pub mod split;
 pub mod stats;
 pub mod logistic;
 pub mod sgd;
+pub(crate) mod simd;
 pub mod svm;
 pub mod svm_linear;
 pub mod svm_rbf;

@@ -36,6 +36,7 @@
 //! ```
 
 use crate::params::{self, ParamInfo, Params};
+use crate::simd;
 use crate::svm::dot;
 use crate::svm_linear::linear_decision;
 use crate::{Dataset, LearnError, MatRef, Model, Result};
@@ -453,10 +454,13 @@ impl crate::Learner for SgdParams {
                 order.shuffle(&mut rng);
             }
             let mut objective_sum = 0.0;
-            for &i in &order {
+            for (pos, &i) in order.iter().enumerate() {
+                if let Some(&next) = order.get(pos + 1) {
+                    simd::prefetch(x.row(next));
+                }
                 let xi = x.row(i);
                 let yi = y[i];
-                let vx = dot(&v, xi);
+                let vx = simd::dot_f64(&v, xi);
                 let p = vx * wscale + intercept;
                 let eta = 1.0 / (alpha * (optimal_init + t - 1.0));
                 objective_sum += self.loss.loss(p, yi, eps);
@@ -496,9 +500,7 @@ impl crate::Learner for SgdParams {
                         // Only |w|^2 is needed: |v + c x|^2 = |v|^2 + 2c v.x + c^2 |x|^2,
                         // so the update is a plain (vectorised) axpy. When wscale was
                         // just reset, v.x is stale, so recompute the norm then.
-                        for (vk, &xk) in v.iter_mut().zip(xi) {
-                            *vk += xk * c;
-                        }
+                        simd::axpy_f64(&mut v, c, xi);
                         let s2 = if was_reset {
                             dot(&v, &v)
                         } else {

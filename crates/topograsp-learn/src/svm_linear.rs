@@ -35,6 +35,7 @@
 //! ```
 
 use crate::params::{self, ParamInfo, Params};
+use crate::simd;
 use crate::svm::{dot, platt};
 use crate::{Dataset, MatRef, Model, Result};
 use rand::seq::SliceRandom;
@@ -246,9 +247,12 @@ impl SvmLinearParams {
             let mut s = 0;
             while s < active {
                 let i = index[s];
+                if s + 1 < active {
+                    simd::prefetch(row(index[s + 1]));
+                }
                 let xi = row(i);
                 let yi = y[i];
-                let g = yi * (dot_mixed(&w, xi) + wb * self.bias) - 1.0 + diag * alpha[i];
+                let g = yi * (simd::dot_mixed(&w, xi) + wb * self.bias) - 1.0 + diag * alpha[i];
                 let mut pg = 0.0;
                 if alpha[i] == 0.0 {
                     if g > pg_max_old && self.shrinking {
@@ -275,9 +279,7 @@ impl SvmLinearParams {
                     let old = alpha[i];
                     alpha[i] = (old - g / qd[i]).clamp(0.0, upper);
                     let step = (alpha[i] - old) * yi;
-                    for (wk, &xk) in w.iter_mut().zip(xi) {
-                        *wk += step * f64::from(xk);
-                    }
+                    simd::axpy_mixed(&mut w, step, xi);
                     wb += step * self.bias;
                 }
                 s += 1;
@@ -334,25 +336,6 @@ impl crate::Learner for SvmLinearParams {
         }
         Ok(model)
     }
-}
-
-/// `w . x` for f64 weights and f32 features, eight accumulators (vectorises).
-#[inline]
-fn dot_mixed(w: &[f64], x: &[f32]) -> f64 {
-    let n = w.len().min(x.len());
-    let (w, x) = (&w[..n], &x[..n]);
-    let mut acc = [0.0f64; 8];
-    let chunks = n / 8;
-    for c in 0..chunks {
-        for k in 0..8 {
-            acc[k] += w[c * 8 + k] * f64::from(x[c * 8 + k]);
-        }
-    }
-    let mut tail = 0.0;
-    for k in chunks * 8..n {
-        tail += w[k] * f64::from(x[k]);
-    }
-    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
 fn dot_f32(a: &[f32], b: &[f32]) -> f64 {
