@@ -18,12 +18,23 @@
 //! |---|---|---|---|
 //! | `C` | 1 | > 0 | penalty of margin violations |
 //! | `loss` | `hinge` | `hinge` \| `squared_hinge` | L1 (as SVC) or L2 loss of the margin violation |
-//! | `tol` | 0.001 | > 0 | stop when the projected-gradient spread is below this |
+//! | `tol` | 0.1 | > 0 | stop when the projected-gradient spread is below this (see below) |
 //! | `max_iter` | 1000 | >= 1 | passes over the data |
 //! | `bias` | 1 | >= 0 | value of the constant feature (0 = no intercept) |
 //! | `shrinking` | true | bool | skip bounded coordinates during a pass |
 //! | `probability` | false | bool | fit Platt scaling by internal 5-fold CV |
 //! | `seed` | 0 | >= 0 | order of the coordinates and of the probability CV |
+//!
+//! **Stopping rule** (liblinear's, for its dual solvers): during a pass the projected gradients
+//! of the visited coordinates give `PGmax` and `PGmin`; a coordinate at a bound whose gradient
+//! points outside beyond last pass's `PGmax` / `PGmin` is shrunk (skipped). When
+//! `PGmax - PGmin <= tol`, the shrunk coordinates are brought back and one more full pass must
+//! also satisfy it before the solver stops. `tol` is on the same scale as liblinear's `-e`,
+//! whose default for the dual solvers is 0.1, the default here. (scikit-learn's LinearSVC hands
+//! its `tol = 1e-4` to liblinear as this same `-e` and then usually stops at `max_iter`
+//! instead.) On the 11,476 x 343 benchmark data, tol = 0.1 stops after 426 passes with the
+//! accuracy and AUROC of SVC(kernel='linear') (0.7839 / 0.8494 against 0.7835 / 0.8494);
+//! tol = 0.001 runs into `max_iter` (1000 passes) for the same answers at 1.7x the CPU time.
 //!
 //! ```
 //! use topograsp_learn::{Dataset, Learner, Model};
@@ -90,7 +101,7 @@ impl Default for SvmLinearParams {
         Self {
             c: 1.0,
             loss: LinearLoss::Hinge,
-            tol: 1e-3,
+            tol: 0.1,
             max_iter: 1000,
             bias: 1.0,
             shrinking: true,
@@ -122,7 +133,8 @@ impl Params for SvmLinearParams {
                 name: "tol",
                 default: d.tol.to_string(),
                 range: "> 0",
-                meaning: "stop when the projected-gradient spread is below this",
+                meaning:
+                    "stop when a full pass has max - min projected gradient <= this (liblinear -e)",
             },
             ParamInfo {
                 name: "max_iter",
