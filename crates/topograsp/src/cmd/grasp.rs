@@ -1,10 +1,264 @@
-//! `topograsp grasp`.
+//! `topograsp grasp`: the best grasps in a scene's point cloud.
+use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use topograsp_cloud::read_cloud;
+use topograsp_features::{parse_spec, SpecOptions};
+use topograsp_learn::libsvm_model::read_libsvm_model;
+use topograsp_learn::model_file::ModelFile;
+use topograsp_learn::scale::read_range_file;
+use topograsp_learn::Scaler;
+use topograsp_planner::picture::draw_grasps;
+use topograsp_planner::{EvalKernel, Evaluation, GraspModel, Planner, PlannerConfig};
+
+use crate::cmd::common::vec3;
 
 /// Arguments of `topograsp grasp`.
+///
+/// Searches the cloud for two-finger grasps: for every gripper roll the cloud becomes a height
+/// grid around the search centre, every 14 x 14 cm window with points near its centre is scored
+/// by the model, the scores are combined over neighbouring windows, and the best distinct
+/// positions are printed, best first. Exit status 0 when at least one grasp was found, 1 when
+/// none is above the threshold, 2 on an error.
 #[derive(Debug, clap::Args)]
-pub struct GraspArgs {}
+pub struct GraspArgs {
+    /// The scene's point cloud (PCD or PLY), in a frame with z up and the table at z = 0
+    /// (e.g. the robot's).
+    pub cloud: PathBuf,
+    /// A topograsp model file (from `topograsp train` or `topograsp run`/`demo`), or with
+    /// --haf-grasping-compat a libsvm model file. Default: the model built into topograsp
+    /// (see docs/planner.md).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// For a libsvm --model: the feature definitions (e.g. haf_grasping's Features.txt or a
+    /// spec such as haf,shaf).
+    #[arg(long, value_name = "SPEC")]
+    pub features: Option<String>,
+    /// For a libsvm --model: svm-scale's range file (e.g. range21062012_allfeatures).
+    #[arg(long, value_name = "FILE")]
+    pub range: Option<PathBuf>,
+    /// Reproduce haf_grasping: its feature rules, vote evaluation, 0.15 m lift, window range
+    /// and emptiness square; --model is then a libsvm model with --range and --features.
+    #[arg(long)]
+    pub haf_grasping_compat: bool,
+    /// Search centre X,Y,Z in the cloud's frame, metres. Default: the middle of the cloud's
+    /// x-y extent, at z = 0.
+    #[arg(long, value_parser = vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub center: Option<[f64; 3]>,
+    /// Search area XxY in centimetres: grasp centres are searched in this rectangle around
+    /// the centre (haf_grasping's 32 x 44 cm "box" is 18x30 here: it subtracts a 7 cm border).
+    #[arg(long, default_value = "18x30", value_name = "XxY")]
+    pub area: String,
+    /// Approach vector AX,AY,AZ (0,0,1 = straight down onto the table).
+    #[arg(long, value_parser = vec3, default_value = "0,0,1", value_name = "AX,AY,AZ", allow_hyphen_values = true)]
+    pub approach: [f64; 3],
+    /// Roll step in degrees: rolls 0, step, ... below 180 are searched.
+    #[arg(long, default_value_t = 15.0, value_name = "DEG")]
+    pub roll_step: f64,
+    /// Lift added to heights in the grasp frame, metres (default 0; 0.15 with
+    /// --haf-grasping-compat).
+    #[arg(long = "z-offset", value_name = "M", allow_hyphen_values = true)]
+    pub z_offset: Option<f64>,
+    /// How many distinct grasps to print at most.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    pub top: usize,
+    /// Smallest distance between printed grasps' centres, centimetres.
+    #[arg(long, default_value_t = 2.0, value_name = "CM")]
+    pub min_distance: f64,
+    /// A grasp is printed only when its evaluation is above this (decision units; for
+    /// --haf-grasping-compat the vote sum, at most 123).
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
+    pub threshold: Option<f64>,
+    /// Neighbour weights: `haf` (haf_grasping's 29 taps: centre 55, direct neighbours 4, ...),
+    /// `single`, or d_row:d_col:weight triples separated by commas.
+    #[arg(long, default_value = "haf", value_name = "KERNEL")]
+    pub kernel: String,
+    /// Combine neighbours' decision values (`scores`) or haf_grasping's +1/-1 votes (`votes`).
+    /// Default: scores (votes with --haf-grasping-compat).
+    #[arg(long, value_name = "HOW")]
+    pub evaluation: Option<String>,
+    /// A fixed gripper opening (distance between the finger points), centimetres. Default:
+    /// fitted to the object, each finger half a cell beyond it (6 cm fixed with
+    /// --haf-grasping-compat).
+    #[arg(long, value_name = "CM")]
+    pub opening: Option<f64>,
+    /// Output format.
+    #[arg(long, default_value = "text", value_parser = ["text", "json"])]
+    pub format: String,
+    /// Also draw the grasps over the scene's height map into this PNG file.
+    #[arg(long, value_name = "FILE")]
+    pub picture: Option<PathBuf>,
+}
 
-pub fn grasp(_: GraspArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`topograsp grasp` is not built yet")
+fn parse_area(text: &str) -> Result<[f64; 2]> {
+    let parts: Vec<&str> = text.split(['x', 'X']).map(str::trim).collect();
+    if parts.len() != 2 {
+        bail!("--area {text:?}: expected XxY in centimetres, e.g. 18x30");
+    }
+    let mut out = [0.0; 2];
+    for (k, p) in parts.iter().enumerate() {
+        let v: f64 = p
+            .parse()
+            .with_context(|| format!("--area {text:?}: {p:?} is not a number of centimetres"))?;
+        if !(v.is_finite() && v > 0.0) {
+            bail!("--area {text:?}: sizes must be positive centimetres");
+        }
+        out[k] = v / 100.0;
+    }
+    Ok(out)
+}
+
+fn load_model(a: &GraspArgs) -> Result<GraspModel> {
+    let Some(path) = &a.model else {
+        if a.haf_grasping_compat || a.range.is_some() || a.features.is_some() {
+            bail!(
+                "--haf-grasping-compat, --range and --features need --model (a libsvm model file)"
+            );
+        }
+        return GraspModel::builtin().context("the built-in default model");
+    };
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    if bytes.starts_with(topograsp_learn::model_file::MAGIC) {
+        if a.range.is_some() || a.features.is_some() {
+            bail!(
+                "{} is a topograsp model file, which carries its own scaling and features: drop \
+                 --range and --features",
+                path.display()
+            );
+        }
+        let file = ModelFile::from_bytes(&bytes, path)?;
+        return GraspModel::from_model_file(file, a.haf_grasping_compat)
+            .with_context(|| format!("model {}", path.display()));
+    }
+    let Some(spec) = &a.features else {
+        bail!(
+            "{} is not a topograsp model file; as a libsvm model it needs --features (e.g. \
+             Features.txt) and usually --range",
+            path.display()
+        );
+    };
+    let opts = SpecOptions {
+        haf_grasping_compat: a.haf_grasping_compat,
+        ..SpecOptions::default()
+    };
+    let features = parse_spec(spec, &opts).with_context(|| format!("--features {spec}"))?;
+    let scaler = match &a.range {
+        Some(r) => read_range_file(r)?
+            .padded_to(features.len())
+            .with_context(|| format!("range file {} does not fit --features", r.display()))?,
+        None => Scaler::None,
+    };
+    let model = read_libsvm_model(path, Some(features.len()))?;
+    let desc = format!("libsvm model {} on {spec}", path.display());
+    Ok(GraspModel::from_libsvm(features, scaler, model, desc)?)
+}
+
+pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
+    let loaded = read_cloud(&a.cloud)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", a.cloud.display());
+    }
+    let points = &loaded.cloud.points;
+    let model = load_model(&a)?;
+    let mut cfg = if a.haf_grasping_compat {
+        PlannerConfig::haf_grasping()
+    } else {
+        PlannerConfig::default()
+    };
+    cfg.area_m = parse_area(&a.area)?;
+    cfg.approach = a.approach;
+    if !(a.roll_step.is_finite() && a.roll_step > 0.0 && a.roll_step <= 180.0) {
+        bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
+    }
+    cfg.roll_step_rad = a.roll_step.to_radians();
+    if let Some(z) = a.z_offset {
+        cfg.z_offset_m = z;
+    }
+    cfg.top_n = a.top;
+    cfg.nms_distance_m = a.min_distance / 100.0;
+    if let Some(t) = a.threshold {
+        cfg.min_score = t;
+    }
+    cfg.kernel = EvalKernel::parse(&a.kernel).context("--kernel")?;
+    if let Some(e) = &a.evaluation {
+        cfg.evaluation = match e.as_str() {
+            "scores" => Evaluation::Scores,
+            "votes" => Evaluation::Votes,
+            other => bail!("--evaluation {other:?}: expected scores or votes"),
+        };
+    }
+    if let Some(o) = a.opening {
+        cfg.opening_m = Some(o / 100.0);
+    }
+    cfg.centre_m = match a.center {
+        Some(c) => c,
+        None => match loaded.cloud.bounds() {
+            Some((lo, hi)) => [
+                (lo[0] as f64 + hi[0] as f64) / 2.0,
+                (lo[1] as f64 + hi[1] as f64) / 2.0,
+                0.0,
+            ],
+            None => [0.0; 3],
+        },
+    };
+    let planner = Planner::new(model, cfg).context("grasp search options")?;
+    let start = Instant::now();
+    let found = planner
+        .plan(points)
+        .with_context(|| format!("searching {}", a.cloud.display()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!(
+        "{}: {} points, model {}, {} rolls of a {n} x {n} grid, {} windows scored in {:.1} ms",
+        a.cloud.display(),
+        points.len(),
+        planner.model().description(),
+        found.rolls,
+        found.windows_scored,
+        seconds * 1e3,
+        n = found.grid_side,
+    );
+    if let Some(p) = &a.picture {
+        let pic = draw_grasps(&planner, points, &found.grasps, 8);
+        topograsp_io::write_bytes_atomic(p, &pic.encode_png())
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    let mut out = std::io::stdout().lock();
+    if a.format == "json" {
+        let v = serde_json::json!({ "grasps": found.grasps, "seconds": seconds });
+        serde_json::to_writer_pretty(&mut out, &v)?;
+        writeln!(out)?;
+    } else if found.grasps.is_empty() {
+        writeln!(
+            out,
+            "no grasp above the threshold {}",
+            planner.config().min_score
+        )?;
+    } else {
+        writeln!(
+            out,
+            "rank  score      center x,y,z (m)              roll  finger 1 x,y,z (m)            finger 2 x,y,z (m)"
+        )?;
+        for (k, g) in found.grasps.iter().enumerate() {
+            let p = |v: [f64; 3]| format!("{:+.4},{:+.4},{:+.4}", v[0], v[1], v[2]);
+            writeln!(
+                out,
+                "{:>4}  {:<9.4}  {:<28}  {:>4.0}  {:<28}  {}",
+                k + 1,
+                g.score,
+                p(g.center),
+                g.roll_deg,
+                p(g.finger_points[0]),
+                p(g.finger_points[1])
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(if found.grasps.is_empty() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

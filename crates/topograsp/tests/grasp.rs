@@ -1,0 +1,187 @@
+//! `topograsp grasp`: JSON and text output, exit codes, pictures, bad clouds, libsvm models.
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use topograsp_cloud::pcd::{encode_pcd, PcdEncoding};
+use topograsp_cloud::Cloud;
+
+/// A table (z = 0, every 4 mm over +-0.25 m) with boxes (x, y, half x, half y, height).
+fn scene(boxes: &[(f32, f32, f32, f32, f32)]) -> Cloud {
+    let mut pts = Vec::new();
+    for a in -62..=62 {
+        for b in -62..=62 {
+            let (x, y) = (a as f32 * 0.004, b as f32 * 0.004);
+            let mut z = 0.0f32;
+            for &(bx, by, hx, hy, h) in boxes {
+                if (x - bx).abs() <= hx && (y - by).abs() <= hy {
+                    z = z.max(h);
+                }
+            }
+            pts.push([x, y, z]);
+        }
+    }
+    Cloud::from_points(pts)
+}
+
+fn write(dir: &Path, name: &str, cloud: &Cloud) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, encode_pcd(cloud, PcdEncoding::Binary)).unwrap();
+    p
+}
+
+fn topograsp() -> Command {
+    Command::cargo_bin("topograsp").unwrap()
+}
+
+#[test]
+fn json_output_has_the_documented_fields_and_the_grasp_is_on_the_box() {
+    let dir = tempfile::tempdir().unwrap();
+    let pcd = write(
+        dir.path(),
+        "box.pcd",
+        &scene(&[(0.03, -0.02, 0.02, 0.03, 0.06)]),
+    );
+    let png = dir.path().join("grasps.png");
+    let out = topograsp()
+        .args([
+            "grasp",
+            pcd.to_str().unwrap(),
+            "--center",
+            "0,0,0",
+            "--format",
+            "json",
+        ])
+        .arg("--picture")
+        .arg(&png)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert!(v["seconds"].as_f64().unwrap() > 0.0);
+    let grasps = v["grasps"].as_array().unwrap();
+    assert!(!grasps.is_empty() && grasps.len() <= 5);
+    let g = &grasps[0];
+    let c: Vec<f64> = serde_json::from_value(g["center"].clone()).unwrap();
+    assert!(
+        (c[0] - 0.03).abs() <= 0.02 && (c[1] + 0.02).abs() <= 0.03,
+        "{c:?}"
+    );
+    let f: Vec<Vec<f64>> = serde_json::from_value(g["finger_points"].clone()).unwrap();
+    assert_eq!(f.len(), 2);
+    assert_eq!(g["approach"], serde_json::json!([0.0, 0.0, 1.0]));
+    let o = g["opening_m"].as_f64().unwrap();
+    assert!(o > 0.04 && o <= 0.14, "{o}");
+    assert!(g["roll_deg"].as_f64().unwrap() >= 0.0 && g["roll_deg"].as_f64().unwrap() < 180.0);
+    assert!(g["score"].as_f64().unwrap() > 0.0);
+    let scores: Vec<f64> = grasps
+        .iter()
+        .map(|g| g["score"].as_f64().unwrap())
+        .collect();
+    assert!(scores.windows(2).all(|w| w[0] >= w[1]), "{scores:?}");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+}
+
+#[test]
+fn nothing_graspable_exits_1_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let pcd = write(dir.path(), "flat.pcd", &scene(&[]));
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("no grasp above the threshold 0"));
+}
+
+#[test]
+fn bad_inputs_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = write(dir.path(), "empty.pcd", &Cloud::from_points(vec![]));
+    topograsp()
+        .args(["grasp", empty.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("the point cloud is empty"));
+    let pcd = write(
+        dir.path(),
+        "box.pcd",
+        &scene(&[(0.0, 0.0, 0.02, 0.03, 0.06)]),
+    );
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--area", "18by30"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("expected XxY in centimetres"));
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--kernel", "1:1"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("expected d_row:d_col:weight"));
+    let junk = dir.path().join("junk.model");
+    std::fs::write(&junk, "not a model").unwrap();
+    topograsp()
+        .args([
+            "grasp",
+            pcd.to_str().unwrap(),
+            "--model",
+            junk.to_str().unwrap(),
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("needs --features"));
+}
+
+#[test]
+fn libsvm_model_with_range_file_and_features_txt_in_haf_grasping_mode() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    if !shared.exists() {
+        eprintln!("skipping: ../shared not found");
+        return;
+    }
+    let haf = shared.join("haf");
+    // A linear SVM over haf_grasping's 323 features, as libsvm text, with its real range file.
+    let file = topograsp_learn::model_file::ModelFile::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../topograsp-planner/models/svm-linear-haf-shaf.tgm"),
+    )
+    .unwrap();
+    let topograsp_learn::learners::AnyModel::SvmLinear(m) = file.model else {
+        panic!("expected svm-linear");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("all_features.model");
+    topograsp_learn::libsvm_model::write_libsvm_linear(&model, &m).unwrap();
+    let pcd = write(
+        dir.path(),
+        "box.pcd",
+        &scene(&[(0.03, -0.02, 0.02, 0.03, 0.06)]),
+    );
+    let out = topograsp()
+        .args([
+            "grasp",
+            pcd.to_str().unwrap(),
+            "--center",
+            "0,0,0",
+            "--format",
+            "json",
+        ])
+        .args(["--haf-grasping-compat", "--model", model.to_str().unwrap()])
+        .arg("--features")
+        .arg(haf.join("Features.txt"))
+        .arg("--range")
+        .arg(haf.join("range21062012_allfeatures"))
+        .args(["--threshold", "-1000"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let g = &v["grasps"][0];
+    // Votes: an integer no larger than the kernel's weight sum.
+    let s = g["score"].as_f64().unwrap();
+    assert!(s.fract() == 0.0 && s <= 123.0, "{s}");
+}
