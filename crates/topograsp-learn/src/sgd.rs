@@ -455,7 +455,7 @@ impl crate::Learner for SgdParams {
             }
             let mut objective_sum = 0.0;
             for (pos, &i) in order.iter().enumerate() {
-                if let Some(&next) = order.get(pos + 1) {
+                if let Some(&next) = order.get(pos + 2) {
                     simd::prefetch(x.row(next));
                 }
                 let xi = x.row(i);
