@@ -184,6 +184,7 @@ impl Learner for KnnParams {
             x,
             y: data.labels().to_vec(),
             kd,
+            prepared: PreparedCache::default(),
         })
     }
 }
@@ -197,6 +198,36 @@ pub struct KnnModel {
     x: Vec<f64>,
     y: Vec<i8>,
     kd: Option<KdTree>,
+    /// The brute-force search's f32 copy of the training rows, built on first use (derived
+    /// from `x`, never saved).
+    #[serde(skip)]
+    prepared: PreparedCache,
+}
+
+/// What the brute-force product needs from the training rows; it depends on them only, so it
+/// is built once per model instead of once per `predict` call (the strided transpose of
+/// 11,476 x 343 values cost as much as a few blocks of the product).
+#[derive(Debug, Clone)]
+struct Prepared {
+    /// Training mean (the centre of the f32 copy).
+    mean: Vec<f64>,
+    /// Centred training rows in f32, transposed (d x n_t, row-major).
+    bt: Vec<f32>,
+    /// ||t||^2 of the centred f32 rows, in f32.
+    t_norm2_f32: Vec<f32>,
+    /// Largest ||t|| of the centred f32 rows.
+    max_t_norm: f64,
+}
+
+/// A lazily built [`Prepared`]; equal to every other cache so that model equality means equal
+/// fitted data only.
+#[derive(Debug, Clone, Default)]
+struct PreparedCache(std::sync::OnceLock<Prepared>);
+
+impl PartialEq for PreparedCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Exact squared Euclidean distance by direct differences (the reference every path agrees on).
@@ -321,10 +352,10 @@ impl KnnModel {
             .collect())
     }
 
-    fn brute(&self, x: MatRef<'_>) -> Vec<Vec<(f64, u32)>> {
+    /// Builds the f32 copy of the training rows that [`Self::brute`] multiplies with.
+    fn prepare(&self) -> Prepared {
         let d = self.n_features;
         let n_t = self.y.len();
-        let k = self.k;
         // Centre on the training mean: distances are unchanged and the norms (hence the
         // rounding-error bound of the f32 product) are smaller.
         let mut mean = vec![0.0f64; d];
@@ -335,20 +366,6 @@ impl KnnModel {
         }
         for m in &mut mean {
             *m /= n_t as f64;
-        }
-        let big = self.x.iter().chain(x.data).any(|v| v.abs() > 1e30);
-        if big {
-            // Values out of f32 range: plain exact scan.
-            return (0..x.n_rows())
-                .into_par_iter()
-                .map(|q| {
-                    let mut best = Best::new(k);
-                    for (j, t) in self.x.chunks_exact(d).enumerate() {
-                        best.offer(sq_dist(x.row(q), t), j as u32);
-                    }
-                    best.items
-                })
-                .collect();
         }
         // The centred training rows in f32, transposed (d x n_t, row-major) so that the
         // product's packing reads contiguous memory.
@@ -375,6 +392,39 @@ impl KnnModel {
         // ||t||^2 - 2 q.t directly).
         let t_norm2_f32: Vec<f32> = t_norm2.iter().map(|&v| v as f32).collect();
         let max_t_norm = t_norm2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
+        Prepared {
+            mean,
+            bt,
+            t_norm2_f32,
+            max_t_norm,
+        }
+    }
+
+    fn brute(&self, x: MatRef<'_>) -> Vec<Vec<(f64, u32)>> {
+        let d = self.n_features;
+        let n_t = self.y.len();
+        let k = self.k;
+        let big = self.x.iter().chain(x.data).any(|v| v.abs() > 1e30);
+        if big {
+            // Values out of f32 range: plain exact scan.
+            return (0..x.n_rows())
+                .into_par_iter()
+                .map(|q| {
+                    let mut best = Best::new(k);
+                    for (j, t) in self.x.chunks_exact(d).enumerate() {
+                        best.offer(sq_dist(x.row(q), t), j as u32);
+                    }
+                    best.items
+                })
+                .collect();
+        }
+        let Prepared {
+            mean,
+            bt,
+            t_norm2_f32,
+            max_t_norm,
+        } = self.prepared.0.get_or_init(|| self.prepare());
+        let max_t_norm = *max_t_norm;
         // Error bound of the approximate squared distance ||q32||^2 + ||t32||^2 - 2 g:
         // rounding q and t to f32 moves the distance by at most 2u(|q| + |t|)^2, and the f32
         // dot product g (any summation order, FMA or not) errs by at most gamma_d |q| |t|,
