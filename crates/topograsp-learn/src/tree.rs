@@ -530,6 +530,29 @@ fn impurity(c: Criterion, pos: f64, neg: f64, w: f64) -> f64 {
 }
 
 /// Best split of one feature's sorted node entries (scikit-learn's scan).
+/// Weighted count of positive and negative rows among `rows` (summed in the order given).
+fn class_weights(rows: impl Iterator<Item = u32>, weights: &[f64], y: &[i8]) -> (f64, f64) {
+    let (mut tp, mut tn) = (0.0, 0.0);
+    for i in rows {
+        let wi = weights[i as usize];
+        if y[i as usize] > 0 {
+            tp += wi;
+        } else {
+            tn += wi;
+        }
+    }
+    (tp, tn)
+}
+
+/// Whether a node of `n_node` rows at `depth` with class weights `tp`, `tn` becomes a leaf:
+/// the depth limit, too few rows to split or to leave `min_samples_leaf` on each side, or pure.
+fn stops_here(p: &TreeParams, depth: usize, n_node: usize, tp: f64, tn: f64) -> bool {
+    p.max_depth.is_some_and(|md| depth >= md)
+        || n_node < p.min_samples_split
+        || n_node < 2 * p.min_samples_leaf
+        || impurity(p.criterion, tp, tn, tp + tn) <= f64::EPSILON
+}
+
 fn best_split_of(
     seg: &[Entry],
     y: &[i8],
@@ -616,16 +639,7 @@ pub(crate) fn build(
                 nodes[parent as usize].right = id;
             }
         }
-        let seg0 = &ent[s..e];
-        let (mut tp, mut tn) = (0.0, 0.0);
-        for en in seg0 {
-            let wi = weights[en.i as usize];
-            if y[en.i as usize] > 0 {
-                tp += wi;
-            } else {
-                tn += wi;
-            }
-        }
+        let (tp, tn) = class_weights(ent[s..e].iter().map(|en| en.i), weights, y);
         let w = tp + tn;
         nodes.push(Node {
             feature: u32::MAX,
@@ -635,11 +649,7 @@ pub(crate) fn build(
             proba: tp / w,
         });
         let n_node = e - s;
-        let is_leaf = p.max_depth.is_some_and(|md| depth >= md)
-            || n_node < p.min_samples_split
-            || n_node < 2 * p.min_samples_leaf
-            || impurity(p.criterion, tp, tn, w) <= f64::EPSILON;
-        if is_leaf {
+        if stops_here(p, depth, n_node, tp, tn) {
             continue;
         }
         // Which features to examine: all in order, or drawn without replacement until `mtry`
@@ -772,15 +782,7 @@ pub(crate) fn build_sampled(
                 nodes[parent as usize].right = id;
             }
         }
-        let (mut tp, mut tn) = (0.0, 0.0);
-        for &i in &samples[s..e] {
-            let wi = weights[i as usize];
-            if y[i as usize] > 0 {
-                tp += wi;
-            } else {
-                tn += wi;
-            }
-        }
+        let (tp, tn) = class_weights(samples[s..e].iter().copied(), weights, y);
         let w = tp + tn;
         nodes.push(Node {
             feature: u32::MAX,
@@ -790,11 +792,7 @@ pub(crate) fn build_sampled(
             proba: tp / w,
         });
         let n_node = e - s;
-        let is_leaf = p.max_depth.is_some_and(|md| depth >= md)
-            || n_node < p.min_samples_split
-            || n_node < 2 * p.min_samples_leaf
-            || impurity(p.criterion, tp, tn, w) <= f64::EPSILON;
-        if is_leaf {
+        if stops_here(p, depth, n_node, tp, tn) {
             continue;
         }
         // Big nodes filter the global sorted list; small ones sort their ranks.
