@@ -66,6 +66,7 @@ fn report(c: &mut Criterion) {
                 build_seconds: 1.0,
                 predict_seconds: 0.1,
                 predict_per_instance_seconds: 0.1 / 2240.0,
+                feature_per_instance_seconds: Some(1e-6),
                 model_keys: vec![],
                 result_key: String::new(),
             });
@@ -80,6 +81,7 @@ fn report(c: &mut Criterion) {
         test: None,
         runs,
         mcnemar: None,
+        planner_pick: None,
         stage_seconds: vec![],
         total_seconds: 0.0,
         cache: vec![],

@@ -18,14 +18,15 @@ use crate::cache::{hash_file, Cache, Key, KeyBuilder, Lookup};
 use crate::config::{Experiment, Protocol, Source};
 use crate::error::{PipelineError, Result};
 use crate::results::{
-    CacheEvent, CacheStatus, DataSize, FoldSummary, McNemarRow, McNemarTable, Results, RunResult,
-    Scores,
+    CacheEvent, CacheStatus, DataSize, FoldSummary, McNemarRow, McNemarTable, PlannerPick, Results,
+    RunResult, Scores, PLANNER_MODEL_FILE,
 };
 
 /// Format versions of each stage's artifacts: bump one to invalidate that stage's cache.
 const CLOUDS_FORMAT: u32 = 1;
 const GRIDS_FORMAT: u32 = 1;
-const FEATURES_FORMAT: u32 = 1;
+// 2: `meta.json` records the extraction time.
+const FEATURES_FORMAT: u32 = 2;
 const MODELS_FORMAT: u32 = 1;
 const RESULTS_FORMAT: u32 = 2;
 const STATE_FORMAT: u32 = 1;
@@ -133,6 +134,18 @@ struct FeatureMeta {
     groups: Vec<u64>,
     sources: Vec<String>,
     skipped: usize,
+    /// Wall-clock seconds the extraction of this matrix took (`None` in artifacts from before
+    /// it was recorded).
+    #[serde(default)]
+    extract_seconds: Option<f64>,
+}
+
+impl FeatureMeta {
+    /// Extraction seconds per instance, when recorded.
+    fn per_instance_seconds(&self) -> Option<f64> {
+        let n = self.labels.len();
+        self.extract_seconds.filter(|_| n > 0).map(|s| s / n as f64)
+    }
 }
 
 /// Metadata of a grid artifact (`info.json` beside the grid dataset).
@@ -435,6 +448,7 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
     })?;
 
     let mcnemar = mcnemar_table(&run_results, &correct);
+    let planner_pick = save_planner_model(&ctx.cache, &out, &run_results, &model_keys, &folds)?;
     let size = |m: &FeatureMeta| DataSize {
         instances: m.labels.len(),
         positives: m.labels.iter().filter(|&&l| l > 0).count(),
@@ -456,6 +470,7 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
         test: test_meta.as_ref().map(size),
         runs: run_results,
         mcnemar,
+        planner_pick,
         stage_seconds: ctx.stage_seconds.clone(),
         total_seconds: started.elapsed().as_secs_f64(),
         cache: ctx.events.clone(),
@@ -467,6 +482,38 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
     topograsp_io::write_bytes_atomic(&rp, html.as_bytes())
         .map_err(|e| PipelineError::io(&rp, e))?;
     Ok(results)
+}
+
+/// Picks the planner's run ([`PlannerPick::of`]) and copies its model file to
+/// `out/planner-model.tgm`. Protocols with more than one fold have no single model: then
+/// nothing is saved and an earlier run's `planner-model.tgm` is removed, so the folder never
+/// holds a model the results do not name.
+fn save_planner_model(
+    cache: &Cache,
+    out: &Path,
+    runs: &[RunResult],
+    model_keys: &BTreeMap<String, Vec<Key>>,
+    folds: &[Fold],
+) -> Result<Option<PlannerPick>> {
+    let dest = out.join(PLANNER_MODEL_FILE);
+    let single = folds.len() == 1;
+    let pick = PlannerPick::of(runs, single.then(|| PLANNER_MODEL_FILE.to_string()));
+    match pick.as_ref().filter(|p| p.model_file.is_some()) {
+        Some(p) => {
+            let key = &model_keys[&p.run][0];
+            let src = cache.dir("models", key).join("model.bin");
+            let bytes = std::fs::read(&src).map_err(|e| PipelineError::io(&src, e))?;
+            topograsp_io::write_bytes_atomic(&dest, &bytes)
+                .map_err(|e| PipelineError::io(&dest, e))?;
+        }
+        None => match std::fs::remove_file(&dest) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(PipelineError::io(&dest, e));
+            }
+            _ => {}
+        },
+    }
+    Ok(pick)
 }
 
 /// Stage 1: makes sure the point clouds exist; returns the source's key and, for synth
@@ -727,6 +774,7 @@ fn features_stage(
                         grids = Some((g, info.skipped.len()));
                     }
                     let (g, skipped) = grids.as_ref().expect("loaded above");
+                    let t = Instant::now();
                     let ds =
                         adapters::extract(&set.spec, exp.haf_count, exp.haf_grasping_compat, g)
                             .map_err(|e| {
@@ -736,6 +784,7 @@ fn features_stage(
                                     e,
                                 )
                             })?;
+                    let extract_seconds = t.elapsed().as_secs_f64();
                     let meta = FeatureMeta {
                         feature_set: set.name.clone(),
                         spec: set.spec.clone(),
@@ -744,6 +793,7 @@ fn features_stage(
                         groups: ds.groups.clone(),
                         sources: adapters::grids_sources(g),
                         skipped: *skipped,
+                        extract_seconds: Some(extract_seconds),
                     };
                     ctx.cache.store("features", &key, |tmp| {
                         let xp = tmp.join("x.npy");
@@ -913,10 +963,14 @@ fn results_stage(
         kb = kb.key("model", k);
     }
     let key = kb.finish();
+    // Taken from the feature artifact in every case, so a reused result reports the time
+    // stored with the matrix it was computed from.
+    let feature_per_instance_seconds = read_meta(&ctx.cache, tk)?.per_instance_seconds();
     match ctx.find("results", &r.id, &key) {
         Ok(dir) => {
-            let a: ResultArtifact = read_json(&dir.join("result.json"), "results")?;
+            let mut a: ResultArtifact = read_json(&dir.join("result.json"), "results")?;
             ctx.event("results", &r.id, &key, CacheStatus::Reused);
+            a.run.feature_per_instance_seconds = feature_per_instance_seconds;
             Ok((a.run, a.correct))
         }
         Err(status) => {
@@ -992,6 +1046,7 @@ fn results_stage(
                 } else {
                     0.0
                 },
+                feature_per_instance_seconds,
                 model_keys: model_keys.iter().map(|k| k.0.clone()).collect(),
                 result_key: key.0.clone(),
             };

@@ -2,8 +2,9 @@
 //! opens offline and can be mailed as one file.
 //!
 //! Sections: the thesis-style results table (FD, #At, CLS, P, R, F1, A, AUROC, build and
-//! prediction time, confusion matrix; the best value of each metric column underlined, as the
-//! thesis marks them), one ROC chart per learner with a curve per feature set and its AUROC in
+//! prediction time, cost per window, confusion matrix; the best value of each metric column
+//! underlined, as the thesis marks them), the best run and the planner pick with its rule and
+//! model file, one ROC chart per learner with a curve per feature set and its AUROC in
 //! the legend (thesis Figures A.1-A.6), accuracy and F1 bar charts across feature sets and
 //! learners (Figures 4.12, 4.13), and McNemar p-values of the best run against every other.
 
@@ -84,6 +85,7 @@ pub fn render(results: &Results) -> String {
     }
     h.push_str("<h2>Results</h2>\n");
     h.push_str(&table(&results.runs));
+    h.push_str(&picks(results));
     h.push_str("<h2>ROC curves</h2>\n<div class=\"charts\">\n");
     let learners = distinct(results.runs.iter().map(|r| r.label.as_str()));
     for l in &learners {
@@ -132,6 +134,54 @@ pub fn render(results: &Results) -> String {
     h
 }
 
+/// The best run and the planner pick, with the pick's rule.
+fn picks(results: &Results) -> String {
+    let mut h = String::from("<p class=\"pick\">");
+    if let Some(m) = &results.mcnemar {
+        let _ = write!(
+            h,
+            "Best run: <b>{}</b> (highest accuracy, then F1, then AUROC). ",
+            esc(&m.best)
+        );
+    }
+    match &results.planner_pick {
+        Some(p) => {
+            let _ = write!(
+                h,
+                "Planner pick: <b>{}</b> (AUROC {:.3}, F1 {:.3}, {} per window)",
+                esc(&p.run),
+                p.auroc,
+                p.f1,
+                crate::results::fmt_duration(p.cost_per_window_seconds)
+            );
+            match &p.model_file {
+                Some(f) => {
+                    let _ = write!(
+                        h,
+                        ", its model saved as <code>{}</code> for <code>topograsp grasp --model</code>.",
+                        esc(f)
+                    );
+                }
+                None => h.push_str(
+                    "; no model file saved, since this protocol trains one model per fold.",
+                ),
+            }
+            let _ = write!(h, " The rule: {}.", esc(&p.rule));
+            if p.f1_relaxed {
+                h.push_str(
+                    " No run was within both tolerances here, so the F1 reference is the best F1 \
+                     among the runs within the AUROC tolerance.",
+                );
+            }
+        }
+        None => h.push_str(
+            "Planner pick: none (no run has a finite AUROC and F1 and a known cost per window).",
+        ),
+    }
+    h.push_str("</p>\n");
+    h
+}
+
 fn fmt_p(p: f64) -> String {
     if p < 1e-4 {
         format!("{p:.2e}")
@@ -166,7 +216,7 @@ fn table(runs: &[RunResult]) -> String {
         .collect();
     let mut h = String::from(
         "<table class=\"results\">\n<thead><tr><th class=\"l\">FD</th><th>#At</th><th class=\"l\">CLS</th>\
-         <th>P</th><th>R</th><th>F1</th><th>A</th><th>AUROC</th><th>build (s)</th><th>prediction (s)</th>\
+         <th>P</th><th>R</th><th>F1</th><th>A</th><th>AUROC</th><th>build (s)</th><th>prediction (s)</th><th>per window (&micro;s)</th>\
          <th class=\"l\">confusion [[TN, FP], [FN, TP]]</th></tr></thead>\n<tbody>\n",
     );
     for r in runs {
@@ -187,9 +237,11 @@ fn table(runs: &[RunResult]) -> String {
             }
         }
         let c = r.scores.confusion_matrix;
+        let cost = crate::results::window_cost_seconds(r)
+            .map_or_else(|| "n/a".to_string(), |s| format!("{:.2}", s * 1e6));
         let _ = writeln!(
             h,
-            "<td>{:.3}</td><td>{:.3}</td><td class=\"cm\">[[{}, {}], [{}, {}]]</td></tr>",
+            "<td>{:.3}</td><td>{:.3}</td><td>{cost}</td><td class=\"cm\">[[{}, {}], [{}, {}]]</td></tr>",
             r.build_seconds, r.predict_seconds, c[0][0], c[0][1], c[1][0], c[1][1]
         );
     }
@@ -422,6 +474,15 @@ mod tests {
         assert!(html.contains("CF, &quot;x&quot;"));
         assert!(!html.contains("CF, \"x\""));
         assert!(html.contains("<td>5</td><td>1</td><td>0.2188</td>"));
+        // the best run and the planner pick with its rule and model file;
+        // cost per window = (0.125 + 0.25) / 40 s = 9.375 ms
+        assert!(html.contains("Best run: <b>CF/tree</b>"));
+        assert!(html.contains(
+            "Planner pick: <b>HAF/knn</b> (AUROC 0.750, F1 0.333, 9.4 ms per window), \
+             its model saved as <code>planner-model.tgm</code>"
+        ));
+        assert!(html.contains("The rule: among the runs whose AUROC is within 0.01"));
+        assert_eq!(html.matches("<td>9375.00</td>").count(), 2);
     }
 
     #[test]

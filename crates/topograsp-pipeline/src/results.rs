@@ -79,6 +79,11 @@ pub struct RunResult {
     pub predict_seconds: f64,
     /// Prediction time per instance.
     pub predict_per_instance_seconds: f64,
+    /// Feature extraction time per instance of this run's feature set, measured when its
+    /// matrix was computed (on the test part when there is one, else on the training part)
+    /// and kept with the cached matrix; `None` in results written before it was recorded.
+    #[serde(default)]
+    pub feature_per_instance_seconds: Option<f64>,
     /// Cache keys of the model(s) and of this result.
     pub model_keys: Vec<String>,
     /// Cache key of the results artifact.
@@ -105,6 +110,166 @@ pub struct McNemarTable {
     pub best: String,
     /// One row per other run.
     pub rows: Vec<McNemarRow>,
+}
+
+/// The file name, in the output folder, of the planner pick's model.
+pub const PLANNER_MODEL_FILE: &str = "planner-model.tgm";
+
+/// AUROC tolerance of the planner pick: a run is a candidate when its AUROC is at most this
+/// far below the best run's.
+pub const PICK_AUROC_TOLERANCE: f64 = 0.01;
+
+/// F1 tolerance of the planner pick: a run is a candidate when its F1 is at most this far
+/// below the best F1.
+pub const PICK_F1_TOLERANCE: f64 = 0.03;
+
+/// The planner pick's rule, as written into `results.json` and the report.
+pub const PICK_RULE: &str = "among the runs whose AUROC is within 0.01 of the best AUROC and \
+    whose F1 is within 0.03 of the best F1 (or, when no run is within both, within 0.03 of the \
+    best F1 among the runs within the AUROC tolerance), the one with the lowest cost per \
+    window (feature extraction + one model evaluation, per instance); ties go to fewer \
+    features, then higher AUROC, then the earlier run";
+
+/// The run whose model the grasp planner should use, by [`PICK_RULE`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerPick {
+    /// The run's id (`BCF/forest`).
+    pub run: String,
+    /// The rule that chose it ([`PICK_RULE`]).
+    pub rule: String,
+    /// The run's AUROC.
+    pub auroc: f64,
+    /// The run's F1.
+    pub f1: f64,
+    /// Feature extraction + prediction time per window (instance).
+    pub cost_per_window_seconds: f64,
+    /// The model file, relative to the output folder ([`PLANNER_MODEL_FILE`]); `None` when
+    /// the protocol trains one model per fold, so there is no single model to save.
+    pub model_file: Option<String>,
+    /// `true` when no run was within both tolerances of the best AUROC and the best F1, so
+    /// the F1 reference was the best F1 among the runs within the AUROC tolerance.
+    #[serde(default)]
+    pub f1_relaxed: bool,
+}
+
+impl PlannerPick {
+    /// The pick among `runs` (see [`planner_pick_index`]) with its model file name.
+    pub fn of(runs: &[RunResult], model_file: Option<String>) -> Option<PlannerPick> {
+        let (i, f1_relaxed) = pick(runs)?;
+        let r = &runs[i];
+        Some(PlannerPick {
+            run: r.id.clone(),
+            rule: PICK_RULE.to_string(),
+            auroc: r.scores.auroc.expect("candidates have an AUROC"),
+            f1: r.scores.f1,
+            cost_per_window_seconds: window_cost_seconds(r).expect("candidates have a cost"),
+            model_file,
+            f1_relaxed,
+        })
+    }
+
+    /// The summary line: `planner pick: BCF/forest (AUROC 0.910, F1 0.762, 1.3 us per
+    /// window) -> planner-model.tgm`.
+    pub fn summary_line(&self, protocol: &str) -> String {
+        let head = format!(
+            "planner pick: {} (AUROC {:.3}, F1 {:.3}, {} per window)",
+            self.run,
+            self.auroc,
+            self.f1,
+            fmt_duration(self.cost_per_window_seconds)
+        );
+        match &self.model_file {
+            Some(f) => format!("{head} -> {f}"),
+            None => format!(
+                "{head}; no model file saved: {protocol} trains one model per fold (train one \
+                 on all the data with `topograsp train`)"
+            ),
+        }
+    }
+}
+
+/// A run's cost per window: feature extraction + prediction time per instance; `None` when
+/// either is unknown or not finite.
+pub fn window_cost_seconds(r: &RunResult) -> Option<f64> {
+    let c = r.feature_per_instance_seconds? + r.predict_per_instance_seconds;
+    c.is_finite().then_some(c)
+}
+
+/// The index of the run the grasp planner should use, by [`PICK_RULE`].
+///
+/// The planner ranks about 6,000 windows per scene (one per cell of the 18 x 30 cm search
+/// area at each of 12 rolls, minus the empty ones) by the model's decision value, so both the
+/// ranking quality (AUROC) and the graspable/not threshold (F1) matter; and each window costs
+/// its feature extraction plus one model evaluation. So among the runs whose AUROC is within
+/// [`PICK_AUROC_TOLERANCE`] of the best AUROC and whose F1 is within [`PICK_F1_TOLERANCE`] of
+/// the best F1, this takes the one with the lowest [`window_cost_seconds`]. Equal costs go to
+/// fewer features, then higher AUROC, then the earlier run.
+///
+/// The most accurate ranker and the best thresholded classifier can be different runs far
+/// apart (on the `small` preset the best-AUROC run's F1 is 0.04 below the best F1), so no
+/// run may be within both tolerances. Ranking comes first for the planner, so then the F1
+/// reference is the best F1 among the runs within the AUROC tolerance; there is always one.
+///
+/// The scores are the ones the best run is chosen by ([`RunResult::scores`]: on the test set
+/// for `separate` and `holdout`, on the pooled out-of-fold predictions for k-fold protocols).
+/// Only runs with a finite AUROC, a finite F1 and a known cost take part (as the best or as a
+/// candidate); `None` when there is none. The tolerances allow 1e-9 for rounding, so 0.91 and
+/// 0.90 are 0.01 apart.
+pub fn planner_pick_index(runs: &[RunResult]) -> Option<usize> {
+    pick(runs).map(|p| p.0)
+}
+
+/// [`planner_pick_index`] and whether the F1 reference had to be relaxed.
+fn pick(runs: &[RunResult]) -> Option<(usize, bool)> {
+    const SLACK: f64 = 1e-9;
+    // (index, auroc, f1, cost)
+    let scored: Vec<(usize, f64, f64, f64)> = runs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            let a = r.scores.auroc?;
+            let f = r.scores.f1;
+            let c = window_cost_seconds(r)?;
+            (a.is_finite() && f.is_finite()).then_some((i, a, f, c))
+        })
+        .collect();
+    let max = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::NEG_INFINITY, f64::max);
+    let best_auroc = max(&mut scored.iter().map(|s| s.1));
+    let near_auroc: Vec<_> = scored
+        .iter()
+        .filter(|s| best_auroc - s.1 <= PICK_AUROC_TOLERANCE + SLACK)
+        .collect();
+    let within = |f1_reference: f64| -> Vec<_> {
+        near_auroc
+            .iter()
+            .filter(|s| f1_reference - s.2 <= PICK_F1_TOLERANCE + SLACK)
+            .collect()
+    };
+    let mut relaxed = false;
+    let mut candidates = within(max(&mut scored.iter().map(|s| s.2)));
+    if candidates.is_empty() {
+        relaxed = true;
+        candidates = within(max(&mut near_auroc.iter().map(|s| s.2)));
+    }
+    let best = candidates.into_iter().min_by(|x, y| {
+        x.3.total_cmp(&y.3)
+            .then(runs[x.0].n_features.cmp(&runs[y.0].n_features))
+            .then(y.1.total_cmp(&x.1))
+            .then(x.0.cmp(&y.0))
+    })?;
+    Some((best.0, relaxed))
+}
+
+/// `1.3 us`, `12 us`, `2.5 ms`: a short duration for the summary.
+pub(crate) fn fmt_duration(seconds: f64) -> String {
+    let us = seconds * 1e6;
+    if us < 10.0 {
+        format!("{us:.1} us")
+    } else if us < 1000.0 {
+        format!("{us:.0} us")
+    } else {
+        format!("{:.1} ms", us / 1000.0)
+    }
 }
 
 /// How a stage's artifact was obtained in this run.
@@ -180,6 +345,9 @@ pub struct Results {
     pub runs: Vec<RunResult>,
     /// McNemar's test of the best run against each other run.
     pub mcnemar: Option<McNemarTable>,
+    /// The run whose model the grasp planner should use (see [`planner_pick_index`]).
+    #[serde(default)]
+    pub planner_pick: Option<PlannerPick>,
     /// Wall-clock time of each stage in this run, in stage order.
     pub stage_seconds: Vec<(String, f64)>,
     /// Wall-clock time of the whole run.
@@ -221,7 +389,8 @@ impl Results {
         let mut out = String::from(
             "id,feature_set,feature_spec,n_features,learner,label,params,scale,protocol,\
              n_train,n_test,precision,recall,f1,accuracy,auroc,tn,fp,fn,tp,\
-             build_seconds,predict_seconds,predict_per_instance_seconds\n",
+             build_seconds,predict_seconds,predict_per_instance_seconds,\
+             feature_per_instance_seconds\n",
         );
         for r in &self.runs {
             let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
@@ -250,6 +419,9 @@ impl Results {
                 r.build_seconds.to_string(),
                 r.predict_seconds.to_string(),
                 r.predict_per_instance_seconds.to_string(),
+                r.feature_per_instance_seconds
+                    .map(|s| s.to_string())
+                    .unwrap_or_default(),
             ];
             out.push_str(&fields.join(","));
             out.push('\n');
@@ -315,6 +487,11 @@ impl Results {
         if let Some(m) = &self.mcnemar {
             out.push_str(&format!("best run: {}\n", m.best));
         }
+        if let Some(p) = &self.planner_pick {
+            let protocol = self.runs.first().map_or("", |r| r.protocol.as_str());
+            out.push_str(&p.summary_line(protocol));
+            out.push('\n');
+        }
         out
     }
 }
@@ -327,13 +504,16 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Removes every timing field (keys ending in `_seconds`) and the `cache` section from a
+/// Removes every timing field (keys ending in `_seconds`), the `planner_pick` (it is chosen by
+/// measured costs, so it is timing too), the `cache` section and the entry point from a
 /// results JSON value, leaving what must be identical between runs of the same experiment.
 pub fn without_timing(mut v: serde_json::Value) -> serde_json::Value {
     fn strip(v: &mut serde_json::Value) {
         match v {
             serde_json::Value::Object(m) => {
-                m.retain(|k, _| !k.ends_with("_seconds") && k != "cache" && k != "from");
+                m.retain(|k, _| {
+                    !k.ends_with("_seconds") && k != "cache" && k != "from" && k != "planner_pick"
+                });
                 for x in m.values_mut() {
                     strip(x);
                 }
@@ -379,6 +559,7 @@ pub(crate) mod tests {
             build_seconds: 0.5,
             predict_seconds: 0.25,
             predict_per_instance_seconds: 0.25 / 40.0,
+            feature_per_instance_seconds: Some(0.125 / 40.0),
             model_keys: vec!["k1".into()],
             result_key: "r1".into(),
         }
@@ -411,6 +592,15 @@ pub(crate) mod tests {
                     p_value: 0.21875,
                 }],
             }),
+            planner_pick: Some(PlannerPick {
+                run: "HAF/knn".into(),
+                rule: PICK_RULE.into(),
+                auroc: 0.75,
+                f1: 1.0 / 3.0,
+                cost_per_window_seconds: 0.375 / 40.0,
+                model_file: Some(PLANNER_MODEL_FILE.into()),
+                f1_relaxed: false,
+            }),
             stage_seconds: vec![("grids".into(), 1.0)],
             total_seconds: 2.0,
             cache: vec![CacheEvent {
@@ -420,6 +610,164 @@ pub(crate) mod tests {
                 status: CacheStatus::Computed,
             }],
         }
+    }
+
+    /// A run with the given scores and costs (microseconds per instance).
+    fn scored(
+        id: &str,
+        auroc: Option<f64>,
+        f1: f64,
+        feature_us: f64,
+        predict_us: f64,
+    ) -> RunResult {
+        let mut r = sample_run(id, "knn", 0.7);
+        r.id = id.into();
+        r.scores.auroc = auroc;
+        r.scores.f1 = f1;
+        r.feature_per_instance_seconds = Some(feature_us * 1e-6);
+        r.predict_per_instance_seconds = predict_us * 1e-6;
+        r
+    }
+
+    fn pick_id(runs: &[RunResult]) -> Option<&str> {
+        planner_pick_index(runs).map(|i| runs[i].id.as_str())
+    }
+
+    #[test]
+    fn planner_pick_is_the_cheapest_run_within_both_tolerances() {
+        let runs = vec![
+            scored("best", Some(0.92), 0.80, 4.0, 1.0),       // 5 us
+            scored("close", Some(0.915), 0.78, 1.5, 0.5),     // 2 us
+            scored("auroc-out", Some(0.905), 0.80, 0.5, 0.5), // 0.015 below: out
+            scored("f1-out", Some(0.92), 0.765, 0.2, 0.3),    // 0.035 below: out
+        ];
+        assert_eq!(pick_id(&runs), Some("close"));
+        // the tolerances are inclusive: 0.01 below in AUROC and 0.03 below in F1 still count
+        let mut edge = runs.clone();
+        edge.push(scored("edge", Some(0.91), 0.77, 1.0, 0.5)); // 1.5 us
+        assert_eq!(pick_id(&edge), Some("edge"));
+        // the cost is features + prediction, not either alone
+        let runs = vec![
+            scored("fast-features", Some(0.9), 0.8, 0.1, 9.0), // 9.1 us
+            scored("fast-predict", Some(0.9), 0.8, 9.0, 0.2),  // 9.2 us
+            scored("balanced", Some(0.9), 0.8, 3.0, 3.0),      // 6 us
+        ];
+        assert_eq!(pick_id(&runs), Some("balanced"));
+        // with one run, that run
+        assert_eq!(pick_id(&runs[..1]), Some("fast-features"));
+    }
+
+    #[test]
+    fn planner_pick_relaxes_the_f1_reference_when_no_run_is_within_both() {
+        let runs = vec![
+            scored("ranker", Some(0.92), 0.70, 0.5, 0.5), // 0.04 below the relaxed F1
+            scored("near", Some(0.915), 0.74, 1.5, 1.5),  // the relaxed F1 reference
+            scored("cheap-near", Some(0.912), 0.72, 1.0, 1.0), // within 0.03 of 0.74
+            scored("classifier", Some(0.85), 0.80, 0.1, 0.1), // best F1, AUROC 0.07 below
+        ];
+        // 0.80 is the best F1, and no run within 0.01 of 0.92 in AUROC has F1 >= 0.77
+        assert_eq!(pick_id(&runs), Some("cheap-near"));
+        let p = PlannerPick::of(&runs, None).unwrap();
+        assert!(p.f1_relaxed);
+        // one run within both: no relaxing, even when it is the dearest
+        let mut both = runs.clone();
+        both.push(scored("both", Some(0.911), 0.775, 9.0, 9.0));
+        assert_eq!(pick_id(&both), Some("both"));
+        assert!(!PlannerPick::of(&both, None).unwrap().f1_relaxed);
+    }
+
+    #[test]
+    fn planner_pick_ties_go_to_fewer_features_then_higher_auroc_then_first() {
+        let mut a = scored("a", Some(0.90), 0.8, 1.0, 1.0);
+        let mut b = scored("b", Some(0.905), 0.8, 1.0, 1.0);
+        a.n_features = 343;
+        b.n_features = 343;
+        let mut c = scored("c", Some(0.90), 0.8, 1.0, 1.0);
+        c.n_features = 7;
+        // fewer features first, whatever the order
+        assert_eq!(pick_id(&[a.clone(), b.clone(), c.clone()]), Some("c"));
+        assert_eq!(pick_id(&[c.clone(), a.clone(), b.clone()]), Some("c"));
+        // same features: higher AUROC
+        assert_eq!(pick_id(&[a.clone(), b.clone()]), Some("b"));
+        assert_eq!(pick_id(&[b.clone(), a.clone()]), Some("b"));
+        // all equal: the earlier run
+        let mut a2 = a.clone();
+        a2.id = "a2".into();
+        assert_eq!(pick_id(&[a.clone(), a2.clone()]), Some("a"));
+        assert_eq!(pick_id(&[a2, a]), Some("a2"));
+    }
+
+    #[test]
+    fn planner_pick_skips_runs_without_auroc_f1_or_cost() {
+        // the cheapest runs have no usable AUROC, F1 or cost; they neither win nor set the best
+        let runs = vec![
+            scored("nan-auroc", Some(f64::NAN), 0.99, 0.1, 0.1),
+            scored("no-auroc", None, 0.99, 0.1, 0.1),
+            scored("nan-f1", Some(0.99), f64::NAN, 0.1, 0.1),
+            scored("slow", Some(0.80), 0.70, 5.0, 5.0),
+            scored("fast", Some(0.795), 0.69, 1.0, 1.0),
+        ];
+        assert_eq!(pick_id(&runs), Some("fast"));
+        let mut no_cost = runs.clone();
+        no_cost[4].feature_per_instance_seconds = None;
+        assert_eq!(pick_id(&no_cost), Some("slow"));
+        no_cost[3].predict_per_instance_seconds = f64::NAN;
+        assert_eq!(pick_id(&no_cost), None);
+        assert_eq!(pick_id(&runs[..3]), None);
+        assert_eq!(pick_id(&[]), None);
+        assert_eq!(PlannerPick::of(&[], Some(PLANNER_MODEL_FILE.into())), None);
+    }
+
+    #[test]
+    fn planner_pick_record_and_summary_line() {
+        let runs = vec![
+            scored("All/forest", Some(0.95), 0.85, 20.0, 30.0),
+            scored("BCF/forest", Some(0.945), 0.84, 0.75, 0.5),
+        ];
+        let p = PlannerPick::of(&runs, Some(PLANNER_MODEL_FILE.into())).unwrap();
+        assert_eq!(p.run, "BCF/forest");
+        assert_eq!(p.rule, PICK_RULE);
+        assert_eq!((p.auroc, p.f1), (0.945, 0.84));
+        assert!((p.cost_per_window_seconds - 1.25e-6).abs() < 1e-15);
+        assert!(!p.f1_relaxed);
+        assert_eq!(
+            p.summary_line("separate"),
+            "planner pick: BCF/forest (AUROC 0.945, F1 0.840, 1.2 us per window) -> planner-model.tgm"
+        );
+        let p = PlannerPick::of(&runs, None).unwrap();
+        assert_eq!(
+            p.summary_line("kfold k=2"),
+            "planner pick: BCF/forest (AUROC 0.945, F1 0.840, 1.2 us per window); no model file \
+             saved: kfold k=2 trains one model per fold (train one on all the data with \
+             `topograsp train`)"
+        );
+        assert_eq!(fmt_duration(12.4e-6), "12 us");
+        assert_eq!(fmt_duration(2.5e-3), "2.5 ms");
+    }
+
+    #[test]
+    fn results_without_the_pick_and_feature_costs_still_read() {
+        let mut v = serde_json::to_value(sample()).unwrap();
+        v.as_object_mut().unwrap().remove("planner_pick");
+        for r in v["runs"].as_array_mut().unwrap() {
+            r.as_object_mut()
+                .unwrap()
+                .remove("feature_per_instance_seconds");
+        }
+        let old: Results = serde_json::from_value(v).unwrap();
+        assert_eq!(old.planner_pick, None);
+        assert!(old
+            .runs
+            .iter()
+            .all(|r| r.feature_per_instance_seconds.is_none()));
+        let mut expected = sample();
+        expected.planner_pick = None;
+        for r in &mut expected.runs {
+            r.feature_per_instance_seconds = None;
+        }
+        assert_eq!(old, expected);
+        // such runs have no cost, so no pick
+        assert_eq!(planner_pick_index(&old.runs), None);
     }
 
     #[test]
@@ -436,11 +784,12 @@ pub(crate) mod tests {
         let text = sample().csv();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
-        assert_eq!(lines[0].split(',').count(), 23);
+        assert_eq!(lines[0].split(',').count(), 24);
+        assert!(lines[0].ends_with(",predict_per_instance_seconds,feature_per_instance_seconds"));
         assert!(lines[1].starts_with(
             "HAF/knn,HAF,haf,7,knn,knn,k=3;weights=uniform,minmax,separate,100,40,0.5,0.25,"
         ));
-        assert!(lines[1].contains(",0.6,0.75,20,4,12,4,0.5,0.25,0.00625"));
+        assert!(lines[1].ends_with(",0.6,0.75,20,4,12,4,0.5,0.25,0.00625,0.003125"));
         assert!(
             lines[2].starts_with("\"CF, \"\"x\"\"/tree\",\"CF, \"\"x\"\"\""),
             "{}",
@@ -455,22 +804,29 @@ pub(crate) mod tests {
         assert!(lines[0].starts_with("FD"));
         assert!(lines[1].chars().all(|c| c == '-'));
         assert!(lines[2].contains("0.600"));
-        assert_eq!(lines.last().unwrap(), &"best run: CF/tree");
+        assert_eq!(lines[lines.len() - 2], "best run: CF/tree");
+        assert_eq!(
+            lines.last().unwrap(),
+            &"planner pick: HAF/knn (AUROC 0.750, F1 0.333, 9.4 ms per window) -> planner-model.tgm"
+        );
         // right-aligned numeric columns end at the same place
         assert_eq!(lines[2].len(), lines[3].len());
     }
 
     #[test]
-    fn without_timing_drops_seconds_and_cache_only() {
+    fn without_timing_drops_seconds_cache_and_the_pick_only() {
         let v = serde_json::to_value(sample()).unwrap();
         let s = without_timing(v);
         let text = s.to_string();
         assert!(!text.contains("_seconds"));
         assert!(!text.contains("\"cache\""));
+        assert!(!text.contains("planner_pick"));
         assert!(text.contains("\"accuracy\":0.6"));
         let mut other = sample();
         other.runs[0].build_seconds = 99.0;
         other.total_seconds = 5.0;
+        other.runs[1].feature_per_instance_seconds = None;
+        other.planner_pick = None;
         assert_eq!(s, without_timing(serde_json::to_value(other).unwrap()));
         let mut other = sample();
         other.runs[0].scores.accuracy = 0.61;
