@@ -72,6 +72,24 @@ fn count(v: &Value, stage: &str, status: &str) -> usize {
         .count()
 }
 
+/// The run `planner_pick` names, and the bytes of its (only) cached model file.
+fn pick_and_model<'a>(v: &'a Value, out_dir: &Path) -> (&'a Value, Vec<u8>) {
+    let id = v["planner_pick"]["run"].as_str().expect("a planner pick");
+    let run = v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["id"] == id)
+        .expect("the pick is one of the runs");
+    let keys = run["model_keys"].as_array().unwrap();
+    assert_eq!(keys.len(), 1, "one model per run for a separate test set");
+    let model = out_dir
+        .join("cache/models")
+        .join(keys[0].as_str().unwrap())
+        .join("model.bin");
+    (run, std::fs::read(model).unwrap())
+}
+
 fn rm(p: PathBuf) {
     if p.exists() {
         std::fs::remove_dir_all(&p).unwrap();
@@ -167,6 +185,16 @@ fn every_entry_point_gives_identical_results() {
     assert_eq!(csv.lines().count(), 7);
     let html = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
     assert_eq!(html.matches("class=\"roc\"").count(), 3);
+    // the planner pick's model is the cached model of that run, byte for byte
+    let planner_model = out_dir.join("planner-model.tgm");
+    let (pick, cached) = pick_and_model(&base, &out_dir);
+    let first_pick = pick["id"].clone();
+    let first_model = std::fs::read(&planner_model).unwrap();
+    assert_eq!(first_model, cached);
+    for r in runs {
+        let f = r["feature_per_instance_seconds"].as_f64().unwrap();
+        assert!(f > 0.0 && f.is_finite(), "{}: {f}", r["id"]);
+    }
 
     // A second run from point clouds reuses everything.
     run(&exp, "pcd");
@@ -177,11 +205,31 @@ fn every_entry_point_gives_identical_results() {
 
     // --from model: test the saved models on the saved test set.
     rm(cache.join("results"));
+    std::fs::remove_file(&planner_model).unwrap();
     run(&exp, "model");
     let v = results(&out_dir);
     assert_eq!(comparable(&v), comparable(&base));
     assert_eq!(count(&v, "models", "loaded"), 6);
     assert_eq!(count(&v, "results", "computed"), 6);
+    // it writes the pick's model too (the pick depends on measured costs, so it may differ)
+    let (pick, cached) = pick_and_model(&v, &out_dir);
+    let model = std::fs::read(&planner_model).unwrap();
+    assert_eq!(model, cached);
+    if pick["id"] == first_pick {
+        assert_eq!(model, first_model);
+    }
+    // feature costs are those stored with the saved matrices
+    for (a, b) in v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(base["runs"].as_array().unwrap())
+    {
+        assert_eq!(
+            a["feature_per_instance_seconds"],
+            b["feature_per_instance_seconds"]
+        );
+    }
 
     // --from features: models trained again from the saved matrices.
     rm(cache.join("results"));
@@ -399,6 +447,9 @@ name = "tree"
     );
     let exp = dir.path().join("exp.toml");
     std::fs::write(&exp, text).unwrap();
+    // a planner model left by an earlier run with a single model
+    std::fs::create_dir_all(dir.path().join("out")).unwrap();
+    std::fs::write(dir.path().join("out/planner-model.tgm"), "stale").unwrap();
     // one unreadable cloud: reported, skipped, exit status 1, the rest still runs
     std::fs::write(
         dir.path().join("negative/broken.pcd"),
@@ -429,6 +480,17 @@ name = "tree"
         r["scores"]["confusion_matrix"],
         serde_json::json!([[48, 0], [0, 48]])
     );
+    // one model per fold: the pick is named, no model file is saved, the stale one is gone
+    assert_eq!(v["planner_pick"]["run"], "CF/tree");
+    assert!(v["planner_pick"]["model_file"].is_null());
+    assert!(!dir.path().join("out/planner-model.tgm").exists());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("planner pick: CF/tree (AUROC 1.000, F1 1.000, ")
+            && stdout.contains("no model file saved: grouped-kfold k=2 trains one model per fold"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("model: "), "{stdout}");
 }
 
 #[test]
@@ -468,4 +530,110 @@ fn demo_quick_runs_the_thesis_matrix() {
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert_eq!(stdout.lines().filter(|l| l.contains("svm-rbf")).count(), 6);
     assert!(out_dir.join("experiment.toml").exists());
+
+    // The planner pick: the rule checked on results.json, independently of the code.
+    let pick = &v["planner_pick"];
+    let id = pick["run"].as_str().unwrap();
+    assert_eq!(pick["model_file"], "planner-model.tgm");
+    assert!(pick["rule"]
+        .as_str()
+        .unwrap()
+        .starts_with("among the runs whose AUROC is within 0.01 of the best AUROC"));
+    let auroc = |r: &Value| r["scores"]["auroc"].as_f64().unwrap();
+    let f1 = |r: &Value| r["scores"]["f1"].as_f64().unwrap();
+    let cost = |r: &Value| {
+        r["feature_per_instance_seconds"].as_f64().unwrap()
+            + r["predict_per_instance_seconds"].as_f64().unwrap()
+    };
+    let best_auroc = runs.iter().map(auroc).fold(f64::MIN, f64::max);
+    let best_f1 = runs.iter().map(f1).fold(f64::MIN, f64::max);
+    let near: Vec<&Value> = runs
+        .iter()
+        .filter(|r| best_auroc - auroc(r) <= 0.01 + 1e-9)
+        .collect();
+    let within = |reference: f64| -> Vec<&Value> {
+        near.iter()
+            .copied()
+            .filter(|r| reference - f1(r) <= 0.03 + 1e-9)
+            .collect()
+    };
+    let mut candidates = within(best_f1);
+    let relaxed = candidates.is_empty();
+    if relaxed {
+        candidates = within(near.iter().map(|r| f1(r)).fold(f64::MIN, f64::max));
+    }
+    assert_eq!(pick["f1_relaxed"], relaxed);
+    let picked = runs.iter().find(|r| r["id"] == id).unwrap();
+    assert!(
+        candidates.iter().any(|r| r["id"] == id),
+        "{id} is no candidate"
+    );
+    let cheapest = candidates.iter().map(|r| cost(r)).fold(f64::MAX, f64::min);
+    assert_eq!(cost(picked), cheapest);
+    assert_eq!(pick["auroc"], picked["scores"]["auroc"]);
+    assert_eq!(pick["f1"], picked["scores"]["f1"]);
+    // named in the summary after the best run, with where its model went
+    let lines: Vec<&str> = stdout.lines().collect();
+    let at = lines
+        .iter()
+        .position(|l| l.starts_with("best run: "))
+        .unwrap();
+    assert!(
+        lines[at + 1].starts_with(&format!("planner pick: {id} (AUROC "))
+            && lines[at + 1].ends_with(" per window) -> planner-model.tgm"),
+        "{stdout}"
+    );
+    let model_path = out_dir.join("planner-model.tgm");
+    assert!(
+        stdout.contains(&format!("model:   {}", model_path.display())),
+        "{stdout}"
+    );
+    let html = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
+    assert!(html.contains(&format!("Planner pick: <b>{id}</b>")));
+
+    // planner-model.tgm is the pick's model: its learner and features, loadable
+    let file = topograsp_learn::model_file::ModelFile::load(&model_path).unwrap();
+    assert_eq!(file.learner, picked["learner"].as_str().unwrap());
+    assert_eq!(file.feature_spec, picked["feature_spec"].as_str().unwrap());
+    assert_eq!(
+        file.feature_names.len() as u64,
+        picked["n_features"].as_u64().unwrap()
+    );
+    let (_, cached) = pick_and_model(&v, &out_dir);
+    assert_eq!(std::fs::read(&model_path).unwrap(), cached);
+
+    // and `topograsp grasp --model` plans with it: a 4 cm box on a table, in the table frame
+    let mut pts = Vec::new();
+    for i in -100..100 {
+        for j in -100..100 {
+            let (x, y) = (i as f32 * 0.002, j as f32 * 0.002);
+            let z = if x.abs() < 0.02 && y.abs() < 0.04 {
+                0.08
+            } else {
+                0.0
+            };
+            pts.push([x, y, z]);
+        }
+    }
+    let scene = dir.path().join("box.pcd");
+    topograsp_cloud::pcd::write_pcd(
+        &scene,
+        &topograsp_cloud::Cloud::from_points(pts),
+        topograsp_cloud::pcd::PcdEncoding::Binary,
+    )
+    .unwrap();
+    let out = bin()
+        .args(["grasp", scene.to_str().unwrap(), "--model"])
+        .arg(&model_path)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(matches!(out.status.code(), Some(0 | 1)), "{err}");
+    assert!(
+        err.contains(&format!(
+            "model {} on {} (",
+            file.learner, file.feature_spec
+        )),
+        "{err}"
+    );
 }

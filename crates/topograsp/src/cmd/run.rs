@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use indicatif::ProgressBar;
 use topograsp_pipeline::config::EXAMPLE;
 use topograsp_pipeline::engine::{self, Entry, Progress};
-use topograsp_pipeline::results::{CacheStatus, Results};
+use topograsp_pipeline::results::{CacheStatus, Results, PICK_RULE, PLANNER_MODEL_FILE};
 use topograsp_pipeline::Experiment;
 
 /// Arguments of `topograsp init`.
@@ -22,8 +22,26 @@ pub struct InitArgs {
     force: bool,
 }
 
+/// What a run writes into its output folder, and the planner pick's rule (the end of
+/// `run --help` and `demo --help`).
+fn outputs_help() -> String {
+    format!(
+        "Outputs, in the output folder:
+  results.json       every run's metrics, parameters and timings, the best run, the planner pick
+  results.csv        one row per run
+  report.html        the thesis-style table, ROC curves, bar charts, McNemar tests, the picks
+  {}  the planner pick's model, for `topograsp grasp SCENE --model FILE`
+                     (protocols with one model only: separate, holdout)
+  state.json, cache/ every stage's artifacts, for later runs and --from
+
+The planner pick is, {}.",
+        PLANNER_MODEL_FILE, PICK_RULE
+    )
+}
+
 /// Arguments of `topograsp run`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = outputs_help())]
 pub struct RunArgs {
     /// The experiment file (TOML; `topograsp init` writes a commented example).
     experiment: PathBuf,
@@ -39,8 +57,9 @@ pub struct RunArgs {
 
 /// Arguments of `topograsp demo`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = outputs_help())]
 pub struct DemoArgs {
-    /// Output folder (the generated data, cache, results and report.html).
+    /// Output folder (the generated data, cache, results, report.html and planner-model.tgm).
     #[arg(short, long, value_name = "DIR", default_value = "topograsp-demo")]
     output: PathBuf,
     /// The same matrix on the `small` preset (a few hundred scenes; seconds, not minutes).
@@ -116,6 +135,19 @@ fn execute(exp: &Experiment, from: Entry) -> Result<ExitCode> {
     writeln!(out, "report:  {}", dir.join("report.html").display())?;
     writeln!(out, "results: {}", dir.join("results.json").display())?;
     writeln!(out, "         {}", dir.join("results.csv").display())?;
+    if let Some(f) = results
+        .planner_pick
+        .as_ref()
+        .and_then(|p| p.model_file.as_ref())
+    {
+        let p = dir.join(f);
+        writeln!(
+            out,
+            "model:   {} (the planner pick; topograsp grasp SCENE --model {})",
+            p.display(),
+            p.display()
+        )?;
+    }
     let skipped = results.train.skipped + results.test.as_ref().map_or(0, |t| t.skipped);
     if skipped > 0 {
         eprintln!(
