@@ -17,6 +17,7 @@
 //! forest is identical whatever the thread count. The probability of +1 is the mean of the
 //! trees' leaf probabilities; `decision_function` is that mean minus 0.5.
 
+use crate::flat::FlatCache;
 use crate::params::{bad_value, parse_bool, parse_usize, unknown_param, ParamInfo, Params};
 use crate::tree::{self, describe_tree_params, MaxFeatures, Presorted, TreeModel, TreeParams};
 use crate::{Dataset, Learner, MatRef, Model, Result};
@@ -148,6 +149,7 @@ impl Learner for ForestParams {
         Ok(ForestModel {
             n_features: data.n_features(),
             trees,
+            flat: FlatCache::default(),
         })
     }
 }
@@ -157,6 +159,9 @@ impl Learner for ForestParams {
 pub struct ForestModel {
     n_features: usize,
     trees: Vec<TreeModel>,
+    /// The trees packed for prediction, built on first use.
+    #[serde(skip)]
+    flat: FlatCache,
 }
 
 impl ForestModel {
@@ -182,12 +187,7 @@ impl ForestModel {
     fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;
         x.check_finite()?;
-        let nt = self.trees.len() as f64;
-        Ok(x.data
-            .par_chunks(x.n_cols)
-            .with_min_len(128)
-            .map(|r| self.trees.iter().map(|t| t.proba_row(r)).sum::<f64>() / nt)
-            .collect())
+        Ok(self.flat.get(&self.trees, self.n_features).mean_probas(x))
     }
 }
 

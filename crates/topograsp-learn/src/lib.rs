@@ -16,6 +16,7 @@
 pub mod dataset;
 pub mod ensemble;
 pub mod error;
+mod flat;
 pub mod forest;
 pub mod knn;
 pub mod learners;

@@ -32,6 +32,7 @@
 //! `predict_proba` is the fraction of +1 (training) rows in the leaf; `decision_function` is
 //! `proba - 0.5` (a tie predicts -1, as scikit-learn).
 
+use crate::flat::FlatCache;
 use crate::params::{
     bad_value, parse_choice, parse_u64, parse_usize, unknown_param, ParamInfo, Params,
 };
@@ -341,6 +342,9 @@ pub struct Node {
 pub struct TreeModel {
     n_features: usize,
     nodes: Vec<Node>,
+    /// The nodes packed for prediction, built on first use.
+    #[serde(skip)]
+    flat: FlatCache,
 }
 
 impl TreeModel {
@@ -389,8 +393,9 @@ impl TreeModel {
         Ok(())
     }
 
-    /// Leaf probability for one row (no checks).
-    #[inline]
+    /// Leaf probability for one row (no checks): the node-by-node walk, kept as the reference
+    /// the packed walk of [`crate::flat`] is tested against.
+    #[cfg(test)]
     pub(crate) fn proba_row(&self, row: &[f64]) -> f64 {
         let mut i = 0usize;
         loop {
@@ -411,11 +416,10 @@ impl TreeModel {
     fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;
         x.check_finite()?;
-        Ok(x.data
-            .par_chunks(x.n_cols)
-            .with_min_len(256)
-            .map(|r| self.proba_row(r))
-            .collect())
+        Ok(self
+            .flat
+            .get(std::slice::from_ref(self), self.n_features)
+            .mean_probas(x))
     }
 }
 
@@ -748,6 +752,7 @@ pub(crate) fn build(
     TreeModel {
         n_features: d,
         nodes,
+        flat: FlatCache::default(),
     }
 }
 
@@ -860,6 +865,7 @@ pub(crate) fn build_sampled(
     TreeModel {
         n_features: d,
         nodes,
+        flat: FlatCache::default(),
     }
 }
 
