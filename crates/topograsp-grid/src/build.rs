@@ -62,6 +62,48 @@ pub fn build_grid_into(
     cfg: &GridConfig,
     out: &mut HeightGrid,
 ) {
+    let map = match transform {
+        None => Mapping::Identity,
+        Some(t) => Mapping::Rigid(t),
+    };
+    build_mapped_into(points, map, cfg, out);
+}
+
+/// Builds into `out` the grid of `points` turned by `angle_rad` about the z axis
+/// (`x' = cos a x - sin a y`, `y' = sin a x + cos a y`, `z' = z`), fused with binning. For
+/// finite points this is the grid of [`build_grid_into`] with `RigidTransform::rot_z(angle_rad)`
+/// (the zero terms of the general product add nothing to a finite value), at a third of the
+/// arithmetic: the planner turns one prepared cloud to every gripper roll this way. A point
+/// with an infinite coordinate may land differently than through the general product (which
+/// turns it into NaN); give finite points.
+pub fn build_grid_turned_into(
+    points: &[[f32; 3]],
+    angle_rad: f64,
+    cfg: &GridConfig,
+    out: &mut HeightGrid,
+) {
+    // The same cosine and sine as RigidTransform::rot_z.
+    let (s, c) = angle_rad.sin_cos();
+    build_mapped_into(points, Mapping::TurnZ { c, s }, cfg, out);
+}
+
+/// How points reach the grid frame.
+#[derive(Clone, Copy)]
+enum Mapping<'a> {
+    /// Already there.
+    Identity,
+    /// Through a rigid transform.
+    Rigid(&'a RigidTransform),
+    /// Turned about z by the angle with this cosine and sine.
+    TurnZ { c: f64, s: f64 },
+}
+
+fn build_mapped_into(
+    points: &[[f32; 3]],
+    transform: Mapping<'_>,
+    cfg: &GridConfig,
+    out: &mut HeightGrid,
+) {
     out.rows = cfg.rows;
     out.cols = cfg.cols;
     out.resolution_m = cfg.resolution_m;
@@ -101,15 +143,44 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-fn bin_any(
+fn bin_any(points: &[[f32; 3]], transform: Mapping<'_>, cfg: &GridConfig, cells: &mut Vec<f32>) {
+    // The same body, compiled with AVX2 when the CPU has it (about twice as fast: 4 doubles
+    // per instruction instead of 2). No fused multiply-add is involved (Rust never fuses on
+    // its own), so both builds compute bit-identical grids.
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the only requirement of `bin_any_avx2` is AVX2, checked just above.
+        unsafe { bin_any_avx2(points, transform, cfg, cells) };
+        return;
+    }
+    bin_any_body(points, transform, cfg, cells);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn bin_any_avx2(
     points: &[[f32; 3]],
-    transform: Option<&RigidTransform>,
+    transform: Mapping<'_>,
+    cfg: &GridConfig,
+    cells: &mut Vec<f32>,
+) {
+    bin_any_body(points, transform, cfg, cells);
+}
+
+#[inline(always)]
+fn bin_any_body(
+    points: &[[f32; 3]],
+    transform: Mapping<'_>,
     cfg: &GridConfig,
     cells: &mut Vec<f32>,
 ) {
     match transform {
-        None => bin(points, cfg, cells, |p| p),
-        Some(t) => {
+        Mapping::Identity => bin(points, cfg, cells, |p| p),
+        Mapping::TurnZ { c, s } => bin(points, cfg, cells, move |p| {
+            let (x, y) = (p[0] as f64, p[1] as f64);
+            [(c * x + -s * y) as f32, (s * x + c * y) as f32, p[2]]
+        }),
+        Mapping::Rigid(t) => {
             let r = t.rotation;
             let tr = t.translation;
             bin(points, cfg, cells, move |p| {
@@ -145,7 +216,14 @@ fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
     // branch costs more than binning a point).
     let dump = rows * cols;
     cells.push(f32::NEG_INFINITY);
-    let mut ks = [0usize; BLOCK];
+    // Cell numbers are u32 (a valid grid has at most 4096 x 4096 cells): 32-bit conversions
+    // and products vectorise, 64-bit ones do not (SSE2 has no f64 -> u64 conversion). A grid
+    // too large for that is invalid and stays all fill values, as documented.
+    let (Ok(dump32), Ok(cols32)) = (u32::try_from(dump), u32::try_from(cols)) else {
+        cells.truncate(dump);
+        return;
+    };
+    let mut ks = [0u32; BLOCK];
     let mut zs = [0f32; BLOCK];
     for chunk in points.chunks(BLOCK) {
         for ((&p, k), z) in chunk.iter().zip(ks.iter_mut()).zip(zs.iter_mut()) {
@@ -153,14 +231,16 @@ fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
             let tx = q[0] as f64 * inv + hr;
             let ty = q[1] as f64 * inv + hc;
             let inside = (tx > 0.0) & (tx < nr) & (ty > 0.0) & (ty < nc);
-            // Saturating casts; inside the grid tx, ty are positive, so truncation is floor.
-            let cell = (tx as usize).min(rows) * cols + (ty as usize).min(cols);
-            *k = if inside { cell } else { dump };
+            // Saturating casts; inside the grid tx, ty are positive and below rows, cols, so
+            // truncation is floor and the cell number is exact. Outside, the wrapped value is
+            // never used.
+            let cell = (tx as u32).wrapping_mul(cols32).wrapping_add(ty as u32);
+            *k = if inside { cell } else { dump32 };
             *z = q[2];
         }
         for (&k, &z) in ks.iter().zip(zs.iter()).take(chunk.len()) {
             // `max` ignores a NaN z.
-            cells[k] = cells[k].max(z);
+            cells[k as usize] = cells[k as usize].max(z);
         }
     }
     cells.truncate(dump);
@@ -386,6 +466,29 @@ mod tests {
             .for_each(|v| *v = 0.0);
         assert_eq!(par.cells, plain);
         assert_eq!(par, fused);
+        // The baseline build of the binning loop gives the cells of the dispatched one (AVX2
+        // on most x86-64 machines).
+        for map in [Mapping::Rigid(&t), Mapping::TurnZ { c: 0.6, s: -0.8 }] {
+            let mut a = vec![f32::NEG_INFINITY; 56 * 56];
+            let mut b = a.clone();
+            bin_any(&pts, map, &cfg, &mut a);
+            bin_any_body(&pts, map, &cfg, &mut b);
+            assert_eq!(a, b);
+        }
+        // Turning about z (the planner's rolls) equals the general product with rot_z, for
+        // small and large (parallel) clouds, at angles whose sine or cosine is 0 or negative.
+        for angle in [0.0, 0.7, std::f64::consts::FRAC_PI_2, 2.9, -1.1] {
+            let rz = RigidTransform::rot_z(angle);
+            for p in [&pts, &big] {
+                let mut turned = HeightGrid::zeros(0, 0, 1.0);
+                build_grid_turned_into(p, angle, &cfg, &mut turned);
+                assert_eq!(
+                    turned,
+                    build_grid_transformed(p, &rz, &cfg),
+                    "angle {angle}"
+                );
+            }
+        }
         // Reusing a buffer gives the same grid.
         let mut buf = HeightGrid::zeros(3, 3, 1.0);
         build_grid_into(&pts, Some(&t), &cfg, &mut buf);

@@ -35,7 +35,7 @@ pub mod flip;
 pub mod integral;
 pub mod picture;
 
-pub use build::{build_grid, build_grid_into, build_grid_transformed};
+pub use build::{build_grid, build_grid_into, build_grid_transformed, build_grid_turned_into};
 pub use config::{Fill, GridConfig};
 pub use error::{GridError, Result};
 pub use flip::{reproductions, Flip};
