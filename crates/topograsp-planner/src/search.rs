@@ -19,7 +19,7 @@ use serde::Serialize;
 use topograsp_cloud::frames::GraspFrame;
 use topograsp_cloud::RigidTransform;
 use topograsp_features::WINDOW;
-use topograsp_grid::{build_grid_into, GridConfig, HeightGrid, IntegralImage};
+use topograsp_grid::{build_grid_turned_into, GridConfig, HeightGrid, IntegralImage};
 use topograsp_learn::{MatRef, Model};
 
 use crate::{Evaluation, GraspModel, PlannerConfig, PlannerError, Result};
@@ -116,12 +116,36 @@ impl Planner {
         GridConfig::square(self.config.grid_side(), self.config.resolution_m)
     }
 
-    /// The height grid of roll `roll_rad` (for pictures and inspection).
+    /// The height grid of roll `roll_rad` (for pictures and inspection): the grid the search
+    /// scores at that roll.
     pub fn roll_grid(&self, points: &[[f32; 3]], roll_rad: f64) -> HeightGrid {
+        let near = self.prepare(points);
         let mut g = HeightGrid::zeros(0, 0, self.config.resolution_m);
-        let t = self.frame(roll_rad).grasp_from_input();
-        build_grid_into(points, Some(&t), &self.grid_config(), &mut g);
+        build_grid_turned_into(&near, roll_rad, &self.grid_config(), &mut g);
         g
+    }
+
+    /// The points in the roll-0 grasp frame, only those that can land in some roll's grid:
+    /// within the grid's half-diagonal of the approach axis, and finite. The grid of roll `θ`
+    /// is then that of these points turned by `θ` about the approach axis, because the roll is
+    /// the grasp frame's last rotation ([`GraspFrame::grasp_from_input`]). Transforming the
+    /// cloud once instead of per roll, and dropping the far points (most of a table scene),
+    /// make the per-roll grids several times cheaper.
+    fn prepare(&self, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
+        let t = self.frame(0.0).grasp_from_input();
+        let half = self.config.grid_side() as f64 * self.config.resolution_m / 2.0;
+        // A grid cell is strictly inside |x|, |y| < half; the margin only keeps points a
+        // rounding away from a corner.
+        let r2 = 2.0 * half * half * (1.0 + 1e-6);
+        points
+            .par_iter()
+            .with_min_len(4096)
+            .filter_map(|p| {
+                let q = t.apply_f32(*p);
+                let (x, y) = (q[0] as f64, q[1] as f64);
+                (q[2].is_finite() && x * x + y * y <= r2).then_some(q)
+            })
+            .collect()
     }
 
     /// Searches `points` (input frame, e.g. the robot's, z up) for grasps.
@@ -139,9 +163,10 @@ impl Planner {
         let rolls = cfg.rolls_rad();
         let gcfg = self.grid_config();
         let n = gcfg.rows;
+        let near = self.prepare(points);
         let per_roll: Vec<Result<RollScores>> = rolls
             .par_iter()
-            .map(|&roll| self.score_roll(points, roll, &gcfg))
+            .map(|&roll| self.score_roll(&near, roll, &gcfg))
             .collect();
         let mut rs = Vec::with_capacity(rolls.len());
         for r in per_roll {
@@ -163,13 +188,33 @@ impl Planner {
             }
         };
         let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
-        let chosen = choose(&evals, rs.first().map_or(0, |r| r.n_win), cfg);
-        let grasps = chosen
-            .into_iter()
-            .map(|(cell, score)| {
-                self.grasp_at(points, &rs[cell.roll].grid, cell, rolls[cell.roll], score)
-            })
-            .collect();
+        let n_win = rs.first().map_or(0, |r| r.n_win);
+        let ranked = rank(&evals, n_win, cfg);
+        // Non-maximum suppression, best first: a candidate is kept when both its window centre
+        // and its fitted grasp's centre are at least `nms_distance_m` from those of every grasp
+        // kept (two windows a few cells apart along the closing line can fit the same fingers).
+        // The window test comes first, so only a bounded number of grasps is fitted.
+        let mut grasps: Vec<Grasp> = Vec::new();
+        let mut kept_windows: Vec<(f64, f64)> = Vec::new();
+        let d = cfg.nms_distance_m - 1e-12;
+        for (cell, score) in ranked {
+            if grasps.len() >= cfg.top_n {
+                break;
+            }
+            let w = window_centre_xy(&cell, n_win, cfg);
+            if kept_windows
+                .iter()
+                .any(|q| (w.0 - q.0).hypot(w.1 - q.1) < d)
+            {
+                continue;
+            }
+            let g = self.grasp_at(&near, &rs[cell.roll].grid, cell, rolls[cell.roll], score);
+            if grasps.iter().any(|o| dist3(o.center, g.center) < d) {
+                continue;
+            }
+            kept_windows.push(w);
+            grasps.push(g);
+        }
         Ok(GraspSearch {
             grasps,
             windows_scored,
@@ -178,12 +223,12 @@ impl Planner {
         })
     }
 
-    /// Scores every window of one roll that passes the area and emptiness tests.
-    fn score_roll(&self, points: &[[f32; 3]], roll: f64, gcfg: &GridConfig) -> Result<RollScores> {
+    /// Scores every window of one roll that passes the area and emptiness tests (`near`: the
+    /// points of [`Planner::prepare`]).
+    fn score_roll(&self, near: &[[f32; 3]], roll: f64, gcfg: &GridConfig) -> Result<RollScores> {
         let n = gcfg.rows;
         let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
-        let t: RigidTransform = self.frame(roll).grasp_from_input();
-        build_grid_into(points, Some(&t), gcfg, &mut grid);
+        build_grid_turned_into(near, roll, gcfg, &mut grid);
         let n_win = n + 1 - WINDOW;
         let ii = IntegralImage::new(&grid);
         let keep = self.window_mask(&ii, roll, n);
@@ -250,10 +295,11 @@ impl Planner {
         keep
     }
 
-    /// The grasp of the window at `cell` of roll grid `g`.
+    /// The grasp of the window at `cell` of roll grid `g` (`near`: the points of
+    /// [`Planner::prepare`]).
     fn grasp_at(
         &self,
-        points: &[[f32; 3]],
+        near: &[[f32; 3]],
         g: &HeightGrid,
         cell: GraspCell,
         roll: f64,
@@ -283,11 +329,11 @@ impl Planner {
                 // Refined on the points: the object's points on the closing line (within a
                 // cell of it, in the object's rows) give its exact extent; each finger goes
                 // half a cell beyond it.
-                let to_grasp = self.frame(roll).grasp_from_input();
+                let to_grasp = RigidTransform::rot_z(roll);
                 let (edge_lo, edge_hi) = (cell_x(lo as f64 + 1.0), cell_x(hi as f64));
                 let min_z = base as f64 + cfg.object_min_height_m;
                 let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
-                for p in points {
+                for p in near {
                     let q = to_grasp.apply_f32(*p);
                     let (qx, qy, qz) = (q[0] as f64, q[1] as f64, q[2] as f64);
                     if (qy - y).abs() <= res && qx >= edge_lo && qx < edge_hi && qz > min_z {
@@ -402,8 +448,10 @@ fn evaluate(r: &RollScores, cfg: &PlannerConfig, missing: f64) -> Vec<f64> {
     out
 }
 
-/// The best position (haf_grasping's tie-break) followed by the next best distinct ones.
-fn choose(evals: &[Vec<f64>], n_win: usize, cfg: &PlannerConfig) -> Vec<(GraspCell, f64)> {
+/// Every candidate above `min_score`, best first: the best position (haf_grasping's
+/// tie-break) then all others, highest value first, equal values in search order (roll, row,
+/// column). Empty when no value is above `min_score`.
+fn rank(evals: &[Vec<f64>], n_win: usize, cfg: &PlannerConfig) -> Vec<(GraspCell, f64)> {
     let mut best: Option<(GraspCell, f64)> = None;
     for (roll, ev) in evals.iter().enumerate() {
         let top = ev
@@ -446,49 +494,38 @@ fn choose(evals: &[Vec<f64>], n_win: usize, cfg: &PlannerConfig) -> Vec<(GraspCe
     let Some(first) = best else {
         return Vec::new();
     };
-    let mut all: Vec<(GraspCell, f64)> = Vec::new();
+    let mut all: Vec<(GraspCell, f64)> = vec![first];
     for (roll, ev) in evals.iter().enumerate() {
         for (k, &v) in ev.iter().enumerate() {
-            if !v.is_nan() && v > cfg.min_score {
-                all.push((
-                    GraspCell {
-                        roll,
-                        top: k / n_win,
-                        left: k % n_win,
-                    },
-                    v,
-                ));
+            let cell = GraspCell {
+                roll,
+                top: k / n_win,
+                left: k % n_win,
+            };
+            if !v.is_nan() && v > cfg.min_score && cell != first.0 {
+                all.push((cell, v));
             }
         }
     }
-    // Highest first; equal values in search order (roll, row, column).
-    all.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let mut out = vec![first];
+    // Stable: equal values stay in search order, and the first stays first.
+    all[1..].sort_by(|a, b| b.1.total_cmp(&a.1));
+    all
+}
+
+/// A window's centre in the roll-0 frame (every roll's grid is centred on the search centre).
+fn window_centre_xy(c: &GraspCell, n_win: usize, cfg: &PlannerConfig) -> (f64, f64) {
     let res = cfg.resolution_m;
-    let rolls = cfg.rolls_rad();
-    let centre_xy = |c: &GraspCell| -> (f64, f64) {
-        // The window centre in the roll-0 frame (same for every roll's grid: centred).
-        let half = (WINDOW / 2) as f64;
-        let n = n_win as f64 + WINDOW as f64 - 1.0;
-        let x = (c.top as f64 + half - n / 2.0) * res;
-        let y = (c.left as f64 + half - n / 2.0) * res;
-        let (co, si) = (rolls[c.roll].cos(), rolls[c.roll].sin());
-        (co * x + si * y, -si * x + co * y)
-    };
-    for cand in all {
-        if out.len() >= cfg.top_n {
-            break;
-        }
-        let p = centre_xy(&cand.0);
-        let far = out.iter().all(|o| {
-            let q = centre_xy(&o.0);
-            ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt() >= cfg.nms_distance_m - 1e-12
-        });
-        if far {
-            out.push(cand);
-        }
-    }
-    out
+    let half = (WINDOW / 2) as f64;
+    let n = n_win as f64 + WINDOW as f64 - 1.0;
+    let x = (c.top as f64 + half - n / 2.0) * res;
+    let y = (c.left as f64 + half - n / 2.0) * res;
+    let roll = cfg.rolls_rad()[c.roll];
+    let (co, si) = (roll.cos(), roll.sin());
+    (co * x + si * y, -si * x + co * y)
+}
+
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 #[cfg(test)]
@@ -517,7 +554,7 @@ mod tests {
             ev[3 * n + l] = 7.0;
         }
         ev[0] = 3.0;
-        let got = choose(&[ev], n, &cfg_votes());
+        let got = rank(&[ev], n, &cfg_votes());
         // The run ends at column 4 with length 4: 4 - 4/2 = 2.
         assert_eq!(
             got[0].0,
@@ -529,8 +566,14 @@ mod tests {
         );
         assert_eq!(got[0].1, 7.0);
         // Then the other candidates, highest first, in search order.
-        assert_eq!(got.len(), 3);
-        assert_eq!(got[1].1, 7.0);
+        assert_eq!(got.len(), 7);
+        let cells: Vec<(usize, usize)> = got.iter().map(|(c, _)| (c.top, c.left)).collect();
+        assert_eq!(
+            cells,
+            [(3, 2), (1, 2), (1, 3), (3, 1), (3, 3), (3, 4), (0, 0)]
+        );
+        assert_eq!(got[5].1, 7.0);
+        assert_eq!(got[6].1, 3.0);
     }
 
     #[test]
@@ -540,11 +583,11 @@ mod tests {
         let b = vec![f64::NAN, 5.0, f64::NAN, f64::NAN];
         let c = vec![f64::NAN, f64::NAN, 6.0, f64::NAN];
         let cfg = cfg_votes();
-        assert_eq!(choose(&[a.clone(), b.clone()], n, &cfg)[0].0.roll, 0);
-        assert_eq!(choose(&[a, b, c], n, &cfg)[0].0.roll, 2);
+        assert_eq!(rank(&[a.clone(), b.clone()], n, &cfg)[0].0.roll, 0);
+        assert_eq!(rank(&[a, b, c], n, &cfg)[0].0.roll, 2);
         // Nothing above min_score: nothing.
         let z = vec![0.0, f64::NAN, f64::NAN, f64::NAN];
-        assert!(choose(&[z], n, &cfg).is_empty());
+        assert!(rank(&[z], n, &cfg).is_empty());
     }
 
     #[test]

@@ -174,3 +174,49 @@ fn same_answer_from_several_threads() {
         assert_eq!(h.join().unwrap(), one);
     }
 }
+
+#[test]
+fn real_scenes_give_distinct_grasps() {
+    // Two windows a few cells apart along the closing line can fit the same fingers; the
+    // returned grasps must still be distinct: centres at least the NMS distance apart.
+    let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
+    let Ok(dir) = std::fs::read_dir(&haf) else {
+        eprintln!("skipping: ../shared not found");
+        return;
+    };
+    let mut files: Vec<_> = dir
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "pcd"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 7, "{files:?}");
+    for f in files {
+        let cloud = topograsp_cloud::read_cloud(&f).unwrap().cloud;
+        let (lo, hi) = cloud.bounds().unwrap();
+        let centre = [
+            (lo[0] as f64 + hi[0] as f64) / 2.0,
+            (lo[1] as f64 + hi[1] as f64) / 2.0,
+            0.0,
+        ];
+        let p = planner(centre);
+        let r = p.plan(&cloud.points).unwrap();
+        assert!(!r.grasps.is_empty(), "{}: no grasp", f.display());
+        let d = p.config().nms_distance_m;
+        for (a, ga) in r.grasps.iter().enumerate() {
+            for gb in &r.grasps[a + 1..] {
+                let dist = (0..3)
+                    .map(|k| (ga.center[k] - gb.center[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(
+                    dist >= d - 1e-9,
+                    "{}: grasps {:?} and {:?} are {dist} m apart",
+                    f.display(),
+                    ga.center,
+                    gb.center
+                );
+            }
+        }
+    }
+}
