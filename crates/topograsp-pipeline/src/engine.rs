@@ -254,7 +254,8 @@ impl Ctx<'_> {
 }
 
 /// Runs the experiment from entry point `from`; writes `results.json`, `results.csv`,
-/// `report.html` and `state.json` into the output folder and returns the results.
+/// `report.html`, `state.json` and (for protocols with one model per run) the planner pick's
+/// model `planner-model.tgm` into the output folder and returns the results.
 pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Results> {
     let started = Instant::now();
     let out = exp.output.clone();
