@@ -185,3 +185,38 @@ fn libsvm_model_with_range_file_and_features_txt_in_haf_grasping_mode() {
     let s = g["score"].as_f64().unwrap();
     assert!(s.fract() == 0.0 && s <= 123.0, "{s}");
 }
+
+#[test]
+fn built_in_model_is_the_demos_planner_pick() {
+    // The built-in model is the demo's `planner-model.tgm` (the pick on the thesis preset:
+    // BCF with the demo's forest, see docs/planner.md). Its learner, parameters, seed, feature
+    // set and scaling must be those the demo's experiment gives that run.
+    use topograsp_learn::model_file::ModelFile;
+    use topograsp_learn::Scaler;
+    let file = ModelFile::from_bytes(
+        topograsp_planner::DEFAULT_MODEL_BYTES,
+        Path::new("<built-in default model>"),
+    )
+    .unwrap();
+    let exp = topograsp_pipeline::Experiment::parse(
+        topograsp_pipeline::config::EXAMPLE,
+        Path::new("experiment.toml"),
+    )
+    .unwrap();
+    let forest = exp.learners.iter().find(|l| l.name == "forest").unwrap();
+    assert_eq!(file.learner, "forest");
+    assert_eq!(file.feature_spec, "bcf");
+    assert!(exp.feature_sets.iter().any(|s| s.spec == "bcf"));
+    assert!(matches!(file.scaler, Scaler::MinMax { .. }));
+    let param = |k: &str| -> String {
+        file.params
+            .iter()
+            .find(|(n, _)| n == k)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_else(|| panic!("no parameter {k} in {:?}", file.params))
+    };
+    for (k, v) in &forest.params {
+        assert_eq!(&param(k), v, "parameter {k}");
+    }
+    assert_eq!(param("seed"), exp.seed.to_string());
+}
