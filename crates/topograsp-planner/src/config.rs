@@ -157,6 +157,7 @@ impl EvalKernel {
 /// | `nms_distance_m` | 0.02 | >= 0 | returned grasps' centres are at least this far apart |
 /// | `opening_m` | `None` = fitted | > 0 | fixed distance between the finger points (haf_grasping: 0.06); `None` puts each finger half a cell beyond the object along the closing line (at most 7 cells from the centre) |
 /// | `object_min_height_m` | 0.01 | >= 0 | with a fitted opening: a cell belongs to the object when it is this much above the window's lowest cell |
+/// | `max_opening_m` | `None` = no limit | > 0 | with a fitted opening: wider grasps are not returned (the gripper's stroke) |
 /// | `finger_depth_m` | 0.01 | >= 0 | finger points sit this far below the highest cell near the centre |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannerConfig {
@@ -193,6 +194,9 @@ pub struct PlannerConfig {
     /// With a fitted opening: height above the window's lowest cell that makes a cell part
     /// of the object, metres.
     pub object_min_height_m: f64,
+    /// With a fitted opening: the widest grasp returned, metres (`None`: no limit).
+    #[serde(default)]
+    pub max_opening_m: Option<f64>,
     /// Depth of the finger points below the local top, metres.
     pub finger_depth_m: f64,
     /// haf_grasping's exact window range and emptiness square (see docs/planner.md).
@@ -218,6 +222,7 @@ impl Default for PlannerConfig {
             nms_distance_m: 0.02,
             opening_m: None,
             object_min_height_m: 0.01,
+            max_opening_m: None,
             finger_depth_m: 0.01,
             haf_grasping_quirks: false,
         }
@@ -322,6 +327,11 @@ impl PlannerConfig {
         if let Some(o) = self.opening_m {
             if !(o.is_finite() && o > 0.0) {
                 return bad(format!("opening_m = {o}: expected > 0 metres"));
+            }
+        }
+        if let Some(o) = self.max_opening_m {
+            if !(o.is_finite() && o > 0.0) {
+                return bad(format!("max_opening_m = {o}: expected > 0 metres"));
             }
         }
         if !(self.object_min_height_m.is_finite() && self.object_min_height_m >= 0.0) {

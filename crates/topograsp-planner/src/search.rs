@@ -208,7 +208,10 @@ impl Planner {
             {
                 continue;
             }
-            let g = self.grasp_at(&near, &rs[cell.roll].grid, cell, rolls[cell.roll], score);
+            let Some(g) = self.grasp_at(&near, &rs[cell.roll].grid, cell, rolls[cell.roll], score)
+            else {
+                continue;
+            };
             if grasps.iter().any(|o| dist3(o.center, g.center) < d) {
                 continue;
             }
@@ -296,7 +299,9 @@ impl Planner {
     }
 
     /// The grasp of the window at `cell` of roll grid `g` (`near`: the points of
-    /// [`Planner::prepare`]).
+    /// [`Planner::prepare`]). With a fitted opening, `None` when the closing line crosses no
+    /// object within a cell of the centre (the fingers would close on nothing) or the grasp
+    /// is wider than `max_opening_m`.
     fn grasp_at(
         &self,
         near: &[[f32; 3]],
@@ -304,7 +309,7 @@ impl Planner {
         cell: GraspCell,
         roll: f64,
         score: f64,
-    ) -> Grasp {
+    ) -> Option<Grasp> {
         let cfg = &self.config;
         let n = g.rows;
         let res = cfg.resolution_m;
@@ -324,7 +329,7 @@ impl Planner {
         let (x1, x2) = match cfg.opening_m {
             Some(o) => (x - o / 2.0, x + o / 2.0),
             None => {
-                let (lo, hi, base) = fitted_fingers(g, i, j, cfg.object_min_height_m);
+                let (lo, hi, base) = fitted_fingers(g, i, j, cfg.object_min_height_m)?;
                 let cell_x = |r: f64| (r - n as f64 / 2.0) * res;
                 // Refined on the points: the object's points on the closing line (within a
                 // cell of it, in the object's rows) give its exact extent; each finger goes
@@ -353,7 +358,10 @@ impl Planner {
         let centre = back.apply([(x1 + x2) / 2.0, y, z]);
         let a = cfg.approach;
         let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        Grasp {
+        if cfg.opening_m.is_none() && cfg.max_opening_m.is_some_and(|m| x2 - x1 > m + 1e-12) {
+            return None;
+        }
+        Some(Grasp {
             finger_points: [f1, f2],
             center: centre,
             approach: [a[0] / norm, a[1] / norm, a[2] / norm],
@@ -361,16 +369,24 @@ impl Planner {
             opening_m: x2 - x1,
             score,
             cell,
-        }
+        })
     }
 }
 
-/// The rows of the two fingers for the window centred on corner (`i`, `j`): walking out from
-/// the centre along the closing direction (rows) over the two columns `j - 1`, `j`, each
-/// finger goes into the first row where neither cell is `min_height_m` above the window's
-/// lowest cell, at most 7 rows from the centre (the window's edge).
+/// The rows of the two fingers for the window centred on corner (`i`, `j`), or `None` when
+/// the closing line crosses no object near the centre. Along the closing direction (rows),
+/// over the two centre columns `j - 1`, `j`, a row is object when either cell is more than
+/// `min_height_m` above the window's lowest cell. The object is the run of object rows
+/// through the row nearest the centre among `i - 1`, `i` (half a cell away), then `i - 2`,
+/// `i + 1` (a cell and a half): a thin rim one cell off the centre still counts. Each finger
+/// goes into the first row beyond the run, at most 7 rows from the centre (the window's edge).
 /// Also returns the window's lowest height.
-fn fitted_fingers(g: &HeightGrid, i: usize, j: usize, min_height_m: f64) -> (usize, usize, f32) {
+fn fitted_fingers(
+    g: &HeightGrid,
+    i: usize,
+    j: usize,
+    min_height_m: f64,
+) -> Option<(usize, usize, f32)> {
     let half = WINDOW / 2;
     let mut base = f32::INFINITY;
     for a in i - half..i + half {
@@ -383,21 +399,22 @@ fn fitted_fingers(g: &HeightGrid, i: usize, j: usize, min_height_m: f64) -> (usi
             .iter()
             .any(|&b| (g.get(a, b) as f64) > base as f64 + min_height_m)
     };
+    let start = [i - 1, i, i - 2, i + 1].into_iter().find(|&a| object(a))?;
     let mut lo = i - half;
-    for a in (i - half..i).rev() {
+    for a in (i - half..start).rev() {
         if !object(a) {
             lo = a;
             break;
         }
     }
     let mut hi = i + half - 1;
-    for a in i..i + half {
+    for a in start + 1..i + half {
         if !object(a) {
             hi = a;
             break;
         }
     }
-    (lo, hi, base)
+    Some((lo, hi, base))
 }
 
 /// The evaluation grid of one roll (`NaN` where there is no candidate): positions whose own
@@ -574,6 +591,38 @@ mod tests {
         );
         assert_eq!(got[5].1, 7.0);
         assert_eq!(got[6].1, 3.0);
+    }
+
+    #[test]
+    fn fitted_fingers_find_the_object_run_near_the_centre() {
+        // A 14 x 14 window centred on corner (7, 7); heights in metres.
+        let mut g = HeightGrid::zeros(14, 14, 0.01);
+        // Nothing on the closing line: no grasp.
+        assert_eq!(fitted_fingers(&g, 7, 7, 0.01), None);
+        // Off the two centre columns only: still none.
+        g.set(7, 9, 0.05);
+        assert_eq!(fitted_fingers(&g, 7, 7, 0.01), None);
+        // A thin rim one row off the centre (row 8 = i + 1), in column j - 1: found; the
+        // fingers go into rows 7 and 9.
+        g.set(8, 6, 0.05);
+        assert_eq!(fitted_fingers(&g, 7, 7, 0.01), Some((7, 9, 0.0)));
+        // Two cells off (row 9): too far.
+        let mut far = HeightGrid::zeros(14, 14, 0.01);
+        far.set(9, 7, 0.05);
+        assert_eq!(fitted_fingers(&far, 7, 7, 0.01), None);
+        // An object over rows 4..=8 through the centre: fingers in rows 3 and 9; a cell only
+        // 1 cm above the lowest one is not object.
+        let mut wide = HeightGrid::zeros(14, 14, 0.01);
+        for a in 4..=8 {
+            wide.set(a, 7, 0.04);
+        }
+        wide.set(3, 7, 0.01);
+        assert_eq!(fitted_fingers(&wide, 7, 7, 0.01), Some((3, 9, 0.0)));
+        // Object up to the window's edge on one side: that finger stops at the edge row.
+        for a in 0..4 {
+            wide.set(a, 6, 0.04);
+        }
+        assert_eq!(fitted_fingers(&wide, 7, 7, 0.01), Some((0, 9, 0.0)));
     }
 
     #[test]

@@ -220,3 +220,45 @@ fn built_in_model_is_the_demos_planner_pick() {
     }
     assert_eq!(param("seed"), exp.seed.to_string());
 }
+
+#[test]
+fn max_opening_drops_wider_grasps() {
+    // A 4 x 6 cm box: grasps across x open about 5 cm, across y about 7 cm.
+    let dir = tempfile::tempdir().unwrap();
+    let pcd = write(
+        dir.path(),
+        "box.pcd",
+        &scene(&[(0.03, -0.02, 0.02, 0.03, 0.06)]),
+    );
+    let openings = |max: &str| -> Vec<f64> {
+        let out = topograsp()
+            .args(["grasp", pcd.to_str().unwrap(), "--center", "0,0,0"])
+            .args(["--format", "json", "--top", "5", "--max-opening", max])
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["grasps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| g["opening_m"].as_f64().unwrap())
+            .collect()
+    };
+    let all = openings("14");
+    assert!(all.iter().any(|&o| o > 0.055), "{all:?}");
+    let narrow = openings("5.5");
+    assert!(!narrow.is_empty());
+    assert!(narrow.iter().all(|&o| o <= 0.055 + 1e-9), "{narrow:?}");
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--center", "0,0,0"])
+        .args(["--max-opening", "3"])
+        .assert()
+        .code(1);
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--max-opening=-2"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--max-opening -2: expected centimetres > 0",
+        ));
+}

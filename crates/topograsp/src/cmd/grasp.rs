@@ -85,6 +85,11 @@ pub struct GraspArgs {
     /// --haf-grasping-compat).
     #[arg(long, value_name = "CM")]
     pub opening: Option<f64>,
+    /// The gripper's widest opening, centimetres: fitted grasps wider than this are not
+    /// returned (the next best ones are). Default: no limit (a fitted opening is at most the
+    /// window's 14 cm). Ignored with --opening.
+    #[arg(long, value_name = "CM")]
+    pub max_opening: Option<f64>,
     /// Output format.
     #[arg(long, default_value = "text", value_parser = ["text", "json"])]
     pub format: String,
@@ -192,6 +197,12 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
     }
     if let Some(o) = a.opening {
         cfg.opening_m = Some(o / 100.0);
+    }
+    if let Some(o) = a.max_opening {
+        if !(o.is_finite() && o > 0.0) {
+            bail!("--max-opening {o}: expected centimetres > 0");
+        }
+        cfg.max_opening_m = Some(o / 100.0);
     }
     cfg.centre_m = match a.center {
         Some(c) => c,
