@@ -4,8 +4,9 @@
 //! `cell_px` pixels per cell, coloured by height on the viridis ramp of
 //! `topograsp_grid::picture::colour`; the search rectangle as a thin white frame; each grasp
 //! as a line between its two finger points (the closing direction) with a square dot on each
-//! finger point: red for the best grasp, orange for the others (drawn first, so the best is
-//! on top). Encoded as an 8-bit RGB PNG by the caller through [`Picture`].
+//! finger point, outlined in black so it stands out on any height colour: red for the best
+//! grasp, cyan for the others (drawn first, so the best is on top). Encoded as an 8-bit RGB
+//! PNG by the caller through [`Picture`].
 
 use topograsp_grid::picture::{colour, height_range};
 use topograsp_grid::HeightGrid;
@@ -26,8 +27,11 @@ pub struct Picture {
 /// The best grasp's colour.
 pub const BEST: [u8; 3] = [230, 20, 20];
 /// The other grasps' colour.
-pub const OTHER: [u8; 3] = [255, 150, 0];
-const FRAME: [u8; 3] = [255, 255, 255];
+pub const OTHER: [u8; 3] = [0, 230, 255];
+/// The search rectangle's colour.
+pub const FRAME: [u8; 3] = [255, 255, 255];
+/// The outline around every grasp mark.
+pub const OUTLINE: [u8; 3] = [0, 0, 0];
 
 impl Picture {
     fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
@@ -52,11 +56,12 @@ impl Picture {
         }
     }
 
-    fn line(&mut self, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
+    /// A line of half width `r` pixels.
+    fn line(&mut self, a: (f64, f64), b: (f64, f64), r: i64, c: [u8; 3]) {
         let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
         for k in 0..=steps {
             let t = k as f64 / steps as f64;
-            self.dot(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, 1, c);
+            self.dot(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, r, c);
         }
     }
 
@@ -151,9 +156,64 @@ pub fn draw_grasps(
         let [f1, f2] = grasp.finger_points.map(|p| to_frame.apply(p));
         let p1 = to_px(&g, cell_px, f1[0], f1[1]);
         let p2 = to_px(&g, cell_px, f2[0], f2[1]);
-        pic.line(p1, p2, c);
+        pic.line(p1, p2, 2, OUTLINE);
+        pic.dot(p1.0, p1.1, r + 1, OUTLINE);
+        pic.dot(p2.0, p2.1, r + 1, OUTLINE);
+        pic.line(p1, p2, 1, c);
         pic.dot(p1.0, p1.1, r, c);
         pic.dot(p2.0, p2.1, r, c);
     }
     pic
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{GraspModel, PlannerConfig};
+
+    #[test]
+    fn grasps_frame_and_heights_land_on_their_pixels() {
+        // A flat table with one 2 x 2 cm, 5 cm high block at (0.05, -0.03).
+        let mut pts = Vec::new();
+        for a in -100..=100 {
+            for b in -100..=100 {
+                let (x, y) = (a as f32 * 0.0025, b as f32 * 0.0025);
+                let on = (x - 0.05).abs() < 0.01 && (y + 0.03).abs() < 0.01;
+                pts.push([x, y, if on { 0.05 } else { 0.0 }]);
+            }
+        }
+        let planner =
+            Planner::new(GraspModel::builtin().unwrap(), PlannerConfig::default()).unwrap();
+        let g = planner.roll_grid(&pts, 0.0);
+        assert_eq!((g.rows, g.cols), (56, 56));
+        let grasp = |a: [f64; 3], b: [f64; 3]| Grasp {
+            finger_points: [a, b],
+            center: [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, a[2]],
+            approach: [0.0, 0.0, 1.0],
+            roll_deg: 0.0,
+            opening_m: 0.0,
+            score: 1.0,
+            cell: Default::default(),
+        };
+        // The best grasp across the block (along x), another one far from it.
+        let best = grasp([0.03, -0.03, 0.04], [0.07, -0.03, 0.04]);
+        let other = grasp([-0.10, 0.10, 0.0], [-0.10, 0.05, 0.0]);
+        let pic = draw_grasps(&planner, &pts, &[best, other], 8);
+        assert_eq!((pic.width, pic.height), (448, 448));
+        // Finger (x, y) -> pixel (column, row) = ((y / 0.01 + 28) * 8, (x / 0.01 + 28) * 8).
+        assert_eq!(pic.pixel(200, 248), BEST);
+        assert_eq!(pic.pixel(200, 280), BEST);
+        assert_eq!(pic.pixel(200, 264), BEST); // on the line between them
+        assert_eq!(pic.pixel(264, 144), OTHER);
+        assert_eq!(pic.pixel(304, 144), OTHER);
+        // The outline just outside a finger dot (radius 4 px, outline 5 px).
+        assert_eq!(pic.pixel(205, 248), OUTLINE);
+        // The search rectangle's corner (-0.09, -0.15) m: pixel (104, 152).
+        assert_eq!(pic.pixel(104, 152), FRAME);
+        // Heights: the block's top is the top of the ramp, the table the bottom.
+        assert_eq!(pic.pixel(8 * 25 + 4, 8 * 33 + 4), colour(1.0));
+        assert_eq!(pic.pixel(4, 4), colour(0.0));
+        // PNG bytes start with the signature.
+        assert_eq!(&pic.encode_png()[..8], b"\x89PNG\r\n\x1a\n");
+    }
 }
