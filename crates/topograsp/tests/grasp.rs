@@ -262,3 +262,29 @@ fn max_opening_drops_wider_grasps() {
             "--max-opening -2: expected centimetres > 0",
         ));
 }
+
+#[test]
+fn reader_warnings_name_the_file_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("extra.pcd");
+    std::fs::write(
+        &p,
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n\
+         POINTS 1\nDATA ascii\n0 0 0\n0.1 0.1 0.1\n",
+    )
+    .unwrap();
+    let out = topograsp()
+        .args(["grasp", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("warning:"))
+        .unwrap_or_else(|| panic!("no warning in {err}"));
+    assert_eq!(line.matches("extra.pcd").count(), 1, "{line}");
+    assert!(
+        line.contains("line 11: data after the 1 points of POINTS ignored"),
+        "{line}"
+    );
+}

@@ -164,7 +164,8 @@ fn load_model(a: &GraspArgs) -> Result<GraspModel> {
 pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
     let loaded = read_cloud(&a.cloud)?;
     for w in &loaded.warnings {
-        eprintln!("warning: {}: {w}", a.cloud.display());
+        // Reader warnings already name the file and line.
+        eprintln!("warning: {w}");
     }
     let points = &loaded.cloud.points;
     let model = load_model(&a)?;
