@@ -258,17 +258,16 @@ impl Scaler {
                 maxs,
             } if mins.len() >= n_cols && maxs.len() >= n_cols => {
                 let (lower, upper) = (*lower, *upper);
+                let (mins, maxs) = (&mins[..n_cols], &maxs[..n_cols]);
                 for row in data.chunks_exact_mut(n_cols) {
-                    for ((v, &lo), &hi) in row.iter_mut().zip(mins.iter()).zip(maxs.iter()) {
-                        *v = if lo == hi {
-                            0.0
-                        } else if *v == lo {
-                            lower
-                        } else if *v == hi {
-                            upper
-                        } else {
-                            lower + (upper - lower) * (*v - lo) / (hi - lo)
-                        };
+                    for ((v, &lo), &hi) in row.iter_mut().zip(mins).zip(maxs) {
+                        // Every case computed, then chosen: selects vectorise, branches do
+                        // not (a constant feature divides by zero here; that value is dropped).
+                        let x = *v;
+                        let r = lower + (upper - lower) * (x - lo) / (hi - lo);
+                        let r = if x == hi { upper } else { r };
+                        let r = if x == lo { lower } else { r };
+                        *v = if lo == hi { 0.0 } else { r };
                     }
                 }
             }
@@ -526,6 +525,41 @@ mod tests {
         let mut m = vec![1.0, 2.0, 0.0, 4.0, 5.0, -3.0];
         s.transform_in_place(&mut m, 3);
         assert_eq!(m, vec![-0.5, 0.0, 0.5, 1.0, 0.0, -1.0]);
+    }
+
+    #[test]
+    fn batch_scaling_equals_value_by_value() {
+        // Values on and between the bounds, beyond them, and a constant feature.
+        let mins = vec![0.1, -2.0, 3.0, 0.0];
+        let maxs = vec![0.7, 5.0, 3.0, 1e-300];
+        let s = Scaler::MinMax {
+            lower: -1.0,
+            upper: 1.0,
+            mins: mins.clone(),
+            maxs: maxs.clone(),
+        };
+        let mut m = Vec::new();
+        let mut state = 7u64;
+        for r in 0..50 {
+            for k in 0..4 {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+                m.push(match r % 4 {
+                    0 => mins[k],
+                    1 => maxs[k],
+                    _ => mins[k] - 1.0 + u * (maxs[k] - mins[k] + 2.0),
+                });
+            }
+        }
+        let mut batch = m.clone();
+        s.transform_in_place(&mut batch, 4);
+        for (i, (b, v)) in batch.iter().zip(&m).enumerate() {
+            assert_eq!(
+                b.to_bits(),
+                s.transform_value(i % 4, *v).to_bits(),
+                "value {i}"
+            );
+        }
     }
 
     #[test]
