@@ -108,17 +108,16 @@ impl FlatTrees {
         out.par_chunks_mut(ROWS_PER_TASK)
             .zip(x.data.par_chunks((ROWS_PER_TASK * nf).max(1)))
             .for_each(|(o, rows)| {
-                // The rows as float32, once (every tree compares them as float32).
-                let v: Vec<f32> = rows.iter().map(|&a| a as f32).collect();
-                for (ob, vb) in o.chunks_mut(BLOCK).zip(v.chunks(BLOCK * nf)) {
-                    self.block(vb, nf, ob);
+                for (ob, rb) in o.chunks_mut(BLOCK).zip(rows.chunks(BLOCK * nf)) {
+                    self.block(rb, nf, ob);
                 }
             });
         out
     }
 
-    /// One block of at most [`BLOCK`] rows (`v`: the rows as float32).
-    fn block(&self, v: &[f32], nf: usize, out: &mut [f64]) {
+    /// One block of at most [`BLOCK`] rows. Each value is turned into float32 where a node
+    /// reads it (a tree reads few of a wide row's values).
+    fn block(&self, v: &[f64], nf: usize, out: &mut [f64]) {
         let m = out.len();
         let nodes = &self.nodes[..];
         let mut acc = [0f64; BLOCK];
@@ -132,7 +131,7 @@ impl FlatTrees {
                 for _ in 0..4 {
                     for (k, a) in at.iter_mut().enumerate() {
                         let n = nodes[*a as usize];
-                        let x = v[k * nf + n.feature as usize];
+                        let x = v[k * nf + n.feature as usize] as f32;
                         // Right unless `x <= threshold` (as the node-by-node walk).
                         #[allow(clippy::neg_cmp_op_on_partial_ord)]
                         let right = !(x <= n.threshold);
