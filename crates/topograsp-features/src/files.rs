@@ -8,6 +8,13 @@
 //! * **csv**: a header `label,<attribute names>`, then one line per instance.
 //! * **npy**: an `n x d` float64 matrix (`numpy.load`); the labels are in the sidecar.
 //!
+//! Label `0` marks an *unlabelled* row (the features of a grid nobody labelled, as
+//! [`write_unlabelled`] writes them): in svmlight and csv it is the label field, in the sidecar
+//! the row's entry of `labels`; a csv whose header has no `label` column and an `.npy` without
+//! a sidecar hold unlabelled rows only. [`read_features`] wants labelled rows (it is what
+//! training and evaluation read) and names the file and line of an unlabelled one;
+//! [`read_feature_rows`] takes both, for prediction.
+//!
 //! Values are written as the shortest decimal text that reads back to the same `f64`, so a
 //! round trip is exact. Readers name the file and line of a problem and what was expected.
 
@@ -64,6 +71,94 @@ pub struct FeatureFile {
     pub sources: Vec<String>,
 }
 
+/// The rows of a feature file as written, labelled or not: what [`read_feature_rows`] returns.
+///
+/// A row's label is `+1`, `-1` or `0` (unlabelled). [`FeatureRows::into_labelled`] turns the
+/// rows into a [`FeatureFile`] when every row is labelled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeatureRows {
+    /// The file, as its path displays (for messages).
+    pub file: String,
+    /// The values, row-major, `n_features` per row.
+    pub x: Vec<f64>,
+    /// Number of attributes (columns).
+    pub n_features: usize,
+    /// Label of each row: +1, -1, or 0 = unlabelled.
+    pub labels: Vec<i8>,
+    /// Attribute names (`f1`, `f2`, ... when the file names none).
+    pub feature_names: Vec<String>,
+    /// Group id of each row (the row number when there is no sidecar).
+    pub groups: Vec<u64>,
+    /// Where each row came from (empty strings when unknown).
+    pub sources: Vec<String>,
+    /// The 1-based line of each row in a text file; empty for `.npy`.
+    pub lines: Vec<usize>,
+    /// Why every row is unlabelled when the file has no labels at all (a csv header without
+    /// `label`, an `.npy` without sidecar); `None` when labels were read.
+    no_labels: Option<String>,
+}
+
+impl FeatureRows {
+    /// Number of rows.
+    pub fn n_rows(&self) -> usize {
+        self.labels.len()
+    }
+
+    /// Number of unlabelled rows (label 0).
+    pub fn n_unlabelled(&self) -> usize {
+        self.labels.iter().filter(|&&l| l == 0).count()
+    }
+
+    /// Row `i`'s values.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.x[i * self.n_features..(i + 1) * self.n_features]
+    }
+
+    /// `file:line` of row `i` (`file, row N` for `.npy`).
+    pub fn place(&self, i: usize) -> String {
+        match self.lines.get(i) {
+            Some(line) => format!("{}:{line}", self.file),
+            None => format!("{}, row {}", self.file, i + 1),
+        }
+    }
+
+    /// The labelled dataset of these rows; an unlabelled row (label 0) is an error naming the
+    /// file and line of the first one and saying that only prediction takes unlabelled rows.
+    pub fn into_labelled(self) -> Result<FeatureFile> {
+        if let Some(first) = self.labels.iter().position(|&l| l == 0) {
+            let (n, k) = (self.n_rows(), self.n_unlabelled());
+            let rows = if n == 1 {
+                "1 row".to_string()
+            } else {
+                format!("{n} rows")
+            };
+            let why = match &self.no_labels {
+                Some(why) => format!("{why}, so every row is unlabelled ({rows})"),
+                None if k == n => format!("label 0: every row is unlabelled ({rows})"),
+                None => format!(
+                    "label 0: row {} is unlabelled ({k} of {rows} are)",
+                    first + 1
+                ),
+            };
+            return Err(FeatureError::file(
+                self.place(first),
+                format!(
+                    "{why}; the file holds unlabelled rows (e.g. the features of a grid from \
+                     `features extract --grid`), which only `topograsp predict` takes; train, \
+                     evaluate, cv and compare need labels +1 (grasp succeeds) or -1 (fails)"
+                ),
+            ));
+        }
+        let ds = Dataset::new(self.x, self.n_features, self.labels)?
+            .with_groups(self.groups)?
+            .with_feature_names(self.feature_names)?;
+        Ok(FeatureFile {
+            dataset: ds,
+            sources: self.sources,
+        })
+    }
+}
+
 /// The sidecar of a feature file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Meta {
@@ -75,7 +170,7 @@ pub struct Meta {
     pub n_rows: usize,
     /// Attribute names, one per column.
     pub feature_names: Vec<String>,
-    /// Label of each row (+1 / -1).
+    /// Label of each row: +1, -1, or 0 = unlabelled.
     pub labels: Vec<i8>,
     /// Group id of each row.
     pub groups: Vec<u64>,
@@ -120,14 +215,31 @@ pub fn write_features(path: &Path, ds: &Dataset, sources: &[String], format: For
         }
         _ => topograsp_io::write_atomic(path, |w| write_labelled_to(w, ds, format)).map_err(io)?,
     }
-    let labels = ds.labels();
+    write_meta(
+        path,
+        &ds.feature_names,
+        ds.labels().to_vec(),
+        ds.groups.clone(),
+        sources,
+    )
+}
+
+/// Writes the sidecar of `path` (atomically); `sources` is one per row or empty.
+fn write_meta(
+    path: &Path,
+    names: &[String],
+    labels: Vec<i8>,
+    groups: Vec<u64>,
+    sources: &[String],
+) -> Result<()> {
+    let n = labels.len();
     let meta = Meta {
         format: META_FORMAT.into(),
         version: 1,
         n_rows: n,
-        feature_names: ds.feature_names.clone(),
-        labels: labels.to_vec(),
-        groups: ds.groups.clone(),
+        feature_names: names.to_vec(),
+        labels,
+        groups,
         sources: if sources.is_empty() {
             vec![String::new(); n]
         } else {
@@ -204,6 +316,28 @@ pub fn write_unlabelled(path: &Path, names: &[String], data: &[f64], format: For
     Ok(())
 }
 
+/// Writes unlabelled feature rows like [`write_unlabelled`] plus the sidecar `<path>.meta.json`
+/// (the names; label 0, its own group and its `sources` entry for every row; `sources` is one
+/// per row or empty), so that [`read_feature_rows`] reads the names back in every format,
+/// `.npy` included.
+pub fn write_unlabelled_features(
+    path: &Path,
+    names: &[String],
+    data: &[f64],
+    sources: &[String],
+    format: Format,
+) -> Result<()> {
+    write_unlabelled(path, names, data, format)?;
+    let n = data.len() / names.len();
+    if !sources.is_empty() && sources.len() != n {
+        return Err(FeatureError::Shape(format!(
+            "{} sources for {n} rows",
+            sources.len()
+        )));
+    }
+    write_meta(path, names, vec![0; n], (0..n as u64).collect(), sources)
+}
+
 /// Writes unlabelled rows as text (svmlight with label `0`, or CSV with a header of names) to `w`.
 pub fn write_unlabelled_to(
     w: &mut dyn Write,
@@ -243,9 +377,13 @@ fn parse_label(tok: &str, place: &str) -> Result<i8> {
     match tok.parse::<f64>() {
         Ok(1.0) => Ok(1),
         Ok(-1.0) => Ok(-1),
+        Ok(0.0) => Ok(0),
         _ => Err(FeatureError::file(
             place,
-            format!("label {tok:?} is not +1 or -1 (expected +1 = grasp succeeds, -1 = fails)"),
+            format!(
+                "label {tok:?} is not +1, -1 or 0 (expected +1 = grasp succeeds, -1 = fails, \
+                 0 = unlabelled)"
+            ),
         )),
     }
 }
@@ -278,6 +416,15 @@ fn read_meta(path: &Path) -> Result<Option<Meta>> {
             ),
         ));
     }
+    if let Some(k) = meta.labels.iter().position(|l| !(-1..=1).contains(l)) {
+        return Err(FeatureError::file(
+            place,
+            format!(
+                "labels[{k}] is {} (expected +1, -1 or 0 = unlabelled)",
+                meta.labels[k]
+            ),
+        ));
+    }
     if meta.labels.len() != meta.n_rows
         || meta.groups.len() != meta.n_rows
         || meta.sources.len() != meta.n_rows
@@ -299,37 +446,108 @@ fn read_meta(path: &Path) -> Result<Option<Meta>> {
 /// Reads a feature file written by [`write_features`] (or any svmlight / CSV file with labels
 /// +1/-1); the format comes from the extension (`.csv`, `.npy`, anything else svmlight). The
 /// sidecar, when present, supplies names, groups and sources (and the labels of `.npy`).
+///
+/// Every row must be labelled: a row with label 0 (see [`read_feature_rows`] for files that
+/// may hold such rows) is an error naming the file and line.
 pub fn read_features(path: &Path) -> Result<FeatureFile> {
+    let (rows, has_meta) = read_rows(path)?;
+    if !has_meta && Format::from_path(path) == Format::Npy {
+        return Err(FeatureError::file(
+            &rows.file,
+            format!(
+                "an .npy feature file needs its sidecar {} for the labels (without one it holds \
+                 unlabelled rows, which only `topograsp predict` takes)",
+                meta_path(path).display()
+            ),
+        ));
+    }
+    rows.into_labelled()
+}
+
+/// Reads a feature file like [`read_features`], but keeps unlabelled rows (label 0): the rows a
+/// prediction takes. Besides label 0 in svmlight, csv and the sidecar, a csv whose header has
+/// no `label` column (`<names>` only) and an `.npy` without a sidecar are read as unlabelled
+/// rows.
+///
+/// ```
+/// use topograsp_features::files::{read_feature_rows, read_features};
+///
+/// let dir = tempfile::tempdir().unwrap();
+/// let p = dir.path().join("grid.svm");
+/// std::fs::write(&p, "0 1:0.5 2:2\n+1 2:1\n").unwrap();
+/// let rows = read_feature_rows(&p).unwrap();
+/// assert_eq!(rows.labels, vec![0, 1]);
+/// assert_eq!(rows.row(0), &[0.5, 2.0]);
+/// assert_eq!(rows.n_unlabelled(), 1);
+/// // Training data must be labelled: read_features names the line of the unlabelled row.
+/// let e = read_features(&p).unwrap_err().to_string();
+/// assert!(e.starts_with(&format!("{}:1: label 0", p.display())), "{e}");
+/// ```
+pub fn read_feature_rows(path: &Path) -> Result<FeatureRows> {
+    Ok(read_rows(path)?.0)
+}
+
+/// The rows of `path` and whether it has a sidecar.
+fn read_rows(path: &Path) -> Result<(FeatureRows, bool)> {
     let name = path.display().to_string();
     let meta = read_meta(path)?;
+    let has_meta = meta.is_some();
     let format = Format::from_path(path);
-    let (x, n_features, labels, mut names) = match format {
+    let parsed = match format {
         Format::Npy => {
             let a = topograsp_io::npy::read::<f64>(path)
                 .map_err(|e| FeatureError::file(&name, e.to_string()))?;
-            if a.shape.len() != 2 {
+            if a.shape.len() != 2 || a.shape[1] == 0 {
                 return Err(FeatureError::file(
                     &name,
-                    format!("array of shape {:?} (expected rows x features)", a.shape),
+                    format!(
+                        "array of shape {:?} (expected rows x features, at least one feature)",
+                        a.shape
+                    ),
                 ));
             }
-            let meta = meta.as_ref().ok_or_else(|| {
-                FeatureError::file(
-                    &name,
-                    format!(
-                        "an .npy feature file needs its sidecar {} for the labels",
-                        meta_path(path).display()
-                    ),
-                )
-            })?;
-            (a.data, a.shape[1], meta.labels.clone(), None)
+            let n = a.shape[0];
+            let (labels, no_labels) = match &meta {
+                Some(m) => (m.labels.clone(), None),
+                None => (
+                    vec![0; n],
+                    Some("an .npy feature file without a sidecar has no labels".to_string()),
+                ),
+            };
+            Parsed {
+                x: a.data,
+                n_features: a.shape[1],
+                labels,
+                names: None,
+                lines: Vec::new(),
+                no_labels,
+            }
         }
         Format::Csv => read_csv(path, &name)?,
         Format::Svmlight => {
             read_svmlight(path, &name, meta.as_ref().map(|m| m.feature_names.len()))?
         }
     };
+    let Parsed {
+        x,
+        n_features,
+        labels,
+        mut names,
+        lines,
+        no_labels,
+    } = parsed;
     let n = labels.len();
+    if x.len() != n * n_features {
+        // Only an .npy can get here: its labels come from the sidecar.
+        return Err(FeatureError::file(
+            meta_path(path).display().to_string(),
+            format!(
+                "the sidecar lists {n} rows but {name} holds {} (was the feature file replaced \
+                 without its sidecar?)",
+                x.len() / n_features.max(1)
+            ),
+        ));
+    }
     let mut groups: Vec<u64> = (0..n as u64).collect();
     let mut sources = vec![String::new(); n];
     if let Some(m) = meta {
@@ -365,17 +583,33 @@ pub fn read_features(path: &Path) -> Result<FeatureFile> {
         groups = m.groups;
         sources = m.sources;
     }
-    let mut ds = Dataset::new(x, n_features, labels)?.with_groups(groups)?;
-    if let Some(names) = names {
-        ds = ds.with_feature_names(names)?;
-    }
-    Ok(FeatureFile {
-        dataset: ds,
-        sources,
-    })
+    let feature_names =
+        names.unwrap_or_else(|| (1..=n_features).map(|k| format!("f{k}")).collect());
+    Ok((
+        FeatureRows {
+            file: name,
+            x,
+            n_features,
+            labels,
+            feature_names,
+            groups,
+            sources,
+            lines,
+            no_labels,
+        },
+        has_meta,
+    ))
 }
 
-type Parsed = (Vec<f64>, usize, Vec<i8>, Option<Vec<String>>);
+/// What a text reader found.
+struct Parsed {
+    x: Vec<f64>,
+    n_features: usize,
+    labels: Vec<i8>,
+    names: Option<Vec<String>>,
+    lines: Vec<usize>,
+    no_labels: Option<String>,
+}
 
 fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
     let text = std::fs::read_to_string(path).map_err(|e| FeatureError::io(path, e))?;
@@ -392,48 +626,82 @@ fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
             }
         }
     };
+    let hplace = format!("{name}:{}", header.0 + 1);
     let cols: Vec<String> = header.1.split(',').map(|s| s.trim().to_string()).collect();
-    if cols.first().map(String::as_str) != Some("label") || cols.len() < 2 {
+    // `label,<names>`: labelled (or label 0) rows; `<names>` alone: unlabelled rows, as
+    // `write_unlabelled` writes them.
+    let labelled = cols.first().map(String::as_str) == Some("label");
+    let names = if labelled { &cols[1..] } else { &cols[..] };
+    if names.is_empty() {
         return Err(FeatureError::file(
-            format!("{name}:{}", header.0 + 1),
+            hplace,
             "the header must be `label,<attribute names>` with at least one attribute",
         ));
     }
-    let d = cols.len() - 1;
+    if let Some(k) = names
+        .iter()
+        .position(|c| c.is_empty() || c.parse::<f64>().is_ok())
+    {
+        return Err(FeatureError::file(
+            hplace,
+            format!(
+                "header field {} is {:?}, not an attribute name (expected a header \
+                 `label,<attribute names>`, or `<attribute names>` for unlabelled rows)",
+                k + 1 + usize::from(labelled),
+                names[k]
+            ),
+        ));
+    }
+    let d = names.len();
+    let first_value = usize::from(labelled);
     let mut x = Vec::new();
     let mut y = Vec::new();
+    let mut at = Vec::new();
     for (k, line) in lines {
         if line.trim().is_empty() {
             continue;
         }
         let place = format!("{name}:{}", k + 1);
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != d + 1 {
+        if fields.len() != d + first_value {
+            let expected = if labelled {
+                format!("{}: the label and {d} attributes", d + 1)
+            } else {
+                format!("{d} attributes, as the header without `label` names")
+            };
             return Err(FeatureError::file(
                 place,
-                format!(
-                    "{} fields (expected {}: the label and {d} attributes)",
-                    fields.len(),
-                    d + 1
-                ),
+                format!("{} fields (expected {expected})", fields.len()),
             ));
         }
-        y.push(parse_label(fields[0], &place)?);
-        for (c, f) in fields[1..].iter().enumerate() {
+        y.push(if labelled {
+            parse_label(fields[0], &place)?
+        } else {
+            0
+        });
+        for (c, f) in fields[first_value..].iter().enumerate() {
             x.push(parse_value(
                 f,
                 &place,
-                &format!("column {} ({})", c + 2, cols[c + 1]),
+                &format!("column {} ({})", c + 1 + first_value, names[c]),
             )?);
         }
+        at.push(k + 1);
     }
-    Ok((x, d, y, Some(cols[1..].to_vec())))
+    Ok(Parsed {
+        x,
+        n_features: d,
+        labels: y,
+        names: Some(names.to_vec()),
+        lines: at,
+        no_labels: (!labelled).then(|| "the csv header has no `label` column".to_string()),
+    })
 }
-
 fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<Parsed> {
     let text = std::fs::read_to_string(path).map_err(|e| FeatureError::io(path, e))?;
     let mut rows: Vec<Vec<(usize, f64)>> = Vec::new();
     let mut y = Vec::new();
+    let mut at = Vec::new();
     let mut max_index = 0usize;
     for (k, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("");
@@ -441,6 +709,7 @@ fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<P
         let Some(label) = toks.next() else { continue };
         let place = format!("{name}:{}", k + 1);
         y.push(parse_label(label, &place)?);
+        at.push(k + 1);
         let mut row = Vec::new();
         let mut last = 0usize;
         for tok in toks {
@@ -483,5 +752,12 @@ fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<P
             x[r * d + i - 1] = v;
         }
     }
-    Ok((x, d, y, None))
+    Ok(Parsed {
+        x,
+        n_features: d,
+        labels: y,
+        names: None,
+        lines: at,
+        no_labels: None,
+    })
 }

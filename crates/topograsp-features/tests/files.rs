@@ -3,7 +3,10 @@
 
 use std::path::Path;
 
-use topograsp_features::files::{meta_path, read_features, write_features, Format};
+use topograsp_features::files::{
+    meta_path, read_feature_rows, read_features, write_features, write_unlabelled,
+    write_unlabelled_features, Format,
+};
 use topograsp_learn::Dataset;
 
 fn sample() -> (Dataset, Vec<String>) {
@@ -95,8 +98,11 @@ fn readers_name_the_file_and_line() {
     let p = dir.path().join("bad.svm");
     let name = p.display().to_string();
     assert_eq!(
-        err(&p, "+1 1:0.5\n0 1:2\n"),
-        format!("{name}:2: label \"0\" is not +1 or -1 (expected +1 = grasp succeeds, -1 = fails)")
+        err(&p, "+1 1:0.5\n2 1:2\n"),
+        format!(
+            "{name}:2: label \"2\" is not +1, -1 or 0 (expected +1 = grasp succeeds, -1 = fails, \
+             0 = unlabelled)"
+        )
     );
     assert_eq!(
         err(&p, "+1 2:0.5 1:1\n"),
@@ -117,10 +123,21 @@ fn readers_name_the_file_and_line() {
         format!("{cname}:3: 2 fields (expected 3: the label and 2 attributes)")
     );
     assert_eq!(
-        err(&c, "a,b\n1,2\n"),
+        err(&c, "label\n1\n"),
         format!(
             "{cname}:1: the header must be `label,<attribute names>` with at least one attribute"
         )
+    );
+    assert_eq!(
+        err(&c, "1,2\n1,2\n"),
+        format!(
+            "{cname}:1: header field 1 is \"1\", not an attribute name (expected a header \
+             `label,<attribute names>`, or `<attribute names>` for unlabelled rows)"
+        )
+    );
+    assert_eq!(
+        err(&c, "a,b\n1,2\n3\n"),
+        format!("{cname}:3: 1 fields (expected 2 attributes, as the header without `label` names)")
     );
     assert_eq!(
         err(&c, "label,a\n1,zz\n"),
@@ -164,4 +181,154 @@ fn extract_dataset_keeps_labels_groups_and_names() {
     let mut want = vec![0.0; set.len()];
     set.extract_grid_window(&grid, 1, 1, &mut want).unwrap();
     assert_eq!(d.row(1), &want[..]);
+}
+
+const UNLABELLED: &str = "the file holds unlabelled rows (e.g. the features of a grid from \
+                          `features extract --grid`), which only `topograsp predict` takes; \
+                          train, evaluate, cv and compare need labels +1 (grasp succeeds) or -1 \
+                          (fails)";
+
+#[test]
+fn unlabelled_rows_round_trip_in_every_format_and_training_readers_refuse_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let names: Vec<String> = vec!["bcf_r0".into(), "bcf_r1".into()];
+    let data = [0.5, 0.0, -1.25, 1e-7, 0.0, 3.0];
+    let sources: Vec<String> = (0..3).map(|k| format!("g.csv window 0,{k}")).collect();
+    for (file, format) in [
+        ("u.svm", Format::Svmlight),
+        ("u.csv", Format::Csv),
+        ("u.npy", Format::Npy),
+    ] {
+        let p = dir.path().join(file);
+        write_unlabelled_features(&p, &names, &data, &sources, format).unwrap();
+        let rows = read_feature_rows(&p).unwrap();
+        assert_eq!(rows.labels, vec![0, 0, 0], "{file}");
+        assert_eq!(rows.x, data, "{file}");
+        assert_eq!(rows.n_features, 2, "{file}");
+        assert_eq!(rows.feature_names, names, "{file}");
+        assert_eq!(rows.sources, sources, "{file}");
+        assert_eq!(rows.groups, vec![0, 1, 2], "{file}");
+        assert_eq!(rows.n_unlabelled(), 3, "{file}");
+        assert_eq!(rows.row(2), &[0.0, 3.0], "{file}");
+        // svmlight rows start on line 1, csv rows after the header; npy rows are counted.
+        let place = match format {
+            Format::Svmlight => format!("{}:1", p.display()),
+            Format::Csv => format!("{}:2", p.display()),
+            Format::Npy => format!("{}, row 1", p.display()),
+        };
+        let csv_note = if format == Format::Csv {
+            "the csv header has no `label` column, so every row is unlabelled (3 rows)"
+        } else {
+            "label 0: every row is unlabelled (3 rows)"
+        };
+        assert_eq!(
+            read_features(&p).unwrap_err().to_string(),
+            format!("{place}: {csv_note}; {UNLABELLED}"),
+            "{file}"
+        );
+    }
+    // The text is what `features extract --grid` has always written: label 0 / a header of names.
+    let svm = std::fs::read_to_string(dir.path().join("u.svm")).unwrap();
+    assert_eq!(svm, "0 1:0.5\n0 1:-1.25 2:1e-7\n0 2:3\n");
+    let csv = std::fs::read_to_string(dir.path().join("u.csv")).unwrap();
+    assert_eq!(csv, "bcf_r0,bcf_r1\n0.5,0\n-1.25,1e-7\n0,3\n");
+}
+
+#[test]
+fn unlabelled_files_without_sidecar_read_as_unlabelled_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let names: Vec<String> = vec!["a".into(), "b".into()];
+    let data = [1.0, 2.0, 3.0, 4.0];
+    for (file, format, want_names) in [
+        ("p.svm", Format::Svmlight, ["f1", "f2"]),
+        ("p.csv", Format::Csv, ["a", "b"]),
+        ("p.npy", Format::Npy, ["f1", "f2"]),
+    ] {
+        let p = dir.path().join(file);
+        write_unlabelled(&p, &names, &data, format).unwrap();
+        assert!(!meta_path(&p).exists());
+        let rows = read_feature_rows(&p).unwrap();
+        assert_eq!(rows.labels, vec![0, 0], "{file}");
+        assert_eq!(rows.x, data, "{file}");
+        assert_eq!(rows.feature_names, want_names, "{file}");
+        assert_eq!(rows.sources, vec!["", ""], "{file}");
+    }
+    let n = dir.path().join("p.npy");
+    let e = read_features(&n).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: an .npy feature file needs its sidecar {} for the labels (without one it holds \
+             unlabelled rows, which only `topograsp predict` takes)",
+            n.display(),
+            meta_path(&n).display()
+        )
+    );
+}
+
+#[test]
+fn mixed_labels_keep_their_lines_and_the_first_unlabelled_row_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("mixed.svm");
+    std::fs::write(
+        &p,
+        "# scene 1\n+1 1:1\n\n0 1:2 # not labelled yet\n-1 2:3\n0 1:4\n",
+    )
+    .unwrap();
+    let rows = read_feature_rows(&p).unwrap();
+    assert_eq!(rows.labels, vec![1, 0, -1, 0]);
+    assert_eq!(rows.lines, vec![2, 4, 5, 6]);
+    assert_eq!(rows.x, vec![1.0, 0.0, 2.0, 0.0, 0.0, 3.0, 4.0, 0.0]);
+    assert_eq!(rows.place(2), format!("{}:5", p.display()));
+    assert_eq!(
+        read_features(&p).unwrap_err().to_string(),
+        format!(
+            "{}:4: label 0: row 2 is unlabelled (2 of 4 rows are); {UNLABELLED}",
+            p.display()
+        )
+    );
+    // A labelled csv may hold label 0 too.
+    let c = dir.path().join("mixed.csv");
+    std::fs::write(&c, "label,x\n1,0.5\n0,0.25\n").unwrap();
+    let rows = read_feature_rows(&c).unwrap();
+    assert_eq!(rows.labels, vec![1, 0]);
+    assert_eq!(rows.feature_names, vec!["x"]);
+    let e = read_features(&c).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "{}:3: label 0: row 2 is unlabelled (1 of 2 rows are)",
+            c.display()
+        )),
+        "{e}"
+    );
+    // Labelled files read as before through both readers.
+    let (ds, sources) = sample();
+    let l = dir.path().join("l.npy");
+    write_features(&l, &ds, &sources, Format::Npy).unwrap();
+    let rows = read_feature_rows(&l).unwrap();
+    assert_eq!(rows.labels, ds.labels());
+    assert_eq!(rows.n_unlabelled(), 0);
+    assert_eq!(rows.into_labelled().unwrap().dataset, ds);
+}
+
+#[test]
+fn a_sidecar_label_other_than_plus_minus_one_or_zero_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ds, sources) = sample();
+    let p = dir.path().join("f.svm");
+    write_features(&p, &ds, &sources, Format::Svmlight).unwrap();
+    let mp = meta_path(&p);
+    let text = std::fs::read_to_string(&mp).unwrap();
+    std::fs::write(
+        &mp,
+        text.replace("\"labels\":[1,-1,-1,1]", "\"labels\":[1,-1,3,1]"),
+    )
+    .unwrap();
+    assert_eq!(
+        read_feature_rows(&p).unwrap_err().to_string(),
+        format!(
+            "{}: labels[2] is 3 (expected +1, -1 or 0 = unlabelled)",
+            mp.display()
+        )
+    );
 }

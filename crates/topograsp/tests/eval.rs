@@ -642,3 +642,144 @@ fn bad_input_gives_clear_errors() {
         .code(2)
         .stderr(predicate::str::contains("junk.model"));
 }
+
+/// Issue 1 of the feature-file gaps: features of an unlabelled grid carry label 0; `predict`
+/// takes them, the commands that need labels name the file and line and point to `predict`.
+#[test]
+fn unlabelled_rows_are_predicted_and_refused_by_the_labelled_commands() {
+    let f = files();
+    let model = train_model(&f, "knn", &[]);
+    let rows = "0 1:0.7 2:0.8\n0 1:-1.4 2:-0.9\n0 1:2.5 2:-2.1\n";
+    let u = f.dir.path().join("u.svm");
+    std::fs::write(&u, rows).unwrap();
+    // The same rows labelled: predict ignores labels, so the answers are the same.
+    let l = f.dir.path().join("l.svm");
+    std::fs::write(&l, rows.replace("0 1:", "+1 1:")).unwrap();
+    let predict = |file: &Path, extra: &[&str]| {
+        let out = tg()
+            .args(["predict", "--model", p(&model), "--features", p(file)])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let unlabelled = predict(&u, &[]);
+    assert_eq!(unlabelled, predict(&l, &[]));
+    assert_eq!(unlabelled.lines().count(), 3);
+    // The 3 nearest TRAIN rows (min-max scaled) of (0.7, 0.8): 3 x +1; of (-1.4, -0.9):
+    // 3 x -1; of (2.5, -2.1): (2.5, -1.2) +1 but (1.0, -1.8) and (1.1, -1.7) -1.
+    let labels: Vec<&str> = unlabelled
+        .lines()
+        .map(|l| l.split(' ').next().unwrap())
+        .collect();
+    assert_eq!(labels, ["+1", "-1", "-1"]);
+    let truth = predict(&u, &["--truth"]);
+    for (t, plain) in truth.lines().zip(unlabelled.lines()) {
+        assert_eq!(t, format!("0 {plain}"));
+    }
+    // A csv with a header of names only (what `features extract --grid` writes) is unlabelled.
+    let c = f.dir.path().join("u.csv");
+    std::fs::write(&c, "f1,f2\n0.7,0.8\n-1.4,-0.9\n2.5,-2.1\n").unwrap();
+    assert_eq!(predict(&c, &[]), unlabelled);
+    let why = format!(
+        "{}:1: label 0: every row is unlabelled (3 rows); the file holds unlabelled rows (e.g. \
+         the features of a grid from `features extract --grid`), which only `topograsp predict` \
+         takes; train, evaluate, cv and compare need labels +1 (grasp succeeds) or -1 (fails)",
+        u.display()
+    );
+    let refused = |args: &[&str], want: &str| {
+        tg().args(args)
+            .assert()
+            .code(2)
+            .stdout("")
+            .stderr(predicate::str::contains(want));
+    };
+    let x = f.dir.path().join("x.model");
+    refused(
+        &[
+            "train",
+            "--learner",
+            "knn",
+            "--features",
+            p(&u),
+            "-o",
+            p(&x),
+        ],
+        &why,
+    );
+    assert!(!x.exists());
+    refused(
+        &["evaluate", "--model", p(&model), "--features", p(&u)],
+        &why,
+    );
+    refused(
+        &[
+            "cv",
+            "--learner",
+            "knn",
+            "--folds",
+            "2",
+            "--features",
+            p(&u),
+        ],
+        &why,
+    );
+    refused(
+        &[
+            "compare",
+            "--learner",
+            "knn",
+            "--learner",
+            "tree",
+            "--features",
+            p(&u),
+        ],
+        &why,
+    );
+    refused(
+        &[
+            "compare",
+            "--model",
+            p(&model),
+            "--model",
+            p(&model),
+            "--features",
+            p(&u),
+        ],
+        &why,
+    );
+    refused(
+        &["evaluate", "--model", p(&model), "--features", p(&c)],
+        &format!(
+            "{}:2: the csv header has no `label` column, so every row is unlabelled (3 rows); \
+             the file holds unlabelled rows",
+            c.display()
+        ),
+    );
+    // One unlabelled row among labelled ones is named by its line.
+    let mixed = f.dir.path().join("mixed.svm");
+    std::fs::write(&mixed, format!("{}0 1:1 2:1\n", TEST[0])).unwrap();
+    refused(
+        &["evaluate", "--model", p(&model), "--features", p(&mixed)],
+        &format!(
+            "{}:5: label 0: row 5 is unlabelled (1 of 5 rows are)",
+            mixed.display()
+        ),
+    );
+    // Labels other than +1, -1 and 0 are refused everywhere, predict included.
+    let two = f.dir.path().join("two.svm");
+    std::fs::write(&two, "2 1:1 2:1\n").unwrap();
+    refused(
+        &["predict", "--model", p(&model), "--features", p(&two)],
+        &format!(
+            "{}:1: label \"2\" is not +1, -1 or 0 (expected +1 = grasp succeeds, -1 = fails, \
+             0 = unlabelled)",
+            two.display()
+        ),
+    );
+}

@@ -15,14 +15,14 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use serde_json::{json, Value};
-use topograsp_features::files::{read_features, FeatureFile};
+use topograsp_features::files::{read_feature_rows, read_features, FeatureFile};
 use topograsp_learn::learners::{AnyModel, LearnerSpec};
 use topograsp_learn::metrics::{CvSummary, Metrics, Summary};
 use topograsp_learn::model_file::ModelFile;
 use topograsp_learn::params::split_pair;
 use topograsp_learn::scale::{self, ScaleMethod};
 use topograsp_learn::split::{self, Split};
-use topograsp_learn::{stats, Dataset, Model, Scaler};
+use topograsp_learn::{stats, Dataset, MatRef, Model, Scaler};
 
 use crate::cmd::common::progress;
 
@@ -100,7 +100,8 @@ impl ScaleOpts {
 /// Arguments of `topograsp train`.
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Labelled feature file (svmlight / .csv / .npy with its sidecar), from `features extract`.
+    /// Labelled feature file (svmlight / .csv / .npy with its sidecar), from `features extract
+    /// --grids`: every row +1 or -1 (unlabelled rows, label 0, are for `predict` only).
     #[arg(long, value_name = "FILE")]
     pub features: PathBuf,
     /// Learner name (see `topograsp learners`), e.g. svm-rbf, knn, tree, forest.
@@ -221,10 +222,12 @@ pub struct PredictArgs {
     /// Model file written by `topograsp train`.
     #[arg(long, value_name = "MODEL")]
     pub model: PathBuf,
-    /// Feature file to predict (its labels, if any, are ignored unless --truth).
+    /// Feature file to predict: labelled rows or unlabelled ones (label 0, a csv without a
+    /// label column, an .npy without sidecar), e.g. from `features extract --grid`. Its labels
+    /// are ignored unless --truth.
     #[arg(long, value_name = "FILE")]
     pub features: PathBuf,
-    /// Start each line with the file's true label: `truth label score`.
+    /// Start each line with the file's label: `truth label score` (truth 0 = unlabelled row).
     #[arg(long)]
     pub truth: bool,
 }
@@ -244,14 +247,32 @@ fn load_model(path: &Path) -> Result<ModelFile> {
     ModelFile::load(path).with_context(|| format!("reading model {}", path.display()))
 }
 
-/// Scaled copy of the test data and the model's scores on it, with the scoring time.
+/// The model's scores on a scaled copy of `data`, with the scoring time.
 fn score(mf: &ModelFile, data: &Dataset, what: &Path) -> Result<(Vec<f64>, f64)> {
+    score_rows(
+        mf,
+        data.features().data,
+        data.n_features(),
+        &data.feature_names,
+        what,
+    )
+}
+
+/// The model's scores on a scaled copy of the row-major `x` (`n_features` columns named
+/// `names`), with the scoring time.
+fn score_rows(
+    mf: &ModelFile,
+    x: &[f64],
+    n_features: usize,
+    names: &[String],
+    what: &Path,
+) -> Result<(Vec<f64>, f64)> {
     let expected = mf.model.n_features();
-    if data.n_features() != expected {
+    if n_features != expected {
         bail!(
             "{} has {} features but the model was trained on {expected} ({})",
             what.display(),
-            data.n_features(),
+            n_features,
             if mf.feature_spec.is_empty() {
                 "unknown spec".to_string()
             } else {
@@ -259,25 +280,26 @@ fn score(mf: &ModelFile, data: &Dataset, what: &Path) -> Result<(Vec<f64>, f64)>
             }
         );
     }
-    if mf.feature_names.len() == data.n_features() && mf.feature_names != data.feature_names {
+    if mf.feature_names.len() == n_features && mf.feature_names != names {
         let k = mf
             .feature_names
             .iter()
-            .zip(&data.feature_names)
+            .zip(names)
             .position(|(a, b)| a != b)
             .unwrap_or(0);
         eprintln!(
             "warning: {}: feature {} is named {:?} but the model's is {:?}",
             what.display(),
             k + 1,
-            data.feature_names[k],
+            names[k],
             mf.feature_names[k]
         );
     }
-    let mut x = data.clone();
-    mf.scaler.transform_dataset(&mut x)?;
+    let mut x = x.to_vec();
+    mf.scaler.check_features(n_features)?;
+    mf.scaler.transform_in_place(&mut x, n_features);
     let t0 = Instant::now();
-    let scores = mf.model.decision_function(x.features())?;
+    let scores = mf.model.decision_function(MatRef::new(&x, n_features)?)?;
     Ok((scores, t0.elapsed().as_secs_f64()))
 }
 
@@ -418,16 +440,28 @@ pub fn evaluate(a: EvaluateArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `predict`: label and score per instance.
+/// `predict`: label and score per instance, labelled or unlabelled (label 0) rows alike.
 pub fn predict(a: PredictArgs) -> Result<ExitCode> {
     let mf = load_model(&a.model)?;
-    let data = load_features(&a.features)?.dataset;
-    let (scores, _) = score(&mf, &data, &a.features)?;
+    let rows = read_feature_rows(&a.features)
+        .with_context(|| format!("reading feature file {}", a.features.display()))?;
+    let (scores, _) = score_rows(
+        &mf,
+        &rows.x,
+        rows.n_features,
+        &rows.feature_names,
+        &a.features,
+    )?;
     let mut out = String::with_capacity(scores.len() * 24);
-    for (s, t) in scores.iter().zip(data.labels()) {
+    for (s, t) in scores.iter().zip(&rows.labels) {
         let label = if *s > 0.0 { "+1" } else { "-1" };
         if a.truth {
-            out += &format!("{t:+} {label} {s}\n");
+            let truth = match t {
+                1 => "+1",
+                -1 => "-1",
+                _ => "0",
+            };
+            out += &format!("{truth} {label} {s}\n");
         } else {
             out += &format!("{label} {s}\n");
         }
