@@ -290,3 +290,265 @@ fn fischinger_file_in_haf_grasping_mode() {
         assert!(header.starts_with("Features_haf1,"));
     }
 }
+
+/// A 16 x 16 grid of 1 cm cells (`topograsp grid --size 16`) sees a 0.05 m box on cells
+/// 6..=9 of both axes: one point at the centre of each of those cells.
+fn box_cloud(dir: &Path) -> std::path::PathBuf {
+    let mut points = Vec::new();
+    for i in 6..=9 {
+        for j in 6..=9 {
+            let at = |k: i32| (k as f32 + 0.5) * 0.01 - 0.08;
+            points.push([at(i), at(j), 0.05]);
+        }
+    }
+    let p = dir.join("box.pcd");
+    topograsp_cloud::pcd::write_pcd(
+        &p,
+        &topograsp_cloud::Cloud::from_points(points),
+        topograsp_cloud::pcd::PcdEncoding::Ascii,
+    )
+    .unwrap();
+    p
+}
+
+fn stdout_of(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn extract_reads_the_json_that_grid_writes_by_extension_or_content() {
+    let dir = tempfile::tempdir().unwrap();
+    let cloud = box_cloud(dir.path());
+    let (csv, json) = (dir.path().join("g.csv"), dir.path().join("g.json"));
+    for (fmt, out) in [("csv", &csv), ("json", &json)] {
+        topograsp()
+            .arg("grid")
+            .arg(&cloud)
+            .args(["--size", "16", "--format", fmt, "-o"])
+            .arg(out)
+            .assert()
+            .success();
+    }
+    let extract = |grid: &Path| {
+        stdout_of(
+            topograsp()
+                .args([
+                    "features", "extract", "--defs", "cf,dicf", "--format", "csv",
+                ])
+                .arg("--grid")
+                .arg(grid),
+        )
+    };
+    let from_csv = extract(&csv);
+    // Centred window = top-left (1, 1): cf_r0 is the mean of the 4 centre cells, all in the box.
+    let row: Vec<f64> = from_csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(row[0], 0.05f32 as f64);
+    assert_eq!(extract(&json), from_csv);
+    // No telling extension: the content says JSON.
+    let txt = dir.path().join("g.txt");
+    std::fs::copy(&json, &txt).unwrap();
+    assert_eq!(extract(&txt), from_csv);
+    // Every window of the JSON grid, too.
+    let all = stdout_of(
+        topograsp()
+            .args([
+                "features",
+                "extract",
+                "--defs",
+                "bcf",
+                "--all-windows",
+                "--grid",
+            ])
+            .arg(&json),
+    );
+    assert_eq!(all.lines().count(), 9);
+}
+
+#[test]
+fn a_malformed_json_grid_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.json");
+    let name = p.display().to_string();
+    let fails = |text: &str, want: &str| {
+        std::fs::write(&p, text).unwrap();
+        topograsp()
+            .args(["features", "extract", "--defs", "cf", "--grid"])
+            .arg(&p)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(want));
+    };
+    fails(
+        "{\"cells\": [[0",
+        &format!("{name}: not a JSON grid (expected {{\"rows\""),
+    );
+    fails("[[0, 1]]", &format!("{name}: the JSON is not an object"));
+    fails("{\"rows\": 1}", &format!("{name}: no \"cells\" field"));
+    fails(
+        "{\"cells\": []}",
+        &format!("{name}: \"cells\" holds no row"),
+    );
+    fails(
+        "{\"cells\": [[0, 1], [2]]}",
+        &format!("{name}: cells[1] has 1 values, expected 2 like cells[0]"),
+    );
+    fails(
+        "{\"cells\": [[0, \"x\"]]}",
+        &format!(
+            "{name}: cells[0][1] is \"x\", not a number (expected a height in metres or null)"
+        ),
+    );
+    fails(
+        "{\"rows\": 3, \"cols\": 1, \"cells\": [[0]]}",
+        &format!("{name}: \"rows\" is 3 but \"cells\" holds 1 (expected them equal)"),
+    );
+    fails(
+        "{\"resolution_m\": -1, \"cells\": [[0]]}",
+        &format!("{name}: \"resolution_m\" is -1 (expected metres > 0)"),
+    );
+    fails(
+        "{\"cells\": [[0, 1], [2, 3]]}",
+        &format!("{name}: a 2 x 2 grid is smaller than the 14 x 14 window"),
+    );
+    // An empty cell of a `--fill nan` grid is null in the JSON: no height to compute with.
+    let cloud = box_cloud(dir.path());
+    let nan = dir.path().join("nan.json");
+    topograsp()
+        .arg("grid")
+        .arg(&cloud)
+        .args(["--size", "16", "--fill", "nan", "--format", "json", "-o"])
+        .arg(&nan)
+        .assert()
+        .success();
+    topograsp()
+        .args(["features", "extract", "--defs", "cf", "--grid"])
+        .arg(&nan)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(format!(
+            "{}: cell row 0, column 0 is NaN (null: an empty cell of a `topograsp grid --fill nan` \
+             grid); features need a finite height in every cell",
+            nan.display()
+        )));
+}
+
+/// The features of an unlabelled grid flow into `predict`: grid -> features extract --grid ->
+/// predict, in every feature file format; training on them says why not.
+#[test]
+fn grid_features_predict_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let grids = dataset(d);
+    let train = d.join("train.svm");
+    topograsp()
+        .args(["features", "extract", "--defs", "bcf", "--grids"])
+        .arg(&grids)
+        .arg("-o")
+        .arg(&train)
+        .assert()
+        .success();
+    let model = d.join("m.model");
+    topograsp()
+        .args(["train", "--learner", "knn", "--features"])
+        .arg(&train)
+        .arg("-o")
+        .arg(&model)
+        .assert()
+        .success();
+    // `topograsp grid scene.pcd --size 14 > g.csv`
+    let cloud = box_cloud(d);
+    let g = d.join("g.csv");
+    let grid_csv = stdout_of(topograsp().arg("grid").arg(&cloud).args(["--size", "14"]));
+    std::fs::write(&g, grid_csv).unwrap();
+    let predict = |features: &Path, extra: &[&str]| {
+        let out = topograsp()
+            .arg("predict")
+            .arg("--model")
+            .arg(&model)
+            .arg("--features")
+            .arg(features)
+            .args(extra)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(stderr, "", "no warning: the sidecar names the features");
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let mut answers = Vec::new();
+    for file in ["f.svm", "f.csv", "f.npy"] {
+        let f = d.join(file);
+        topograsp()
+            .args(["features", "extract", "--defs", "bcf", "--grid"])
+            .arg(&g)
+            .arg("-o")
+            .arg(&f)
+            .assert()
+            .success()
+            .stderr(predicate::str::contains(format!(
+                "wrote 1 unlabelled row (label 0) x 7 features (bcf) to {}",
+                f.display()
+            )));
+        let text = predict(&f, &[]);
+        let (label, score) = text.trim_end().split_once(' ').unwrap();
+        let s: f64 = score.parse().unwrap();
+        assert_eq!(label, if s > 0.0 { "+1" } else { "-1" }, "{file}: {text}");
+        assert_eq!(predict(&f, &["--truth"]), format!("0 {text}"), "{file}");
+        answers.push(text);
+        // Training and evaluation need labels, and say so with the file and line.
+        let first_row = if file == "f.csv" { 2 } else { 1 };
+        let place = if file == "f.npy" {
+            format!("{}, row 1", f.display())
+        } else {
+            format!("{}:{first_row}", f.display())
+        };
+        let why = if file == "f.csv" {
+            "the csv header has no `label` column, so every row is unlabelled (1 row)"
+        } else {
+            "label 0: every row is unlabelled (1 row)"
+        };
+        topograsp()
+            .args(["train", "--learner", "knn", "-o"])
+            .arg(d.join("x.model"))
+            .arg("--features")
+            .arg(&f)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(format!(
+                "{place}: {why}; the file holds unlabelled rows"
+            )))
+            .stderr(predicate::str::contains(
+                "which only `topograsp predict` takes",
+            ));
+    }
+    assert_eq!(answers[0], answers[1]);
+    assert_eq!(answers[0], answers[2]);
+    // The same row with a label is predicted the same.
+    let labelled = d.join("labelled.svm");
+    let text = std::fs::read_to_string(d.join("f.svm")).unwrap();
+    std::fs::write(&labelled, text.replacen('0', "+1", 1)).unwrap();
+    std::fs::copy(d.join("f.svm.meta.json"), d.join("labelled.svm.meta.json")).unwrap();
+    let meta = std::fs::read_to_string(d.join("labelled.svm.meta.json")).unwrap();
+    std::fs::write(
+        d.join("labelled.svm.meta.json"),
+        meta.replace("\"labels\":[0]", "\"labels\":[1]"),
+    )
+    .unwrap();
+    assert_eq!(predict(&labelled, &[]), answers[0]);
+    // The sidecar keeps where the row came from.
+    let rows = topograsp_features::files::read_feature_rows(&d.join("f.svm")).unwrap();
+    assert_eq!(rows.sources, vec![format!("{} window 0,0", g.display())]);
+    assert_eq!(rows.feature_names[0], "bcf_r0");
+}

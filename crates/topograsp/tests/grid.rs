@@ -562,3 +562,102 @@ fn grids_reads_a_synth_manifest_with_each_scenes_camera_and_chunk() {
     }
     assert!(ds.sources[4].ends_with("negative/scene_00001.pcd"));
 }
+
+/// An ascii PCD of `points` whose header says `POINTS declared`.
+fn ascii_pcd(path: &Path, declared: usize, points: &[&str]) {
+    let mut s = String::from(
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n",
+    );
+    s += &format!(
+        "WIDTH {declared}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {declared}\nDATA ascii\n"
+    );
+    for p in points {
+        s += p;
+        s.push('\n');
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn grids_reports_reader_warnings_and_dropped_points_per_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pos, neg) = (dir.path().join("pos"), dir.path().join("neg"));
+    std::fs::create_dir_all(&pos).unwrap();
+    std::fs::create_dir_all(&neg).unwrap();
+    // a.pcd: 3 data lines for POINTS 2 (as two haf_grasping files); b.pcd: one NaN point and
+    // one infinite one; c.pcd: clean; d.pcd: not a PCD file.
+    let a = pos.join("a.pcd");
+    ascii_pcd(&a, 2, &["0.1 0.1 0.2", "0 0 0.1", "0.05 0.05 0.3"]);
+    let b = pos.join("b.pcd");
+    ascii_pcd(&b, 3, &["nan nan nan", "0.1 0.1 0.2", "0.2 inf 0.1"]);
+    ascii_pcd(&neg.join("c.pcd"), 1, &["0.1 0.1 0.2"]);
+    let d = neg.join("d.pcd");
+    std::fs::write(&d, "not a pcd file\n").unwrap();
+    let out = dir.path().join("ds");
+    let run = |neg_dir: &Path| {
+        topograsp()
+            .args(["grids", "--positive", pos.to_str().unwrap()])
+            .args(["--negative", neg_dir.to_str().unwrap()])
+            .args([
+                "-o",
+                out.to_str().unwrap(),
+                "--size",
+                "4",
+                "--resolution",
+                "0.25",
+            ])
+            .output()
+            .unwrap()
+    };
+    let o = run(&neg);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(
+        lines[0],
+        format!(
+            "warning: {}: line 14: data after the 2 points of POINTS ignored",
+            a.display()
+        ),
+        "{stderr}"
+    );
+    assert_eq!(
+        lines[1],
+        format!(
+            "note: {}: 2 points with NaN or infinite coordinates were dropped",
+            b.display()
+        )
+    );
+    assert!(
+        lines[2].starts_with(&format!("skipped {}: ", d.display())),
+        "{stderr}"
+    );
+    assert_eq!(
+        lines[3],
+        "of 4 clouds: 1 with reader warnings (1 warning), 1 with NaN or infinite points \
+         dropped (2 points), 1 skipped"
+    );
+    assert_eq!(lines.len(), 4, "{stderr}");
+    // stdout keeps the one result line.
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(
+        stdout.contains("3 grids of 4x4 (3 clouds), 2 positive, 1 negative, 3 groups; 1 skipped"),
+        "{stdout}"
+    );
+    // The warned-about clouds are in the dataset, with what the reader kept.
+    let ds = topograsp_grid::dataset::GridDataset::read(&out).unwrap();
+    assert!(ds.sources[0].ends_with("a.pcd") && ds.sources[1].ends_with("b.pcd"));
+    // A clean batch says so in its summary and exits 0.
+    std::fs::remove_file(&d).unwrap();
+    std::fs::remove_file(&a).unwrap();
+    std::fs::remove_file(&b).unwrap();
+    ascii_pcd(&pos.join("e.pcd"), 1, &["0 0 0.1"]);
+    let o = run(&neg);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        String::from_utf8(o.stderr).unwrap(),
+        "of 2 clouds: 0 with reader warnings (0 warnings), 0 with NaN or infinite points \
+         dropped (0 points), 0 skipped\n"
+    );
+}

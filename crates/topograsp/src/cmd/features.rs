@@ -61,7 +61,10 @@ pub struct ExtractArgs {
     /// sidecar OUT.meta.json.
     #[arg(long, value_name = "DATASET")]
     pub grids: Option<PathBuf>,
-    /// One height grid (.csv: one line per row of comma-separated heights, or a 2-D .npy).
+    /// One height grid, as `topograsp grid` writes it: .csv (one line per row of comma-separated
+    /// heights), .json ({"rows", "cols", "resolution_m", "cells"}) or a 2-D .npy; the format
+    /// comes from the extension, else from the content. The rows are unlabelled (label 0);
+    /// `topograsp predict` takes them.
     #[arg(long, value_name = "GRID")]
     pub grid: Option<PathBuf>,
     /// With --grid: the top-left cell ROW,COL of the 14 x 14 window (default: the centred window).
@@ -79,7 +82,8 @@ pub struct ExtractArgs {
     /// Default: from the extension of -o (.csv, .npy), else svmlight.
     #[arg(long, value_name = "FORMAT", value_parser = ["svmlight", "libsvm", "csv", "npy"])]
     pub format: Option<String>,
-    /// Output file (default: stdout; with --grids a file also gets the sidecar OUT.meta.json).
+    /// Output file (default: stdout). A file also gets the sidecar OUT.meta.json (attribute
+    /// names, labels, groups, sources; with --grid every label is 0 = unlabelled).
     #[arg(short = 'o', long = "output", value_name = "OUT")]
     pub output: Option<PathBuf>,
 }
@@ -180,8 +184,13 @@ fn extract(a: ExtractArgs) -> Result<ExitCode> {
             grid.cols
         );
     }
-    let data = if a.all_windows {
-        set.extract_all_windows(&grid)?.data
+    let (data, sources) = if a.all_windows {
+        let w = set.extract_all_windows(&grid)?;
+        let sources = (0..w.n_top)
+            .flat_map(|r| (0..w.n_left).map(move |c| (r, c)))
+            .map(|(r, c)| format!("{} window {r},{c}", path.display()))
+            .collect();
+        (w.data, sources)
     } else {
         let (top, left) = match &a.at {
             Some(text) => {
@@ -205,11 +214,22 @@ fn extract(a: ExtractArgs) -> Result<ExitCode> {
         }
         let mut out = vec![0.0; set.len()];
         set.extract_grid_window(&grid, top, left, &mut out)?;
-        out
+        (out, vec![format!("{} window {top},{left}", path.display())])
     };
     match &a.output {
-        Some(out) => files::write_unlabelled(out, set.names(), &data, format)
-            .with_context(|| format!("writing {}", out.display()))?,
+        Some(out) => {
+            files::write_unlabelled_features(out, set.names(), &data, &sources, format)
+                .with_context(|| format!("writing {}", out.display()))?;
+            let n = sources.len();
+            eprintln!(
+                "wrote {n} unlabelled {} (label 0) x {} features ({}) to {} (+ {})",
+                if n == 1 { "row" } else { "rows" },
+                set.len(),
+                set.spec(),
+                out.display(),
+                files::meta_path(out).display()
+            );
+        }
         None => {
             let stdout = std::io::stdout();
             let mut w = std::io::BufWriter::new(stdout.lock());
@@ -220,12 +240,16 @@ fn extract(a: ExtractArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Reads a grid from `.csv` (one line per row) or a 2-D `.npy` (float32 or float64).
+/// Reads a grid from `.csv` (one line per row), `.json` (as `topograsp grid --format json`
+/// writes it) or a 2-D `.npy` (float32 or float64): by the extension, else by the content (the
+/// `.npy` magic, a JSON object, else csv). Every cell must hold a finite height.
 fn read_grid(path: &Path) -> Result<HeightGrid> {
-    let is_npy = path
+    let ext = path
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("npy"));
-    if is_npy {
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let bytes = std::fs::read(path).with_context(|| format!("reading grid {}", path.display()))?;
+    if ext == "npy" || (ext != "csv" && ext != "json" && bytes.starts_with(b"\x93NUMPY")) {
         let (shape, cells): (Vec<usize>, Vec<f32>) = match topograsp_io::npy::read::<f32>(path) {
             Ok(a) => (a.shape, a.data),
             Err(_) => {
@@ -240,15 +264,29 @@ fn read_grid(path: &Path) -> Result<HeightGrid> {
                 path.display()
             );
         }
-        return Ok(HeightGrid {
+        let grid = HeightGrid {
             rows: shape[0],
             cols: shape[1],
             resolution_m: 0.01,
             cells,
-        });
+        };
+        return check_finite(grid, path, "");
     }
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading grid {}", path.display()))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: byte offset {}: not UTF-8 text (expected a grid .csv, .json or .npy)",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })?;
+    if ext == "json" || (ext != "csv" && text.trim_start().starts_with('{')) {
+        let grid = crate::cmd::grid::parse_grid_json(&text, &path.display().to_string(), 0.01)?;
+        return check_finite(
+            grid,
+            path,
+            " (null: an empty cell of a `topograsp grid --fill nan` grid)",
+        );
+    }
     let mut cells = Vec::new();
     let mut cols = 0usize;
     let mut rows = 0usize;
@@ -300,6 +338,22 @@ fn read_grid(path: &Path) -> Result<HeightGrid> {
         resolution_m: 0.01,
         cells,
     })
+}
+
+/// `grid` when every cell is finite, else an error naming the first other cell; `hint` follows
+/// the cell's value.
+fn check_finite(grid: HeightGrid, path: &Path, hint: &str) -> Result<HeightGrid> {
+    if let Some(k) = grid.cells.iter().position(|v| !v.is_finite()) {
+        bail!(
+            "{}: cell row {}, column {} is {}{hint}; features need a finite height in every \
+             cell (make the grid with --fill zero, min or a height)",
+            path.display(),
+            k / grid.cols.max(1),
+            k % grid.cols.max(1),
+            grid.cells[k]
+        );
+    }
+    Ok(grid)
 }
 
 fn generate(a: GenerateArgs) -> Result<ExitCode> {

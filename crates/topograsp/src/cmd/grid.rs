@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use topograsp_cloud::frames::{table_from_camera, GraspFrame};
 use topograsp_cloud::{read_cloud, Cloud, RigidTransform};
-use topograsp_grid::dataset::{build_dataset, GridDataset, SceneItem};
+use topograsp_grid::dataset::{build_dataset_with, GridDataset, SceneItem};
 use topograsp_grid::picture::{height_map, PictureOptions};
 use topograsp_grid::{build_grid_transformed, Fill, GridConfig, HeightGrid};
 
@@ -135,7 +135,9 @@ pub enum Augment {
 /// negative folder, or from a `topograsp synth` split folder. Each cloud is moved to the table
 /// frame (--camera, or each scene's own pose with --dataset) and binned in a grid centred on the
 /// table origin. Clouds are read in parallel; a file that cannot be read is reported and skipped
-/// (exit status 1).
+/// (exit status 1). Reader warnings (e.g. data after the POINTS points) and points dropped for
+/// NaN or infinite coordinates are reported per file on stderr, with a summary count at the
+/// end; stdout gets the one-line result.
 #[derive(Debug, clap::Args)]
 pub struct GridsArgs {
     /// Folder of clouds where the grasp succeeds (label +1).
@@ -390,11 +392,36 @@ pub fn grids(a: GridsArgs) -> Result<ExitCode> {
     let flips = a.augment == Augment::Flips;
     let pb = progress(items.len() as u64, "grids");
     let started = std::time::Instant::now();
-    let (ds, skipped) = build_dataset(&items, &cfg, flips, &|| pb.inc(1));
+    // What each reader accepted but found odd, collected from the parallel reads and reported
+    // in input order once the bar is gone.
+    let notes: std::sync::Mutex<Vec<ReadNotes>> = std::sync::Mutex::new(Vec::new());
+    let (ds, skipped) = build_dataset_with(&items, &cfg, flips, &|| pb.inc(1), |path| {
+        let loaded = read_cloud(path).map_err(|e| e.to_string())?;
+        if !loaded.warnings.is_empty() || loaded.dropped_non_finite > 0 {
+            notes
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .push(ReadNotes {
+                    path: path.to_path_buf(),
+                    warnings: loaded.warnings,
+                    dropped_non_finite: loaded.dropped_non_finite,
+                });
+        }
+        Ok(loaded.cloud)
+    });
     pb.finish_and_clear();
-    for s in &skipped {
-        eprintln!("skipped {}: {}", s.path.display(), s.error);
-    }
+    let mut notes = notes
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let order: std::collections::HashMap<&Path, usize> = items
+        .iter()
+        .enumerate()
+        .rev()
+        .map(|(k, it)| (it.path.as_path(), k))
+        .collect();
+    notes.sort_by_key(|n| order.get(n.path.as_path()).copied().unwrap_or(usize::MAX));
+    report_batch(&notes, &skipped);
+    eprintln!("{}", batch_summary(&notes, skipped.len(), items.len()));
     ds.write_with_fill(&a.output, Some(cfg.fill))
         .with_context(|| format!("writing the grid dataset {}", a.output.display()))?;
     let meta = ds.meta(Some(cfg.fill));
@@ -417,6 +444,58 @@ pub fn grids(a: GridsArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// What a batch's reader accepted but found odd in one cloud.
+struct ReadNotes {
+    path: PathBuf,
+    warnings: Vec<String>,
+    dropped_non_finite: usize,
+}
+
+/// Prints each cloud's reader warnings and NaN-drop count, then each skipped file, to stderr.
+fn report_batch(notes: &[ReadNotes], skipped: &[topograsp_grid::dataset::Skipped]) {
+    for n in notes {
+        for w in &n.warnings {
+            // A reader's warning names its file already.
+            eprintln!("warning: {w}");
+        }
+        if n.dropped_non_finite > 0 {
+            eprintln!(
+                "note: {}: {} points with NaN or infinite coordinates were dropped",
+                n.path.display(),
+                n.dropped_non_finite
+            );
+        }
+    }
+    for s in skipped {
+        eprintln!("skipped {}: {}", s.path.display(), s.error);
+    }
+}
+
+/// The closing stderr line of a batch: how many clouds had reader warnings, had points dropped
+/// for NaN or infinite coordinates, or were skipped.
+fn batch_summary(notes: &[ReadNotes], n_skipped: usize, n_items: usize) -> String {
+    let warned: Vec<&ReadNotes> = notes.iter().filter(|n| !n.warnings.is_empty()).collect();
+    let n_warnings: usize = warned.iter().map(|n| n.warnings.len()).sum();
+    let dropped: Vec<&ReadNotes> = notes.iter().filter(|n| n.dropped_non_finite > 0).collect();
+    let n_dropped: usize = dropped.iter().map(|n| n.dropped_non_finite).sum();
+    let plural = |k: usize, one: &str, many: &str| {
+        if k == 1 {
+            format!("{k} {one}")
+        } else {
+            format!("{k} {many}")
+        }
+    };
+    format!(
+        "of {}: {} with reader warnings ({}), {} with NaN or infinite points dropped ({}), {} skipped",
+        plural(n_items, "cloud", "clouds"),
+        warned.len(),
+        plural(n_warnings, "warning", "warnings"),
+        dropped.len(),
+        plural(n_dropped, "point", "points"),
+        n_skipped
+    )
 }
 
 /// Reads a grid written by `topograsp grid` (.csv, .json or .npy).
@@ -472,38 +551,7 @@ fn read_grid_file(path: &Path, resolution_m: f64) -> Result<HeightGrid> {
         "json" => {
             let text =
                 std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
-            let v: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("{name}: not JSON"))?;
-            let rows_v = v["cells"]
-                .as_array()
-                .with_context(|| format!("{name}: expected a \"cells\" array of rows"))?;
-            let mut cells = Vec::new();
-            let mut cols = 0;
-            for (i, r) in rows_v.iter().enumerate() {
-                let r = r
-                    .as_array()
-                    .with_context(|| format!("{name}: cells[{i}] is not an array"))?;
-                if i == 0 {
-                    cols = r.len();
-                } else if r.len() != cols {
-                    bail!("{name}: cells[{i}] has {} values, expected {cols}", r.len());
-                }
-                for (j, c) in r.iter().enumerate() {
-                    cells.push(match c {
-                        serde_json::Value::Null => f32::NAN,
-                        c => c.as_f64().with_context(|| {
-                            format!("{name}: cells[{i}][{j}] is not a number")
-                        })? as f32,
-                    });
-                }
-            }
-            let res = v["resolution_m"].as_f64().unwrap_or(resolution_m);
-            Ok(HeightGrid {
-                rows: rows_v.len(),
-                cols,
-                resolution_m: res,
-                cells,
-            })
+            parse_grid_json(&text, &name.to_string(), resolution_m)
         }
         "npy" => {
             let arr = topograsp_io::npy::read::<f32>(path)?;
@@ -524,6 +572,83 @@ fn read_grid_file(path: &Path, resolution_m: f64) -> Result<HeightGrid> {
             "{name}: unknown extension {other:?} (expected a grid .csv/.json/.npy or a cloud .pcd/.ply)"
         ),
     }
+}
+
+/// Parses a grid as `topograsp grid --format json` writes it: an object with `cells`, an
+/// array of rows of heights in metres (`null` = NaN), and optionally `rows`, `cols` (checked
+/// against `cells`) and `resolution_m` (else `default_resolution_m`). Errors name `name` and
+/// the field.
+pub(crate) fn parse_grid_json(
+    text: &str,
+    name: &str,
+    default_resolution_m: f64,
+) -> Result<HeightGrid> {
+    use serde_json::Value;
+    const EXPECTED: &str =
+        "expected {\"rows\", \"cols\", \"resolution_m\", \"cells\": [[row 0], ...]} \
+                            as `topograsp grid --format json` writes it";
+    let v: Value = serde_json::from_str(text)
+        .with_context(|| format!("{name}: not a JSON grid ({EXPECTED})"))?;
+    let Some(obj) = v.as_object() else {
+        bail!("{name}: the JSON is not an object ({EXPECTED})");
+    };
+    let Some(cells_v) = obj.get("cells") else {
+        bail!("{name}: no \"cells\" field ({EXPECTED})");
+    };
+    let Some(rows_v) = cells_v.as_array() else {
+        bail!("{name}: \"cells\" is not an array of rows ({EXPECTED})");
+    };
+    if rows_v.is_empty() {
+        bail!("{name}: \"cells\" holds no row (expected at least one row of heights)");
+    }
+    let mut cells = Vec::new();
+    let mut cols = 0;
+    for (i, r) in rows_v.iter().enumerate() {
+        let Some(r) = r.as_array() else {
+            bail!("{name}: cells[{i}] is not an array (expected a row of heights)");
+        };
+        if i == 0 {
+            cols = r.len();
+            if cols == 0 {
+                bail!("{name}: cells[0] is empty (expected a row of heights)");
+            }
+        } else if r.len() != cols {
+            bail!(
+                "{name}: cells[{i}] has {} values, expected {cols} like cells[0]",
+                r.len()
+            );
+        }
+        for (j, c) in r.iter().enumerate() {
+            cells.push(match c {
+                Value::Null => f32::NAN,
+                c => c.as_f64().with_context(|| {
+                    format!("{name}: cells[{i}][{j}] is {c}, not a number (expected a height in metres or null)")
+                })? as f32,
+            });
+        }
+    }
+    for (key, actual) in [("rows", rows_v.len()), ("cols", cols)] {
+        if let Some(x) = obj.get(key) {
+            if x.as_u64() != Some(actual as u64) {
+                bail!(
+                    "{name}: \"{key}\" is {x} but \"cells\" holds {actual} (expected them equal)"
+                );
+            }
+        }
+    }
+    let resolution_m = match obj.get("resolution_m") {
+        None => default_resolution_m,
+        Some(x) => match x.as_f64() {
+            Some(r) if r.is_finite() && r > 0.0 => r,
+            _ => bail!("{name}: \"resolution_m\" is {x} (expected metres > 0)"),
+        },
+    };
+    Ok(HeightGrid {
+        rows: rows_v.len(),
+        cols,
+        resolution_m,
+        cells,
+    })
 }
 
 /// The top view of a whole cloud: a grid around the middle of its x-y bounds.
