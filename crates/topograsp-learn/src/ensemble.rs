@@ -238,6 +238,12 @@ impl VoteModel {
         &self.members
     }
 
+    /// Checks the members (for models read from files): at least one, none an ensemble,
+    /// each taking the vote's features and passing its own check.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        check_members("vote", "member", &self.members, self.n_features)
+    }
+
     fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;
         let n = x.n_rows();
@@ -436,13 +442,19 @@ pub struct StackModel {
 impl StackModel {
     /// Checks the base and final models (for models read from files).
     pub fn check(&self) -> std::result::Result<(), String> {
-        for m in &self.base {
-            m.check()?;
+        check_members("stack", "base learner", &self.base, self.n_features)?;
+        if is_ensemble(&self.final_model) {
+            return Err(format!(
+                "the final model is a {} model (it cannot be vote or stack)",
+                self.final_model.learner()
+            ));
         }
         if self.final_model.n_features() != self.base.len() {
             return Err("the final model does not take one value per base learner".into());
         }
-        self.final_model.check()
+        self.final_model
+            .check()
+            .map_err(|e| format!("final model ({}): {e}", self.final_model.learner()))
     }
 
     /// The base learners' decision values: one column per base learner.
@@ -482,4 +494,39 @@ impl Model for StackModel {
         self.final_model
             .predict_proba(MatRef::new(&meta, self.base.len())?)
     }
+}
+
+fn is_ensemble(m: &AnyModel) -> bool {
+    matches!(m, AnyModel::Vote(_) | AnyModel::Stack(_))
+}
+
+/// The members of an ensemble read from a file: at least one, none itself an ensemble (as
+/// `fit` guarantees), every one on `n_features` features and structurally sound.
+fn check_members(
+    ensemble: &str,
+    role: &str,
+    members: &[AnyModel],
+    n_features: usize,
+) -> std::result::Result<(), String> {
+    if members.is_empty() {
+        return Err(format!("it has no {role}s (expected at least one)"));
+    }
+    for (i, m) in members.iter().enumerate() {
+        if is_ensemble(m) {
+            return Err(format!(
+                "{role} {i} is a {} model (members of {ensemble} cannot be vote or stack)",
+                m.learner()
+            ));
+        }
+        if m.n_features() != n_features {
+            return Err(format!(
+                "{role} {i} ({}) takes {} features but the {ensemble} takes {n_features}",
+                m.learner(),
+                m.n_features()
+            ));
+        }
+        m.check()
+            .map_err(|e| format!("{role} {i} ({}): {e}", m.learner()))?;
+    }
+    Ok(())
 }

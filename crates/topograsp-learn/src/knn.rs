@@ -304,6 +304,20 @@ impl KnnModel {
         if self.k == 0 || self.k > n {
             return Err(format!("k = {} for {n} training rows", self.k));
         }
+        if let Some(i) = self.y.iter().position(|&l| l != 1 && l != -1) {
+            return Err(format!(
+                "label of training row {i} is {} (expected +1 or -1)",
+                self.y[i]
+            ));
+        }
+        if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "feature {} of training row {} is {} (every value must be finite)",
+                i % self.n_features,
+                i / self.n_features,
+                self.x[i]
+            ));
+        }
         if let Some(kd) = &self.kd {
             let nodes = kd.nodes.len();
             if kd.perm.len() != n

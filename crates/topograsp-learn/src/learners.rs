@@ -111,16 +111,12 @@ macro_rules! registry {
             }
 
             /// Checks the structure of a model read from a file (children in range, shapes
-            /// consistent), so that a crafted file cannot make prediction panic. Learners
-            /// without such a check pass.
+            /// consistent, numbers finite, parameters in range), so that a crafted file
+            /// cannot make prediction panic or answer silently wrong; the message says what
+            /// is wrong. Every learner's fitted model has a `check` method.
             pub fn check(&self) -> std::result::Result<(), String> {
                 match self {
-                    AnyModel::Knn(m) => m.check(),
-                    AnyModel::Tree(m) => m.check(),
-                    AnyModel::Forest(m) => m.check(),
-                    AnyModel::Vote(m) => m.members().iter().try_for_each(|m| m.check()),
-                    AnyModel::Stack(m) => m.check(),
-                    _ => Ok(()),
+                    $( AnyModel::$variant(m) => m.check(), )*
                 }
             }
 

@@ -13,6 +13,7 @@
 //! assert_eq!(m.n_cols, 2);
 //! ```
 
+mod check;
 pub mod dataset;
 pub mod ensemble;
 pub mod error;

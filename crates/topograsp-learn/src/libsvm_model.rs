@@ -12,6 +12,12 @@
 //! `label -1 1` is read with coefficients and `rho` negated (and `probB`, since libsvm's
 //! sigmoid gives the probability of the first label). Files are written with `label 1 -1`.
 //!
+//! Reading checks the file as it goes and names the line of what is wrong: unknown or repeated
+//! header keys, numbers that are not finite (a `gamma` that is not > 0), `nr_sv` counts that do
+//! not add up to `total_sv` or disagree with the signs of the coefficients (the first label's
+//! support vectors have coefficients > 0), a `probA` without `probB`, fewer or more support
+//! vectors than `total_sv`, feature indices not increasing or above [`MAX_FEATURES`].
+//!
 //! A linear-kernel model is read by summing its support vectors into one weight vector; it is
 //! written as one support vector (the weights) with coefficient 1, which libsvm evaluates to
 //! the same `w . x - rho`.
@@ -44,6 +50,13 @@ pub enum LibsvmModel {
     Rbf(SvmRbfModel),
 }
 
+/// The most features a libsvm model may use (feature indices above this are refused before
+/// any memory is reserved for them).
+pub const MAX_FEATURES: usize = 1 << 24;
+
+/// The most support-vector values (support vectors x features) an RBF model may hold.
+pub const MAX_SV_VALUES: usize = 1 << 28;
+
 fn err(path: &str, reason: String) -> LearnError {
     LearnError::File {
         path: PathBuf::from(path),
@@ -71,6 +84,7 @@ pub fn parse_libsvm_model(
     let (mut kernel, mut gamma, mut nr_class, mut total_sv) = (None, None, None, None);
     let (mut rho, mut label, mut prob_a, mut prob_b, mut nr_sv) = (None, None, None, None, None);
     let mut saw_sv = false;
+    let mut seen: Vec<(&str, usize)> = Vec::new();
     let num = |line: usize, key: &str, v: &str| -> Result<f64> {
         v.parse::<f64>()
             .ok()
@@ -99,6 +113,13 @@ pub fn parse_libsvm_model(
         let mut it = raw.split_whitespace();
         let Some(key) = it.next() else { continue };
         let vals: Vec<&str> = it.collect();
+        if let Some(&(_, first)) = seen.iter().find(|(k, _)| *k == key) {
+            return Err(err(
+                name,
+                format!("line {line}: {key} is given a second time (first on line {first})"),
+            ));
+        }
+        seen.push((key, line));
         let one = |vals: &[&str]| -> Result<String> {
             match vals {
                 [v] => Ok(v.to_string()),
@@ -128,10 +149,19 @@ pub fn parse_libsvm_model(
                 }
                 kernel = Some(v);
             }
-            "gamma" => gamma = Some(num(line, key, &one(&vals)?)?),
+            "gamma" => {
+                let g = num(line, key, &one(&vals)?)?;
+                if g <= 0.0 {
+                    return Err(err(
+                        name,
+                        format!("line {line}: gamma {g} is not valid (expected a number > 0)"),
+                    ));
+                }
+                gamma = Some(g);
+            }
             "degree" | "coef0" => {}
             "nr_class" => nr_class = Some(ints(line, key, &vals)?),
-            "total_sv" => total_sv = Some(ints(line, key, &vals)?),
+            "total_sv" => total_sv = Some((line, ints(line, key, &vals)?)),
             "rho" => {
                 let v: Vec<f64> = vals
                     .iter()
@@ -140,8 +170,8 @@ pub fn parse_libsvm_model(
                 rho = Some((line, v));
             }
             "label" => label = Some((line, ints(line, key, &vals)?)),
-            "probA" => prob_a = Some(num(line, key, &one(&vals)?)?),
-            "probB" => prob_b = Some(num(line, key, &one(&vals)?)?),
+            "probA" => prob_a = Some((line, num(line, key, &one(&vals)?)?)),
+            "probB" => prob_b = Some((line, num(line, key, &one(&vals)?)?)),
             "nr_sv" => nr_sv = Some((line, ints(line, key, &vals)?)),
             "SV" => {
                 saw_sv = true;
@@ -166,9 +196,15 @@ pub fn parse_libsvm_model(
             format!("nr_class is {nr_class:?}; only two-class models are supported (expected nr_class 2)"),
         ));
     }
-    let total = match total_sv.as_deref() {
-        Some(&[t]) if t >= 0 => t as usize,
-        _ => return Err(missing("valid total_sv")),
+    let total = match total_sv {
+        None => return Err(missing("total_sv")),
+        Some((_, t)) if t.len() == 1 && t[0] >= 0 => t[0] as usize,
+        Some((l, t)) => {
+            return Err(err(
+                name,
+                format!("line {l}: total_sv {t:?} is not valid (expected one whole number >= 0)"),
+            ))
+        }
     };
     let (rho_line, rho) = rho.ok_or_else(|| missing("rho"))?;
     let rho = match rho[..] {
@@ -199,10 +235,20 @@ pub fn parse_libsvm_model(
             ));
         }
     }
+    if let Some(d) = n_features {
+        if d == 0 || d > MAX_FEATURES {
+            return Err(err(
+                name,
+                format!("the data has {d} features (expected 1..={MAX_FEATURES})"),
+            ));
+        }
+    }
+    // Rows of the first label come first and have coefficients y alpha > 0 (libsvm's order).
+    let first_label_rows = nr_sv.as_ref().map(|(l, n)| (*l, n[0] as usize));
     let sign = if first_positive { 1.0 } else { -1.0 };
-    // Support vectors.
-    let mut coef = Vec::with_capacity(total);
-    let mut sparse: Vec<Vec<(usize, f64)>> = Vec::with_capacity(total);
+    // Support vectors (capacity bounded: total_sv is not trusted before the rows are read).
+    let mut coef = Vec::with_capacity(total.min(1 << 16));
+    let mut sparse: Vec<Vec<(usize, f64)>> = Vec::with_capacity(total.min(1 << 16));
     let mut max_index = 0usize;
     for (k, raw) in lines {
         let line = k + 1;
@@ -214,7 +260,26 @@ pub fn parse_libsvm_model(
                 format!("line {line}: more support vectors than total_sv {total}"),
             ));
         }
-        coef.push(sign * num(line, "coefficient", c)?);
+        let raw_coef = num(line, "coefficient", c)?;
+        if let Some((nr_line, n_first)) = first_label_rows {
+            let first = coef.len() < n_first;
+            if raw_coef == 0.0 || (raw_coef > 0.0) != first {
+                let (which, want) = if first {
+                    ("first", "> 0")
+                } else {
+                    ("second", "< 0")
+                };
+                return Err(err(
+                    name,
+                    format!(
+                        "line {line}: coefficient {raw_coef} of support vector {} is not {want} \
+                         (nr_sv on line {nr_line} puts it under the {which} label)",
+                        coef.len() + 1
+                    ),
+                ));
+            }
+        }
+        coef.push(sign * raw_coef);
         let mut row = Vec::new();
         let mut last = 0usize;
         for tok in it {
@@ -228,6 +293,12 @@ pub fn parse_libsvm_model(
             let i: usize = i.parse().map_err(|_| bad())?;
             if i == 0 || i <= last {
                 return Err(bad());
+            }
+            if i > MAX_FEATURES {
+                return Err(err(
+                    name,
+                    format!("line {line}: feature index {i} is above the limit of {MAX_FEATURES} features"),
+                ));
             }
             last = i;
             let v = num(line, "feature value", v)?;
@@ -256,8 +327,20 @@ pub fn parse_libsvm_model(
         None => max_index.max(1),
     };
     let prob_ab = match (prob_a, prob_b) {
-        (Some(a), Some(b)) => Some((a, sign * b)),
-        _ => None,
+        (Some((_, a)), Some((_, b))) => Some((a, sign * b)),
+        (None, None) => None,
+        (Some((l, _)), None) => {
+            return Err(err(
+                name,
+                format!("line {l}: probA without a probB line (the sigmoid needs both)"),
+            ))
+        }
+        (None, Some((l, _))) => {
+            return Err(err(
+                name,
+                format!("line {l}: probB without a probA line (the sigmoid needs both)"),
+            ))
+        }
     };
     if kernel == "linear" {
         let mut w = vec![0.0; d];
@@ -266,15 +349,26 @@ pub fn parse_libsvm_model(
                 w[i] += c * v;
             }
         }
-        Ok(LibsvmModel::Linear(SvmLinearModel {
+        let m = SvmLinearModel {
             w,
             intercept: -sign * rho,
             prob_ab,
             passes: 0,
             converged: true,
-        }))
+        };
+        m.check()
+            .map_err(|e| err(name, format!("the linear model is inconsistent: {e}")))?;
+        Ok(LibsvmModel::Linear(m))
     } else {
         let gamma = gamma.ok_or_else(|| missing("gamma (needed by kernel_type rbf)"))?;
+        if total.checked_mul(d).is_none_or(|v| v > MAX_SV_VALUES) {
+            return Err(err(
+                name,
+                format!(
+                    "{total} support vectors of {d} features are more than {MAX_SV_VALUES} values"
+                ),
+            ));
+        }
         let mut sv = vec![0.0; total * d];
         for (k, row) in sparse.iter().enumerate() {
             for &(i, v) in row {
@@ -282,7 +376,7 @@ pub fn parse_libsvm_model(
             }
         }
         let sv_norms = row_norms(&sv, d);
-        Ok(LibsvmModel::Rbf(SvmRbfModel {
+        let m = SvmRbfModel {
             n_features: d,
             gamma,
             rho: sign * rho,
@@ -293,7 +387,10 @@ pub fn parse_libsvm_model(
             prob_ab,
             iterations: 0,
             converged: true,
-        }))
+        };
+        m.check()
+            .map_err(|e| err(name, format!("the rbf model is inconsistent: {e}")))?;
+        Ok(LibsvmModel::Rbf(m))
     }
 }
 
@@ -457,6 +554,79 @@ mod tests {
         assert_eq!(
             e3,
             "m.model: a support vector uses feature 2 but the data has 1 features"
+        );
+    }
+
+    #[test]
+    fn inconsistent_headers_and_rows_name_the_line() {
+        let e = |t: &str| {
+            parse_libsvm_model(t, "m.model", None)
+                .unwrap_err()
+                .to_string()
+        };
+        let text = rbf_text("1 -1");
+        assert_eq!(
+            e(&text.replace("gamma 0.5", "gamma 0")),
+            "m.model: line 3: gamma 0 is not valid (expected a number > 0)"
+        );
+        assert_eq!(
+            e(&text.replace("gamma 0.5", "gamma -0.5")),
+            "m.model: line 3: gamma -0.5 is not valid (expected a number > 0)"
+        );
+        assert_eq!(
+            e(&text.replace("rho 0.25\n", "rho 0.25\nrho 1\n")),
+            "m.model: line 7: rho is given a second time (first on line 6)"
+        );
+        assert_eq!(
+            e(&text.replace("probB 0.5\n", "")),
+            "m.model: line 8: probA without a probB line (the sigmoid needs both)"
+        );
+        assert_eq!(
+            e(&text.replace("probA -2\n", "")),
+            "m.model: line 8: probB without a probA line (the sigmoid needs both)"
+        );
+        assert_eq!(
+            e(&text.replace("total_sv 2", "total_sv -2")),
+            "m.model: line 5: total_sv [-2] is not valid (expected one whole number >= 0)"
+        );
+        // nr_sv 1 1 puts row 1 under the first label (coefficient > 0), row 2 under the second.
+        assert_eq!(
+            e(&text.replace("-1 2:-1", "1 2:-1")),
+            "m.model: line 13: coefficient 1 of support vector 2 is not < 0 (nr_sv on line 10 \
+             puts it under the second label)"
+        );
+        assert_eq!(
+            e(&text.replace("1 1:1 2:0.5", "-1 1:1 2:0.5")),
+            "m.model: line 12: coefficient -1 of support vector 1 is not > 0 (nr_sv on line 10 \
+             puts it under the first label)"
+        );
+        assert_eq!(
+            e(&text.replace("2:0.5", "99999999:0.5")),
+            "m.model: line 12: feature index 99999999 is above the limit of 16777216 features"
+        );
+        let e0 = parse_libsvm_model(&text, "m.model", Some(0))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e0,
+            "m.model: the data has 0 features (expected 1..=16777216)"
+        );
+        // A huge total_sv is not trusted for memory: the rows that are there are counted.
+        let huge = text
+            .replace("total_sv 2", "total_sv 1000000000000")
+            .replace("nr_sv 1 1\n", "");
+        assert_eq!(
+            e(&huge),
+            "m.model: the file ends after 2 of total_sv 1000000000000 support vectors (truncated?)"
+        );
+        let mut wide = text
+            .replace("total_sv 2", "total_sv 17")
+            .replace("nr_sv 1 1\n", "");
+        wide.truncate(wide.find("SV\n").unwrap() + 3);
+        wide.push_str(&"1 16777216:1\n".repeat(17));
+        assert_eq!(
+            e(&wide),
+            "m.model: 17 support vectors of 16777216 features are more than 268435456 values"
         );
     }
 

@@ -25,6 +25,7 @@
 //! assert!(p[0] < 0.5 && p[5] > 0.5);
 //! ```
 
+use crate::check;
 use crate::params::{self, ParamInfo, Params};
 use crate::svm::dot;
 use crate::svm_linear::linear_decision;
@@ -338,6 +339,14 @@ pub struct LogisticModel {
     pub iterations: usize,
     /// Whether the gradient tolerance was reached.
     pub converged: bool,
+}
+
+impl LogisticModel {
+    /// Checks the stored numbers (for models read from files): at least one weight, every
+    /// weight and the intercept finite.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        check::linear(&self.w, self.intercept)
+    }
 }
 
 impl Model for LogisticModel {

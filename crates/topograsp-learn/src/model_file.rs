@@ -13,7 +13,11 @@
 //! The payload is plain data (numbers, strings, enums of the learners' fitted parameters);
 //! loading never runs code from the file. A file of another format version, a truncated file
 //! (shorter than its header says), trailing bytes, or a payload whose checksum does not match
-//! is refused with an error naming the file and what was found. Files are written atomically
+//! is refused with an error naming the file and what was found. So is a file whose checksum
+//! matches but whose content is inconsistent: a learner name that is not the model's, a model
+//! failing its structural check ([`AnyModel::check`]: shapes, indices, finite numbers, kernel
+//! parameters), feature names or a scaler of another feature count than the model's, or
+//! non-finite scaler numbers. Files are written atomically
 //! (a temp file renamed into place), so a crash never leaves half a model.
 //!
 //! ```
@@ -31,7 +35,7 @@
 //! ```
 
 use crate::learners::{AnyModel, LearnerSpec};
-use crate::{Dataset, LearnError, Result, Scaler};
+use crate::{Dataset, LearnError, Model, Result, Scaler};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -156,10 +160,32 @@ impl ModelFile {
                 file.format_version
             )));
         }
-        file.model
-            .check()
-            .map_err(|e| bad(format!("the {} model is inconsistent: {e}", file.learner)))?;
+        file.check().map_err(bad)?;
         Ok(file)
+    }
+
+    /// Checks a decoded file: the learner name matches the model, the model is structurally
+    /// sound ([`AnyModel::check`]), and the feature names and the scaler fit the model's
+    /// feature count with finite numbers.
+    fn check(&self) -> std::result::Result<(), String> {
+        let learner = self.model.learner();
+        if self.learner != learner {
+            return Err(format!(
+                "the file names learner {:?} but holds a {learner} model",
+                self.learner
+            ));
+        }
+        self.model
+            .check()
+            .map_err(|e| format!("the {learner} model is inconsistent: {e}"))?;
+        let d = self.model.n_features();
+        if !self.feature_names.is_empty() && self.feature_names.len() != d {
+            return Err(format!(
+                "the {learner} model takes {d} features but the file names {}",
+                self.feature_names.len()
+            ));
+        }
+        check_scaler(&self.scaler, d).map_err(|e| format!("the scaler is inconsistent: {e}"))
     }
 
     /// Writes the file atomically.
@@ -179,4 +205,39 @@ impl ModelFile {
         })?;
         Self::from_bytes(&bytes, path)
     }
+}
+
+/// The scaler of a model taking `d` features: one entry per feature in each of its lists,
+/// finite numbers, standard deviations >= 0.
+fn check_scaler(scaler: &Scaler, d: usize) -> std::result::Result<(), String> {
+    let lists: Vec<(&str, &[f64])> = match scaler {
+        Scaler::None => return Ok(()),
+        Scaler::MinMax {
+            lower,
+            upper,
+            mins,
+            maxs,
+        } => {
+            if !(lower.is_finite() && upper.is_finite()) {
+                return Err(format!("the target range [{lower}, {upper}] is not finite"));
+            }
+            vec![("min", mins), ("max", maxs)]
+        }
+        Scaler::Standard { means, stds } => {
+            if let Some(i) = stds.iter().position(|&s| s < 0.0) {
+                return Err(format!("std[{i}] is {} (expected >= 0)", stds[i]));
+            }
+            vec![("mean", means), ("std", stds)]
+        }
+    };
+    for (name, values) in lists {
+        if values.len() != d {
+            return Err(format!(
+                "{} {name} values for a model of {d} features (expected one per feature)",
+                values.len()
+            ));
+        }
+        crate::check::all_finite(name, values)?;
+    }
+    Ok(())
 }

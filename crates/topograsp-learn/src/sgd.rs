@@ -35,6 +35,7 @@
 //! assert!(p[0] < 0.5 && p[5] > 0.5);
 //! ```
 
+use crate::check;
 use crate::params::{self, ParamInfo, Params};
 use crate::simd;
 use crate::svm::dot;
@@ -567,6 +568,14 @@ pub struct SgdModel {
     pub loss: SgdLoss,
     /// Epochs run.
     pub epochs: usize,
+}
+
+impl SgdModel {
+    /// Checks the stored numbers (for models read from files): at least one weight, every
+    /// weight and the intercept finite.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        check::linear(&self.w, self.intercept)
+    }
 }
 
 impl Model for SgdModel {

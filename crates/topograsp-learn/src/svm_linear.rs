@@ -45,6 +45,7 @@
 //! assert_eq!(model.predict(data.features()).unwrap(), vec![-1, -1, 1, 1]);
 //! ```
 
+use crate::check;
 use crate::params::{self, ParamInfo, Params};
 use crate::simd;
 use crate::svm::{dot, platt};
@@ -370,6 +371,15 @@ pub struct SvmLinearModel {
     pub passes: usize,
     /// Whether the tolerance was reached before `max_iter`.
     pub converged: bool,
+}
+
+impl SvmLinearModel {
+    /// Checks the stored numbers (for models read from files): at least one weight, every
+    /// weight, the intercept and the Platt sigmoid finite.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        check::linear(&self.w, self.intercept)?;
+        check::platt(self.prob_ab)
+    }
 }
 
 /// `w . x + b` for every row, in parallel for large inputs.

@@ -30,6 +30,7 @@
 //! assert_eq!(model.predict(data.features()).unwrap(), vec![-1, -1, 1, 1]);
 //! ```
 
+use crate::check;
 use crate::params::{self, ParamInfo, Params};
 use crate::svm::{platt, rbf_decision, row_norms, smo};
 use crate::{Dataset, LearnError, MatRef, Model, Result};
@@ -330,6 +331,64 @@ impl SvmRbfModel {
     /// Number of support vectors.
     pub fn n_support(&self) -> usize {
         self.coef.len()
+    }
+
+    /// Checks the stored data (for models read from files): a kernel gamma > 0, one row of
+    /// `n_features` values, one squared norm (matching the row) and at most one training-row
+    /// index per coefficient, every number finite, the Platt sigmoid finite.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let (d, n) = (self.n_features, self.coef.len());
+        if d == 0 {
+            return Err("it has 0 features (expected at least 1)".into());
+        }
+        if !(self.gamma.is_finite() && self.gamma > 0.0) {
+            return Err(format!(
+                "the kernel gamma is {} (expected a finite number > 0)",
+                self.gamma
+            ));
+        }
+        check::finite("rho", self.rho)?;
+        match n.checked_mul(d) {
+            Some(want) if want == self.sv.len() => {}
+            _ => {
+                return Err(format!(
+                    "{} support-vector values for {n} coefficients of {d} features (expected \
+                     {n} x {d})",
+                    self.sv.len()
+                ))
+            }
+        }
+        if self.sv_norms.len() != n {
+            return Err(format!(
+                "{} support-vector norms for {n} coefficients (expected one per support vector)",
+                self.sv_norms.len()
+            ));
+        }
+        if !self.support.is_empty() && self.support.len() != n {
+            return Err(format!(
+                "{} training-row indices for {n} support vectors (expected {n}, or none)",
+                self.support.len()
+            ));
+        }
+        check::all_finite("coefficient coef", &self.coef)?;
+        for (k, row) in self.sv.chunks_exact(d).enumerate() {
+            if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "feature {c} of support vector {k} is {} (every value must be finite)",
+                    row[c]
+                ));
+            }
+            let (stored, actual) = (self.sv_norms[k], crate::svm::dot(row, row));
+            // Written so that a NaN norm is refused too.
+            let close = (stored - actual).abs() <= 1e-9 * (1.0 + actual);
+            if !close {
+                return Err(format!(
+                    "the stored squared norm of support vector {k} is {stored} but its values \
+                     give {actual}"
+                ));
+            }
+        }
+        check::platt(self.prob_ab)
     }
 }
 
