@@ -18,7 +18,13 @@ pub const EXAMPLE: &str = include_str!("example.toml");
 pub const BUILTIN_FEATURE_SETS: &[&str] = &["haf", "shaf", "cf", "dicf", "bcf", "all"];
 
 /// The protocols, as written in the file.
-pub const PROTOCOLS: &[&str] = &["separate", "holdout", "kfold", "grouped-kfold"];
+pub const PROTOCOLS: &[&str] = &[
+    "separate",
+    "holdout",
+    "kfold",
+    "grouped-kfold",
+    "leave-one-chunk-out",
+];
 
 /// The scalings, as written in the file.
 pub const SCALES: &[&str] = &["minmax", "minmax-sym", "standard", "none"];
@@ -219,6 +225,51 @@ pub enum Protocol {
     },
 }
 
+/// How the results are measured: a [`Protocol`], or leave-one-chunk-out.
+///
+/// Leave-one-chunk-out is not a [`Protocol`] variant because `adapters::split` turns those into
+/// folds from labels and groups alone, while this one needs each row's chunk, which only the
+/// engine knows (from the synth manifest or a grid dataset's group ids).
+#[derive(Debug, Clone, PartialEq)]
+pub enum TestProtocol {
+    /// `separate`, `holdout`, `kfold` or `grouped-kfold`.
+    Protocol(Protocol),
+    /// One fold per chunk of the data (the thesis's 5 disjoint chunks): each chunk is the test
+    /// set once and the model trains on the others.
+    LeaveOneChunkOut,
+}
+
+impl TestProtocol {
+    /// The separate test set, for protocol `separate`.
+    pub fn separate_test(&self) -> Option<&Source> {
+        match self {
+            TestProtocol::Protocol(Protocol::Separate { test }) => Some(test),
+            _ => None,
+        }
+    }
+}
+
+impl From<Protocol> for TestProtocol {
+    fn from(p: Protocol) -> Self {
+        TestProtocol::Protocol(p)
+    }
+}
+
+/// Serialised like [`Protocol`]: `{"kind": "leave-one-chunk-out"}`.
+impl serde::Serialize for TestProtocol {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        match self {
+            TestProtocol::Protocol(p) => p.serialize(s),
+            TestProtocol::LeaveOneChunkOut => {
+                let mut st = s.serialize_struct("Protocol", 1)?;
+                st.serialize_field("kind", "leave-one-chunk-out")?;
+                st.end()
+            }
+        }
+    }
+}
+
 /// Feature scaling fitted on the training data of each model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -277,7 +328,7 @@ pub struct Experiment {
     /// The training (or, for cross-validation, the whole) data.
     pub data: Source,
     /// How results are measured.
-    pub protocol: Protocol,
+    pub protocol: TestProtocol,
     /// Grid rows.
     pub grid_rows: usize,
     /// Grid columns.
@@ -581,7 +632,7 @@ impl Experiment {
                             .into(),
                     ));
                 };
-                Protocol::Separate { test: t }
+                Protocol::Separate { test: t }.into()
             }
             other => {
                 if test.dataset.is_some()
@@ -595,23 +646,11 @@ impl Experiment {
                         format!("protocol {other:?} splits [data]; a test set in [test] is only for protocol \"separate\""),
                     ));
                 }
-                let p = portion(Some(0.5))?;
-                match other {
-                    "holdout" => Protocol::Holdout { p },
-                    _ => {
-                        let k = (1.0 / p).floor() as usize;
-                        if k < 2 {
-                            return Err(ck.err(
-                                "test.test_portion",
-                                format!("test_portion {p} gives k = floor(1/p) = {k} folds; k-fold needs p <= 0.5"),
-                            ));
-                        }
-                        if other == "kfold" {
-                            Protocol::Kfold { k }
-                        } else {
-                            Protocol::GroupedKfold { k }
-                        }
-                    }
+                if other == "leave-one-chunk-out" {
+                    leave_one_chunk_out(ck, &test, &data)?
+                } else {
+                    let p = portion(Some(0.5))?;
+                    split_protocol(ck, other, p)?.into()
                 }
             }
         };
@@ -760,6 +799,49 @@ impl Experiment {
     }
 }
 
+/// Protocol `holdout`, `kfold` or `grouped-kfold` with test portion `p`.
+fn split_protocol(ck: &Checker<'_>, name: &str, p: f64) -> Result<Protocol> {
+    if name == "holdout" {
+        return Ok(Protocol::Holdout { p });
+    }
+    let k = (1.0 / p).floor() as usize;
+    if k < 2 {
+        return Err(ck.err(
+            "test.test_portion",
+            format!("test_portion {p} gives k = floor(1/p) = {k} folds; k-fold needs p <= 0.5"),
+        ));
+    }
+    Ok(if name == "kfold" {
+        Protocol::Kfold { k }
+    } else {
+        Protocol::GroupedKfold { k }
+    })
+}
+
+/// Protocol `leave-one-chunk-out`: no test portion, and data whose scenes have chunks.
+fn leave_one_chunk_out(ck: &Checker<'_>, test: &RawData, data: &Source) -> Result<TestProtocol> {
+    if test.test_portion.is_some() {
+        return Err(ck.err(
+            "test.test_portion",
+            "key `test.test_portion` is not for protocol \"leave-one-chunk-out\", which has one \
+             fold per chunk of the data; remove it"
+                .into(),
+        ));
+    }
+    if let Source::Folders { .. } = data {
+        return Err(ck.err("test.protocol", NO_CHUNKS_IN_FOLDERS.into()));
+    }
+    Ok(TestProtocol::LeaveOneChunkOut)
+}
+
+/// Why folders of clouds cannot be split by chunk, and what can.
+pub(crate) const NO_CHUNKS_IN_FOLDERS: &str =
+    "protocol \"leave-one-chunk-out\" in `test.protocol` needs \
+     each scene's chunk, and folders of clouds (`data.positive` + `data.negative`) have none; \
+     use `data.synth`, `data.dataset` (a `topograsp synth` folder: its manifest.json gives each \
+     scene's chunk 1-5) or `data.grids` (a grid dataset made by `topograsp grids --dataset`, \
+     whose group ids are the chunks), or protocol \"grouped-kfold\"";
+
 fn source(ck: &Checker<'_>, base: &Path, d: &RawData, table: &str, part: &str) -> Result<Source> {
     let mut kinds = Vec::new();
     if d.synth.is_some() {
@@ -903,7 +985,7 @@ params = { k = 3 }
     fn example_parses_to_the_thesis_matrix() {
         let e = parse(EXAMPLE).unwrap();
         assert_eq!(e.output, PathBuf::from("/tmp/topograsp-out"));
-        assert!(matches!(e.protocol, Protocol::Separate { .. }));
+        assert!(e.protocol.separate_test().is_some());
         let names: Vec<_> = e.feature_sets.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names, ["HAF", "HAF-SHAF", "CF", "DICF", "BCF", "All"]);
         let learners: Vec<_> = e.learners.iter().map(|l| l.name.as_str()).collect();
@@ -934,6 +1016,7 @@ params = { k = 3 }
                     part: "test".into()
                 }
             }
+            .into()
         );
         assert_eq!(e.feature_sets[0].name, "HAF-SHAF");
         assert_eq!(e.feature_sets[0].spec, "haf,shaf");
@@ -964,7 +1047,7 @@ params = { k = 3 }
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"kfodl\"\n");
         let e = parse(&text).unwrap_err().to_string();
         assert!(
-            e.contains("bad value \"kfodl\" for key `test.protocol`; did you mean `kfold`?; expected one of separate, holdout, kfold, grouped-kfold"),
+            e.contains("bad value \"kfodl\" for key `test.protocol`; did you mean `kfold`?; expected one of separate, holdout, kfold, grouped-kfold, leave-one-chunk-out"),
             "{e}"
         );
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"holdout\"\ntest_portion = 1.5\n");
@@ -989,11 +1072,14 @@ params = { k = 3 }
     #[test]
     fn kfold_uses_floor_of_one_over_p() {
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"kfold\"\ntest_portion = 0.3\n");
-        assert_eq!(parse(&text).unwrap().protocol, Protocol::Kfold { k: 3 });
+        assert_eq!(
+            parse(&text).unwrap().protocol,
+            Protocol::Kfold { k: 3 }.into()
+        );
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"grouped-kfold\"\ntest_portion = 0.2\n");
         assert_eq!(
             parse(&text).unwrap().protocol,
-            Protocol::GroupedKfold { k: 5 }
+            Protocol::GroupedKfold { k: 5 }.into()
         );
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"kfold\"\ntest_portion = 0.6\n");
         assert!(parse(&text)
@@ -1001,7 +1087,80 @@ params = { k = 3 }
             .to_string()
             .contains("k = floor(1/p) = 1"));
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"holdout\"\n");
-        assert_eq!(parse(&text).unwrap().protocol, Protocol::Holdout { p: 0.5 });
+        assert_eq!(
+            parse(&text).unwrap().protocol,
+            Protocol::Holdout { p: 0.5 }.into()
+        );
+    }
+
+    #[test]
+    fn leave_one_chunk_out_is_a_protocol_of_sources_with_chunks() {
+        let loco = "\n[test]\nprotocol = \"leave-one-chunk-out\"\n";
+        let e = parse(&format!("{MINIMAL}{loco}")).unwrap();
+        assert_eq!(e.protocol, TestProtocol::LeaveOneChunkOut);
+        assert_eq!(
+            serde_json::to_value(&e).unwrap()["protocol"],
+            serde_json::json!({ "kind": "leave-one-chunk-out" })
+        );
+        // the other protocols serialise as before
+        let e = parse(MINIMAL).unwrap();
+        assert_eq!(
+            serde_json::to_value(&e).unwrap()["protocol"]["kind"],
+            "separate"
+        );
+        // a synth folder or a grid dataset: accepted here, their chunks are read by the run
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().display().to_string();
+        for key in ["dataset", "grids"] {
+            let text = MINIMAL.replace(
+                "synth = { preset = \"small\", seed = 3 }",
+                &format!("{key} = {folder:?}"),
+            );
+            let e = parse(&format!("{text}{loco}")).unwrap();
+            assert_eq!(e.protocol, TestProtocol::LeaveOneChunkOut, "{key}");
+        }
+        // folders of clouds have no chunks: the key, its line and what is needed
+        let text = MINIMAL.replace(
+            "synth = { preset = \"small\", seed = 3 }",
+            &format!("positive = {folder:?}\nnegative = {folder:?}"),
+        );
+        let e = parse(&format!("{text}{loco}")).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "/tmp/exp.toml: line 12: protocol \"leave-one-chunk-out\" in `test.protocol` needs \
+             each scene's chunk, and folders of clouds (`data.positive` + `data.negative`) have \
+             none; use `data.synth`, `data.dataset` (a `topograsp synth` folder: its \
+             manifest.json gives each scene's chunk 1-5) or `data.grids` (a grid dataset made by \
+             `topograsp grids --dataset`, whose group ids are the chunks), or protocol \
+             \"grouped-kfold\""
+        );
+        // one fold per chunk: no test portion
+        let e = parse(&format!("{MINIMAL}{loco}test_portion = 0.2\n"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "/tmp/exp.toml: line 12: key `test.test_portion` is not for protocol \
+             \"leave-one-chunk-out\", which has one fold per chunk of the data; remove it"
+        );
+        // it splits [data]: no test set of its own
+        let e = parse(&format!("{MINIMAL}{loco}dataset = {folder:?}\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(
+                "protocol \"leave-one-chunk-out\" splits [data]; a test set in [test] is only \
+                 for protocol \"separate\""
+            ),
+            "{e}"
+        );
+        // a misspelling is suggested
+        let e = parse(&format!(
+            "{MINIMAL}\n[test]\nprotocol = \"leave-one-chunk-ot\"\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("did you mean `leave-one-chunk-out`?"), "{e}");
     }
 
     #[test]

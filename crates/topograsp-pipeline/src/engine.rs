@@ -15,7 +15,7 @@ use topograsp_learn::Dataset;
 
 use crate::adapters::{self, GridDataset};
 use crate::cache::{hash_file, Cache, Key, KeyBuilder, Lookup};
-use crate::config::{Experiment, Protocol, Source};
+use crate::config::{Experiment, Protocol, Source, TestProtocol};
 use crate::error::{PipelineError, Result};
 use crate::results::{
     CacheEvent, CacheStatus, DataSize, FoldSummary, McNemarRow, McNemarTable, PlannerPick, Results,
@@ -24,7 +24,8 @@ use crate::results::{
 
 /// Format versions of each stage's artifacts: bump one to invalidate that stage's cache.
 const CLOUDS_FORMAT: u32 = 1;
-const GRIDS_FORMAT: u32 = 1;
+// 2: `info.json` records each grid's chunk (synth sources).
+const GRIDS_FORMAT: u32 = 2;
 // 2: `meta.json` records the extraction time.
 const FEATURES_FORMAT: u32 = 2;
 const MODELS_FORMAT: u32 = 1;
@@ -133,6 +134,10 @@ struct FeatureMeta {
     labels: Vec<i8>,
     groups: Vec<u64>,
     sources: Vec<String>,
+    /// Each row's chunk (1-5), for sources that record one (synth scenes); `None` in others
+    /// and in artifacts from before it was recorded.
+    #[serde(default)]
+    chunks: Option<Vec<u8>>,
     skipped: usize,
     /// Wall-clock seconds the extraction of this matrix took (`None` in artifacts from before
     /// it was recorded).
@@ -152,6 +157,9 @@ impl FeatureMeta {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct GridInfo {
     skipped: Vec<(String, String)>,
+    /// Each grid's chunk, from the synth manifest (`None` for other sources).
+    #[serde(default)]
+    chunks: Option<Vec<u8>>,
 }
 
 /// Metadata of a model artifact (`info.json` beside `model.bin`).
@@ -305,9 +313,9 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
             });
         }
     }
-    let roles: Vec<&str> = match exp.protocol {
-        Protocol::Separate { .. } => vec!["train", "test"],
-        _ => vec!["train"],
+    let roles: Vec<&str> = match exp.protocol.separate_test() {
+        Some(_) => vec!["train", "test"],
+        None => vec!["train"],
     };
 
     // Stages 1-2: clouds -> grids.
@@ -319,8 +327,8 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
                 .map(|r| {
                     (
                         *r,
-                        match (&exp.protocol, *r) {
-                            (Protocol::Separate { test }, "test") => test,
+                        match (exp.protocol.separate_test(), *r) {
+                            (Some(test), "test") => test,
                             _ => &exp.data,
                         },
                     )
@@ -653,7 +661,13 @@ fn grids_stage(
                     ctx.cache.store("grids", &key, |tmp| {
                         adapters::grids_write(&data, tmp)
                             .map_err(|e| PipelineError::stage("grids", role.to_string(), e))?;
-                        write_json(&tmp.join("info.json"), &GridInfo { skipped: vec![] })
+                        write_json(
+                            &tmp.join("info.json"),
+                            &GridInfo {
+                                skipped: vec![],
+                                chunks: None,
+                            },
+                        )
                     })?;
                     ctx.event("grids", role, &key, status);
                     return Ok(key);
@@ -683,10 +697,17 @@ fn grids_stage(
                     format!("no readable point clouds ({} skipped)", skipped.len()),
                 ));
             }
+            let chunks = match src {
+                Source::Synth { .. } | Source::Manifest { .. } => Some(
+                    manifest_chunks(dir, &adapters::grids_sources(&data))
+                        .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?,
+                ),
+                _ => None,
+            };
             ctx.cache.store("grids", &key, |tmp| {
                 adapters::grids_write(&data, tmp)
                     .map_err(|e| PipelineError::stage("grids", role.to_string(), e))?;
-                write_json(&tmp.join("info.json"), &GridInfo { skipped })
+                write_json(&tmp.join("info.json"), &GridInfo { skipped, chunks })
             })?;
             ctx.event("grids", role, &key, status);
             None
@@ -752,7 +773,7 @@ fn features_stage(
         .stage("features", (roles.len() * exp.feature_sets.len()) as u64);
     for role in roles {
         let gk = &grid_keys[*role];
-        let mut grids: Option<(GridDataset, usize)> = None;
+        let mut grids: Option<(GridDataset, GridInfo)> = None;
         for set in &exp.feature_sets {
             let item = format!("{role}/{}", set.name);
             let key = KeyBuilder::new("features", FEATURES_FORMAT)
@@ -772,9 +793,9 @@ fn features_stage(
                             PipelineError::stage("features", dir.display().to_string(), e)
                         })?;
                         let info: GridInfo = read_json(&dir.join("info.json"), "features")?;
-                        grids = Some((g, info.skipped.len()));
+                        grids = Some((g, info));
                     }
-                    let (g, skipped) = grids.as_ref().expect("loaded above");
+                    let (g, info) = grids.as_ref().expect("loaded above");
                     let t = Instant::now();
                     let ds =
                         adapters::extract(&set.spec, exp.haf_count, exp.haf_grasping_compat, g)
@@ -793,7 +814,8 @@ fn features_stage(
                         labels: ds.labels().to_vec(),
                         groups: ds.groups.clone(),
                         sources: adapters::grids_sources(g),
-                        skipped: *skipped,
+                        chunks: info.chunks.clone(),
+                        skipped: info.skipped.len(),
                         extract_seconds: Some(extract_seconds),
                     };
                     ctx.cache.store("features", &key, |tmp| {
@@ -847,25 +869,125 @@ fn folds_of(
 ) -> Result<Vec<Fold>> {
     let n = train.labels.len();
     let folds = match &exp.protocol {
-        Protocol::Separate { .. } => vec![Fold {
+        TestProtocol::Protocol(Protocol::Separate { .. }) => vec![Fold {
             train: (0..n).collect(),
             test: (0..test.map_or(0, |t| t.labels.len())).collect(),
         }],
-        p => adapters::split(p, &train.labels, &train.groups, exp.seed)
+        TestProtocol::Protocol(p) => adapters::split(p, &train.labels, &train.groups, exp.seed)
             .map_err(|e| PipelineError::stage("models", "split", e))?
             .into_iter()
             .map(|(train, test)| Fold { train, test })
             .collect(),
+        TestProtocol::LeaveOneChunkOut => {
+            topograsp_learn::split::leave_one_chunk_out(&chunks_of(exp, train)?)
+                .map_err(|e| PipelineError::stage("models", "split", e))?
+                .into_iter()
+                .map(|s| Fold {
+                    train: s.train,
+                    test: s.test,
+                })
+                .collect()
+        }
     };
     Ok(folds)
 }
 
-fn protocol_text(p: &Protocol) -> String {
+/// The chunk of every row of the data's feature matrix `meta`, for leave-one-chunk-out: the
+/// synth manifest's chunk of the row's scene (recorded by the grids stage), or for a saved
+/// grid dataset its group ids when they are chunks ([`chunks_from_groups`]).
+fn chunks_of(exp: &Experiment, meta: &FeatureMeta) -> Result<Vec<u8>> {
+    let config_err = |message: String| PipelineError::Config {
+        path: exp.file.clone(),
+        message,
+    };
+    match &exp.data {
+        Source::Synth { .. } | Source::Manifest { .. } => meta.chunks.clone().ok_or_else(|| {
+            config_err(
+                "protocol \"leave-one-chunk-out\" in `test.protocol`: the saved feature matrix of \
+                 [data] records no chunks (it was made before they were recorded); run with \
+                 --from pcd to rebuild it"
+                    .into(),
+            )
+        }),
+        Source::Grids { dir } => chunks_from_groups(&meta.groups, &meta.sources).map_err(|why| {
+            config_err(format!(
+                "protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's chunk, but \
+                 the grid dataset {} in `data.grids` has none: {why}; make it with `topograsp \
+                 grids --dataset SYNTH_DIR` (which stores each scene's chunk as its group), use \
+                 `data.synth` or `data.dataset`, or protocol \"grouped-kfold\"",
+                dir.display()
+            ))
+        }),
+        Source::Folders { .. } => Err(config_err(crate::config::NO_CHUNKS_IN_FOLDERS.into())),
+    }
+}
+
+/// The group ids of a saved grid dataset as chunk ids, when they are chunks: `topograsp grids
+/// --dataset` stores each synth scene's chunk (1-5) as its group, so a group holds the grids
+/// of many clouds. A dataset made from folders of clouds has one group per cloud (an original
+/// and its flips): those are scenes, not chunks. Like `topograsp cv --chunks` without a file,
+/// chunk ids are at most 20 distinct values in 0..=255. The error says why the ids are not
+/// chunks.
+fn chunks_from_groups(groups: &[u64], sources: &[String]) -> std::result::Result<Vec<u8>, String> {
+    let mut clouds: BTreeMap<u64, std::collections::BTreeSet<&str>> = BTreeMap::new();
+    for (g, src) in groups.iter().zip(sources) {
+        clouds.entry(*g).or_default().insert(src);
+    }
+    if clouds.values().all(|c| c.len() <= 1) {
+        return Err(format!(
+            "each of its {} groups holds the grids of one cloud (an original and its flips), so \
+             its groups are scenes, not chunks",
+            clouds.len()
+        ));
+    }
+    let max = clouds.keys().last().copied().unwrap_or(0);
+    if clouds.len() > 20 || max > 255 {
+        return Err(format!(
+            "its {} distinct group ids (up to {max}) are not chunk ids (at most 20 distinct \
+             values in 0..=255)",
+            clouds.len()
+        ));
+    }
+    Ok(groups.iter().map(|&g| g as u8).collect())
+}
+
+/// Each grid's chunk, from the manifest of the synth folder `dir` the grids' `sources` (one
+/// scene file per grid) come from.
+fn manifest_chunks(dir: Option<&Path>, sources: &[String]) -> std::result::Result<Vec<u8>, String> {
+    use topograsp_synth::Manifest;
+    let dir = dir.ok_or("no synth folder")?;
+    let manifest = Manifest::read(dir).map_err(|e| e.to_string())?;
+    let folder = Manifest::folder_of(dir);
+    let by_path: BTreeMap<String, u8> = manifest
+        .scenes
+        .iter()
+        .map(|s| {
+            (
+                Manifest::scene_path(&folder, s).display().to_string(),
+                s.chunk,
+            )
+        })
+        .collect();
+    sources
+        .iter()
+        .map(|src| {
+            by_path.get(src).copied().ok_or_else(|| {
+                format!(
+                    "grid source {src} names no scene of {}",
+                    Manifest::file_in(dir).display()
+                )
+            })
+        })
+        .collect()
+}
+
+fn protocol_text(p: &TestProtocol) -> String {
     match p {
-        Protocol::Separate { .. } => "separate".into(),
-        Protocol::Holdout { p } => format!("holdout p={p}"),
-        Protocol::Kfold { k } => format!("kfold k={k}"),
-        Protocol::GroupedKfold { k } => format!("grouped-kfold k={k}"),
+        TestProtocol::Protocol(Protocol::Separate { .. }) => "separate".into(),
+        TestProtocol::Protocol(Protocol::Holdout { p }) => format!("holdout p={p}"),
+        TestProtocol::Protocol(Protocol::Kfold { k }) => format!("kfold k={k}"),
+        TestProtocol::Protocol(Protocol::GroupedKfold { k }) => format!("grouped-kfold k={k}"),
+        TestProtocol::LeaveOneChunkOut => "leave-one-chunk-out".into(),
     }
 }
 
@@ -953,7 +1075,7 @@ fn results_stage(
     let exp = ctx.exp;
     let set = &exp.feature_sets[r.set];
     let l = &exp.learners[r.learner];
-    let separate = matches!(exp.protocol, Protocol::Separate { .. });
+    let separate = exp.protocol.separate_test().is_some();
     let test_role = if separate { "test" } else { "train" };
     let tk = &feat_keys[&format!("{test_role}/{}", set.name)];
     let mut kb = KeyBuilder::new("results", RESULTS_FORMAT)
@@ -1163,6 +1285,175 @@ fn mcnemar_table(runs: &[RunResult], correct: &[Vec<bool>]) -> Option<McNemarTab
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A synth folder's manifest with `n` scenes: scene `i` has label +1 for even `i` and
+    /// chunk `i % 5 + 1`, like `topograsp synth`'s round robin.
+    fn write_manifest(dir: &Path, n: u64) {
+        let scenes = (0..n)
+            .map(|i| topograsp_synth::SceneRecord {
+                index: i,
+                file: format!("positive/scene_{i:05}.pcd"),
+                label: if i % 2 == 0 { 1 } else { -1 },
+                chunk: (i % 5 + 1) as u8,
+                camera: topograsp_cloud::frames::CameraPose {
+                    translation_m: [0.0; 3],
+                    roll_rad: 0.0,
+                    pitch_rad: 0.0,
+                    yaw_rad: 0.0,
+                },
+                cause: "graspable".into(),
+                centre_object: None,
+                width_m: None,
+                depth_m: None,
+                points: 0,
+                objects: vec![],
+            })
+            .collect();
+        topograsp_synth::Manifest::new(3, "train", Default::default(), scenes)
+            .write(dir)
+            .unwrap();
+    }
+
+    fn meta(groups: Vec<u64>, sources: Vec<String>, chunks: Option<Vec<u8>>) -> FeatureMeta {
+        FeatureMeta {
+            feature_set: "CF".into(),
+            spec: "cf".into(),
+            names: vec![],
+            labels: groups
+                .iter()
+                .map(|g| if g % 2 == 0 { 1 } else { -1 })
+                .collect(),
+            groups,
+            sources,
+            chunks,
+            skipped: 0,
+            extract_seconds: None,
+        }
+    }
+
+    fn experiment(dir: &Path, data: &str) -> Experiment {
+        let text = format!(
+            "[data]\n{data}\n[test]\nprotocol = \"leave-one-chunk-out\"\n\
+             [features]\nsets = [\"cf\"]\n[[learner]]\nname = \"tree\"\n"
+        );
+        Experiment::parse(&text, &dir.join("exp.toml")).unwrap()
+    }
+
+    #[test]
+    fn leave_one_chunk_out_tests_each_chunk_once_with_its_scenes_and_their_flips() {
+        let dir = tempfile::tempdir().unwrap();
+        let n_scenes = 12;
+        write_manifest(dir.path(), n_scenes);
+        // four grids per scene (the original and its flips), in scene order, as the grids
+        // stage builds them
+        let mut groups = Vec::new();
+        let mut sources = Vec::new();
+        for i in 0..n_scenes {
+            for _ in 0..4 {
+                groups.push(i);
+                sources.push(
+                    dir.path()
+                        .join(format!("positive/scene_{i:05}.pcd"))
+                        .display()
+                        .to_string(),
+                );
+            }
+        }
+        let chunks = manifest_chunks(Some(dir.path()), &sources).unwrap();
+        let expected: Vec<u8> = groups.iter().map(|&g| (g % 5 + 1) as u8).collect();
+        assert_eq!(chunks, expected);
+        let exp = experiment(dir.path(), &format!("dataset = {:?}", dir.path()));
+        let folds = folds_of(&exp, &meta(groups.clone(), sources, Some(chunks)), None).unwrap();
+        // one fold per chunk 1..=5, testing exactly that chunk's rows
+        assert_eq!(folds.len(), 5);
+        for (f, fold) in folds.iter().enumerate() {
+            let chunk = f as u64 + 1;
+            let rows: Vec<usize> = (0..groups.len())
+                .filter(|&r| groups[r] % 5 + 1 == chunk)
+                .collect();
+            assert_eq!(fold.test, rows, "fold {}", f + 1);
+            let train: Vec<usize> = (0..groups.len()).filter(|r| !rows.contains(r)).collect();
+            assert_eq!(fold.train, train);
+            // no scene on both sides: a scene's four grids are all tested together
+            for &r in &fold.test {
+                assert!(fold.train.iter().all(|&t| groups[t] != groups[r]));
+            }
+        }
+        // every scene is in exactly one test fold
+        for scene in 0..n_scenes {
+            let n = folds
+                .iter()
+                .filter(|f| f.test.iter().any(|&r| groups[r] == scene))
+                .count();
+            assert_eq!(n, 1, "scene {scene}");
+        }
+        // scenes 0, 5 and 10 are chunk 1
+        assert_eq!(folds[0].test, [0, 1, 2, 3, 20, 21, 22, 23, 40, 41, 42, 43]);
+    }
+
+    #[test]
+    fn a_grid_without_its_scene_in_the_manifest_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        write_manifest(dir.path(), 2);
+        let e = manifest_chunks(Some(dir.path()), &["elsewhere/x.pcd".to_string()]).unwrap_err();
+        assert_eq!(
+            e,
+            format!(
+                "grid source elsewhere/x.pcd names no scene of {}",
+                dir.path().join("manifest.json").display()
+            )
+        );
+    }
+
+    #[test]
+    fn chunk_ids_of_a_grid_dataset_are_its_groups_only_when_groups_are_chunks() {
+        // `topograsp grids --dataset`: the chunk is each scene's group, many clouds per group
+        let sources: Vec<String> = (0..6).map(|i| format!("s{}.pcd", i / 2)).collect();
+        let chunks = chunks_from_groups(&[1, 1, 2, 2, 1, 1], &sources).unwrap();
+        assert_eq!(chunks, [1, 1, 2, 2, 1, 1]);
+        // folders of clouds: one group per cloud (with its flips)
+        let e = chunks_from_groups(&[0, 0, 1, 1, 2, 2], &sources).unwrap_err();
+        assert_eq!(
+            e,
+            "each of its 3 groups holds the grids of one cloud (an original and its flips), so \
+             its groups are scenes, not chunks"
+        );
+        let e = chunks_from_groups(&[1, 1, 300, 300, 1, 1], &sources).unwrap_err();
+        assert_eq!(
+            e,
+            "its 2 distinct group ids (up to 300) are not chunk ids (at most 20 distinct values \
+             in 0..=255)"
+        );
+        // through the experiment: the file, the key and what is needed
+        let dir = tempfile::tempdir().unwrap();
+        let exp = experiment(dir.path(), &format!("grids = {:?}", dir.path()));
+        let m = meta(vec![0, 0, 1, 1, 2, 2], sources.clone(), None);
+        let e = folds_of(&exp, &m, None).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "{}: protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's \
+                 chunk, but the grid dataset {} in `data.grids` has none: each of its 3 groups \
+                 holds the grids of one cloud (an original and its flips), so its groups are \
+                 scenes, not chunks; make it with `topograsp grids --dataset SYNTH_DIR` (which \
+                 stores each scene's chunk as its group), use `data.synth` or `data.dataset`, \
+                 or protocol \"grouped-kfold\"",
+                dir.path().join("exp.toml").display(),
+                dir.path().display()
+            )
+        );
+        let m = meta(vec![1, 1, 2, 2, 1, 1], sources, None);
+        let folds = folds_of(&exp, &m, None).unwrap();
+        assert_eq!(folds[0].test, [0, 1, 4, 5]);
+        assert_eq!(folds[1].test, [2, 3]);
+        // a synth source whose saved matrix predates chunks
+        let exp = experiment(dir.path(), &format!("dataset = {:?}", dir.path()));
+        let e = folds_of(&exp, &meta(vec![0, 1], vec![], None), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("records no chunks"), "{e}");
+        assert!(e.contains("run with --from pcd"), "{e}");
+    }
 
     #[test]
     fn thin_roc_keeps_corners() {

@@ -493,6 +493,111 @@ name = "tree"
     assert!(!stdout.contains("model: "), "{stdout}");
 }
 
+/// Leave-one-chunk-out on 20 synth scenes (chunks 1-5 of 4 scenes each, 4 grids a scene):
+/// each fold tests exactly one chunk of the generated manifest, every grid once.
+#[test]
+fn leave_one_chunk_out_tests_each_synth_chunk_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = dir.path().join("exp.toml");
+    std::fs::write(
+        &exp,
+        r#"output = "out"
+seed = 5
+[data]
+synth = { preset = "small", seed = 3, scenes = 20, test_scenes = 1 }
+[test]
+protocol = "leave-one-chunk-out"
+[augment]
+flips = true
+[features]
+sets = ["cf"]
+[[learner]]
+name = "tree"
+[[learner]]
+name = "knn"
+"#,
+    )
+    .unwrap();
+    let out_dir = dir.path().join("out");
+    let first = run(&exp, "pcd");
+    let v = results(&out_dir);
+
+    // the generated scenes' chunks: (grids, positive grids) per chunk 1..=5
+    let clouds: Vec<PathBuf> = std::fs::read_dir(out_dir.join("cache/clouds"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir() && !p.file_name().unwrap().to_string_lossy().starts_with('.'))
+        .collect();
+    assert_eq!(clouds.len(), 1);
+    let manifest = topograsp_synth::Manifest::read(&clouds[0].join("train")).unwrap();
+    assert_eq!(manifest.scenes.len(), 20);
+    let mut per_chunk = [(0u64, 0u64); 5];
+    for s in &manifest.scenes {
+        let c = &mut per_chunk[s.chunk as usize - 1];
+        c.0 += 4;
+        c.1 += 4 * u64::from(s.label > 0);
+    }
+
+    assert_eq!(v["train"]["instances"], 80);
+    assert!(v["test"].is_null());
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert_eq!(r["protocol"], "leave-one-chunk-out");
+        // pooled out-of-fold predictions: every grid tested once
+        assert_eq!(r["n_test"], 80);
+        let c = &r["scores"]["confusion_matrix"];
+        let cell = |i: usize, j: usize| c[i][j].as_u64().unwrap();
+        assert_eq!(cell(0, 0) + cell(0, 1) + cell(1, 0) + cell(1, 1), 80);
+        assert_eq!(
+            cell(1, 0) + cell(1, 1),
+            per_chunk.iter().map(|c| c.1).sum::<u64>()
+        );
+        // fold f tests chunk f + 1: its grids and its positives
+        assert_eq!(r["folds"]["folds"], 5);
+        let per_fold = r["folds"]["per_fold"].as_array().unwrap();
+        assert_eq!(per_fold.len(), 5);
+        for (f, s) in per_fold.iter().enumerate() {
+            let m = &s["confusion_matrix"];
+            let cell = |i: usize, j: usize| m[i][j].as_u64().unwrap();
+            let total = cell(0, 0) + cell(0, 1) + cell(1, 0) + cell(1, 1);
+            assert_eq!(
+                (total, cell(1, 0) + cell(1, 1)),
+                per_chunk[f],
+                "{} fold {}",
+                r["id"],
+                f + 1
+            );
+        }
+        assert_eq!(r["model_keys"].as_array().unwrap().len(), 5);
+    }
+    assert_eq!(count(&v, "models", "computed"), 10);
+    assert!(v["mcnemar"]["rows"].as_array().unwrap().len() == 1);
+    // one model per fold: a pick without a model file
+    assert!(v["planner_pick"]["model_file"].is_null());
+    assert!(!out_dir.join("planner-model.tgm").exists());
+    let stdout = String::from_utf8(first.stdout).unwrap();
+    assert!(
+        stdout.contains("no model file saved: leave-one-chunk-out trains one model per fold"),
+        "{stdout}"
+    );
+    let html = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
+    assert!(html.contains("protocol: leave-one-chunk-out"));
+
+    // the models of every fold are cached: a second run reuses them all, same results
+    run(&exp, "pcd");
+    let again = results(&out_dir);
+    assert_eq!(comparable(&again), comparable(&v));
+    assert_eq!(count(&again, "models", "reused"), 10);
+    // and the saved matrices carry the chunks: --from features splits the same way
+    std::fs::remove_dir_all(out_dir.join("cache/models")).unwrap();
+    std::fs::remove_dir_all(out_dir.join("cache/results")).unwrap();
+    run(&exp, "features");
+    let v2 = results(&out_dir);
+    assert_eq!(comparable(&v2), comparable(&v));
+    assert_eq!(count(&v2, "models", "computed"), 10);
+}
+
 #[test]
 fn demo_quick_runs_the_thesis_matrix() {
     let dir = tempfile::tempdir().unwrap();
