@@ -584,6 +584,72 @@ name = "knn"
     let html = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
     assert!(html.contains("protocol: leave-one-chunk-out"));
 
+    // a grid dataset made by `topograsp grids --dataset` (chunk = group) splits the same way
+    let train = clouds[0].join("train");
+    let chunk_grids = dir.path().join("chunk-grids");
+    bin()
+        .args(["grids", "--augment", "flips", "--dataset"])
+        .arg(&train)
+        .arg("-o")
+        .arg(&chunk_grids)
+        .assert()
+        .success();
+    let grids_exp = |name: &str, grids: &Path| {
+        let p = dir.path().join(format!("{name}.toml"));
+        let text = format!(
+            "output = \"{name}-out\"\n[data]\ngrids = {:?}\n[test]\n\
+             protocol = \"leave-one-chunk-out\"\n[features]\nsets = [\"cf\"]\n\
+             [[learner]]\nname = \"tree\"\n",
+            grids.display().to_string()
+        );
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    run(&grids_exp("chunks", &chunk_grids), "pcd");
+    let g = results(&dir.path().join("chunks-out"));
+    let per_fold = g["runs"][0]["folds"]["per_fold"].as_array().unwrap();
+    let sizes: Vec<(u64, u64)> = per_fold
+        .iter()
+        .map(|s| {
+            let m = &s["confusion_matrix"];
+            let cell = |i: usize, j: usize| m[i][j].as_u64().unwrap();
+            (
+                cell(0, 0) + cell(0, 1) + cell(1, 0) + cell(1, 1),
+                cell(1, 0) + cell(1, 1),
+            )
+        })
+        .collect();
+    assert_eq!(sizes, per_chunk);
+    // one made from folders of clouds has a group per cloud, not chunks: a clear error
+    let cloud_grids = dir.path().join("cloud-grids");
+    bin()
+        .args(["grids", "--positive"])
+        .arg(train.join("positive"))
+        .arg("--negative")
+        .arg(train.join("negative"))
+        .arg("-o")
+        .arg(&cloud_grids)
+        .assert()
+        .success();
+    let bad = grids_exp("clouds", &cloud_grids);
+    let out = bin().args(["run", bad.to_str().unwrap()]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!(
+            "{}: protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's chunk, \
+             but the grid dataset {} in `data.grids` has none: each of its 20 groups holds the \
+             grids of one cloud",
+            bad.display(),
+            cloud_grids.display()
+        )),
+        "{err}"
+    );
+    assert!(
+        err.contains("`topograsp grids --dataset SYNTH_DIR`"),
+        "{err}"
+    );
+
     // the models of every fold are cached: a second run reuses them all, same results
     run(&exp, "pcd");
     let again = results(&out_dir);
