@@ -139,6 +139,13 @@ pub enum Augment {
 /// NaN or infinite coordinates are reported per file on stderr, with a summary count at the
 /// end; stdout gets the one-line result.
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Clouds are read in parallel. A file that cannot be read is reported \
+    (\"skipped FILE: why\") and left out, and the exit status is 1. Reader warnings (e.g. data \
+    after the POINTS points) and points dropped for NaN or infinite coordinates are reported per \
+    file on stderr, then one summary line (\"of N clouds: K with reader warnings ..., K with NaN \
+    or infinite points dropped ..., K skipped\"); stdout gets the one result line."
+)]
 pub struct GridsArgs {
     /// Folder of clouds where the grasp succeeds (label +1).
     #[arg(
