@@ -16,6 +16,8 @@ use topograsp_learn::{Dataset, Learner, Model};
 const TRAIN: usize = 11_476;
 const TEST: usize = 2_240;
 const D: usize = 343;
+/// Query rows of one planner call.
+const PLANNER_QUERIES: usize = 16;
 
 /// Rows whose label depends on a few informative features plus noise (like
 /// `make_classification`: informative, redundant and pure-noise columns).
@@ -58,6 +60,12 @@ fn benches(c: &mut Criterion) {
     g.bench_function(
         BenchmarkId::new("knn_predict", format!("{id}_q{TEST}")),
         |b| b.iter(|| knn.predict(test.features()).expect("predicts")),
+    );
+    // A planner-sized call (a few candidate grasps): per-call overhead dominates.
+    let few = test.subset(&(0..PLANNER_QUERIES).collect::<Vec<_>>());
+    g.bench_function(
+        BenchmarkId::new("knn_predict", format!("{id}_q{PLANNER_QUERIES}")),
+        |b| b.iter(|| knn.predict(few.features()).expect("predicts")),
     );
     // Low dimension (the first 7 columns): `auto` picks the k-d tree.
     let cols: Vec<usize> = (0..7).collect();

@@ -17,7 +17,10 @@
 //! rows. The product only *selects candidates*: with a rigorous rounding-error bound `e_j` for
 //! each approximate distance, every training row whose lower bound `d̃_j - e_j` is not above the
 //! k-th smallest upper bound is rechecked exactly in `f64`. No cancellation error can therefore
-//! change an answer.
+//! change an answer. Values beyond 1e30 do not survive the f32 product: when the training rows
+//! or the query rows hold one, the search is a plain exact scan. What the product needs from the
+//! training rows (that test, the f32 copy and its norms) is computed once per model, on first
+//! use, not on every call.
 //!
 //! **k-d tree** (median splits on the widest dimension, tight bounding boxes, leaves of up to 16
 //! rows) for low dimension, where it is much faster than brute force.
@@ -184,7 +187,8 @@ impl Learner for KnnParams {
             x,
             y: data.labels().to_vec(),
             kd,
-            prepared: PreparedCache::default(),
+            train_big: Lazy::default(),
+            prepared: Lazy::default(),
         })
     }
 }
@@ -198,11 +202,19 @@ pub struct KnnModel {
     x: Vec<f64>,
     y: Vec<i8>,
     kd: Option<KdTree>,
+    /// Whether a training value is beyond [`F32_SAFE`] (the brute-force search then scans
+    /// exactly), found on first use instead of on every `predict` (derived from `x`, never
+    /// saved).
+    #[serde(skip)]
+    train_big: Lazy<bool>,
     /// The brute-force search's f32 copy of the training rows, built on first use (derived
     /// from `x`, never saved).
     #[serde(skip)]
-    prepared: PreparedCache,
+    prepared: Lazy<Prepared>,
 }
+
+/// Magnitudes above this do not survive the f32 product of the brute-force search.
+const F32_SAFE: f64 = 1e30;
 
 /// What the brute-force product needs from the training rows; it depends on them only, so it
 /// is built once per model instead of once per `predict` call (the strided transpose of
@@ -219,12 +231,18 @@ struct Prepared {
     max_t_norm: f64,
 }
 
-/// A lazily built [`Prepared`]; equal to every other cache so that model equality means equal
-/// fitted data only.
-#[derive(Debug, Clone, Default)]
-struct PreparedCache(std::sync::OnceLock<Prepared>);
+/// A value derived from the training rows, built on first use; equal to every other cache so
+/// that model equality means equal fitted data only.
+#[derive(Debug, Clone)]
+struct Lazy<T>(std::sync::OnceLock<T>);
 
-impl PartialEq for PreparedCache {
+impl<T> Default for Lazy<T> {
+    fn default() -> Self {
+        Self(std::sync::OnceLock::new())
+    }
+}
+
+impl<T> PartialEq for Lazy<T> {
     fn eq(&self, _: &Self) -> bool {
         true
     }
@@ -418,8 +436,11 @@ impl KnnModel {
         let d = self.n_features;
         let n_t = self.y.len();
         let k = self.k;
-        let big = self.x.iter().chain(x.data).any(|v| v.abs() > 1e30);
-        if big {
+        let train_big = *self
+            .train_big
+            .0
+            .get_or_init(|| self.x.iter().any(|v| v.abs() > F32_SAFE));
+        if train_big || x.data.iter().any(|v| v.abs() > F32_SAFE) {
             // Values out of f32 range: plain exact scan.
             return (0..x.n_rows())
                 .into_par_iter()
@@ -874,6 +895,66 @@ mod tests {
             e.to_string(),
             "learner knn: k = 11 is more than the 10 training rows"
         );
+    }
+
+    /// Brute-force neighbours of `test` under a model fitted on `train`.
+    fn brute_neighbours(train: &Dataset, test: &[f64]) -> (KnnModel, Vec<Vec<(usize, f64)>>) {
+        let m = KnnParams {
+            k: 4,
+            algorithm: KnnAlgorithm::Brute,
+            ..Default::default()
+        }
+        .fit(train)
+        .unwrap();
+        let d = train.n_features();
+        let got = m.kneighbors(MatRef::new(test, d).unwrap()).unwrap();
+        (m, got)
+    }
+
+    #[test]
+    fn huge_training_values_are_found_once_and_scanned_exactly() {
+        let d = 5;
+        let mut train = random(200, d, 21);
+        train.features_mut()[7] = 3e30;
+        train.features_mut()[d * 150] = -1e31;
+        let test = random(40, d, 22);
+        let (m, first) = brute_neighbours(&train, test.features().data);
+        assert_eq!(m.train_big.0.get(), Some(&true));
+        // The f32 copy is never built for such a model.
+        assert!(m.prepared.0.get().is_none());
+        for q in 0..test.n_rows() {
+            assert_eq!(first[q], naive(&train, test.row(q), 4), "q={q}");
+        }
+        // A second call, a clone and a model read back from its bytes answer the same.
+        let again = m.kneighbors(test.features()).unwrap();
+        assert_eq!(again, first);
+        let back: KnnModel = postcard::from_bytes(&postcard::to_stdvec(&m).unwrap()).unwrap();
+        assert!(back.train_big.0.get().is_none());
+        assert_eq!(back, m);
+        assert_eq!(back.kneighbors(test.features()).unwrap(), first);
+        assert_eq!(m.clone().kneighbors(test.features()).unwrap(), first);
+    }
+
+    #[test]
+    fn a_huge_query_does_not_change_later_answers() {
+        let d = 6;
+        let train = random(300, d, 31);
+        let test = random(30, d, 32);
+        let mut big = test.features().data.to_vec();
+        big[d + 2] = 5e30;
+        let (m, got) = brute_neighbours(&train, &big);
+        assert_eq!(m.train_big.0.get(), Some(&false));
+        for q in 0..test.n_rows() {
+            assert_eq!(got[q], naive(&train, &big[q * d..(q + 1) * d], 4), "q={q}");
+        }
+        // The next, ordinary query takes the product path, built once and reused.
+        assert!(m.prepared.0.get().is_none());
+        let plain = m.kneighbors(test.features()).unwrap();
+        assert!(m.prepared.0.get().is_some());
+        for q in 0..test.n_rows() {
+            assert_eq!(plain[q], naive(&train, test.row(q), 4), "q={q}");
+        }
+        assert_eq!(m.kneighbors(test.features()).unwrap(), plain);
     }
 
     #[test]
