@@ -783,3 +783,44 @@ fn unlabelled_rows_are_predicted_and_refused_by_the_labelled_commands() {
         ),
     );
 }
+
+/// An svmlight file without sidecar has no width: rows whose last attributes are 0 read
+/// narrower than the model, and are padded with zeros as libsvm reads them. A csv says its
+/// width, so there a narrower file is an error.
+#[test]
+fn svmlight_rows_without_trailing_attributes_are_padded_with_zeros() {
+    let f = files();
+    let model = train_model(&f, "knn", &[]);
+    let narrow = f.dir.path().join("narrow.svm");
+    std::fs::write(&narrow, "+1 1:0.7\n-1 1:-1.4\n").unwrap();
+    let wide = f.dir.path().join("wide.svm");
+    std::fs::write(&wide, "+1 1:0.7 2:0\n-1 1:-1.4 2:0\n").unwrap();
+    let run = |file: &Path| {
+        tg().args([
+            "predict",
+            "--model",
+            p(&model),
+            "--truth",
+            "--features",
+            p(file),
+        ])
+        .assert()
+        .success()
+        .stderr("")
+        .get_output()
+        .stdout
+        .clone()
+    };
+    // `2:0` is how a writer would spell the omitted zero: the same rows.
+    assert_eq!(run(&narrow), run(&wide));
+    assert_eq!(String::from_utf8(run(&narrow)).unwrap().lines().count(), 2);
+    let csv = f.dir.path().join("narrow.csv");
+    std::fs::write(&csv, "label,f1\n1,0.7\n").unwrap();
+    tg().args(["predict", "--model", p(&model), "--features", p(&csv)])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(format!(
+            "{} has 1 features but the model was trained on 2",
+            csv.display()
+        )));
+}

@@ -547,6 +547,37 @@ fn grid_features_predict_round_trip() {
     )
     .unwrap();
     assert_eq!(predict(&labelled, &[]), answers[0]);
+    // `features extract --grid g.csv > bare.svm`: the same rows without a sidecar, so no names
+    // and no width (trailing zeros are omitted); predict pads the rows to the model's 7
+    // features as libsvm reads them, gives the same answer and no warning that "f1" is not the
+    // model's "bcf_r0".
+    let bare = d.join("bare.svm");
+    let text = stdout_of(
+        topograsp()
+            .args(["features", "extract", "--defs", "bcf", "--grid"])
+            .arg(&g),
+    );
+    assert_eq!(text, std::fs::read_to_string(d.join("f.svm")).unwrap());
+    assert!(!text.contains(" 7:"), "{text}");
+    std::fs::write(&bare, text).unwrap();
+    assert_eq!(predict(&bare, &[]), answers[0]);
+    // Names that differ from the model's still get the warning.
+    let renamed = d.join("renamed.csv");
+    let csv = std::fs::read_to_string(d.join("f.csv")).unwrap();
+    std::fs::write(&renamed, csv.replacen("bcf_r0", "cf_r0", 1)).unwrap();
+    topograsp()
+        .arg("predict")
+        .arg("--model")
+        .arg(&model)
+        .arg("--features")
+        .arg(&renamed)
+        .assert()
+        .success()
+        .stdout(answers[0].clone())
+        .stderr(format!(
+            "warning: {}: feature 1 is named \"cf_r0\" but the model's is \"bcf_r0\"\n",
+            renamed.display()
+        ));
     // The sidecar keeps where the row came from.
     let rows = topograsp_features::files::read_feature_rows(&d.join("f.svm")).unwrap();
     assert_eq!(rows.sources, vec![format!("{} window 0,0", g.display())]);

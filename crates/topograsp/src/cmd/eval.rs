@@ -15,7 +15,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use serde_json::{json, Value};
-use topograsp_features::files::{read_feature_rows, read_features, FeatureFile};
+use topograsp_features::files::{read_feature_rows, read_features, FeatureFile, Format};
 use topograsp_learn::learners::{AnyModel, LearnerSpec};
 use topograsp_learn::metrics::{CvSummary, Metrics, Summary};
 use topograsp_learn::model_file::ModelFile;
@@ -260,6 +260,10 @@ fn score(mf: &ModelFile, data: &Dataset, what: &Path) -> Result<(Vec<f64>, f64)>
 
 /// The model's scores on a scaled copy of the row-major `x` (`n_features` columns named
 /// `names`), with the scoring time.
+///
+/// An svmlight file without sidecar names no width: its rows are as wide as its highest index,
+/// so trailing zero attributes are missing. Such rows are padded with zeros to the model's
+/// width, as libsvm reads them; any other width mismatch is an error.
 fn score_rows(
     mf: &ModelFile,
     x: &[f64],
@@ -268,7 +272,23 @@ fn score_rows(
     what: &Path,
 ) -> Result<(Vec<f64>, f64)> {
     let expected = mf.model.n_features();
-    if n_features != expected {
+    // A file without names (svmlight or .npy without sidecar) reads as f1, f2, ...
+    let unnamed = names
+        .iter()
+        .enumerate()
+        .all(|(k, n)| *n == format!("f{}", k + 1));
+    let svmlight = Format::from_path(what) == Format::Svmlight;
+    let mut x = x.to_vec();
+    if unnamed && svmlight && n_features < expected && n_features > 0 {
+        x = x
+            .chunks_exact(n_features)
+            .flat_map(|row| {
+                row.iter()
+                    .copied()
+                    .chain(std::iter::repeat_n(0.0, expected - n_features))
+            })
+            .collect();
+    } else if n_features != expected {
         bail!(
             "{} has {} features but the model was trained on {expected} ({})",
             what.display(),
@@ -280,7 +300,8 @@ fn score_rows(
             }
         );
     }
-    if mf.feature_names.len() == n_features && mf.feature_names != names {
+    let n_features = expected;
+    if !unnamed && mf.feature_names.len() == n_features && mf.feature_names != names {
         let k = mf
             .feature_names
             .iter()
@@ -295,7 +316,6 @@ fn score_rows(
             mf.feature_names[k]
         );
     }
-    let mut x = x.to_vec();
     mf.scaler.check_features(n_features)?;
     mf.scaler.transform_in_place(&mut x, n_features);
     let t0 = Instant::now();
