@@ -29,7 +29,7 @@
 //! `proba - 0.5`, so an exact tie (possible for even `k`) predicts -1 as scikit-learn does.
 //! With `weights = distance`, neighbours at distance 0 (if any) get weight 1 and all others 0.
 
-use crate::params::{bad_value, parse_choice, parse_usize, unknown_param, ParamInfo, Params};
+use crate::params::{bad_value, choice, count, learner_params, Choice, Params};
 use crate::{Dataset, LearnError, Learner, MatRef, Model, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -80,81 +80,29 @@ impl Default for KnnParams {
     }
 }
 
-impl Params for KnnParams {
-    const LEARNER: &'static str = "knn";
+learner_params! {
+    KnnParams, "knn";
+    "k" => k = count("a whole number >= 1", |v| v >= 1), "1..=training rows",
+        "number of nearest neighbours that vote";
+    "weights" => weights = choice(), "uniform | distance",
+        "a neighbour's vote: 1, or 1/distance";
+    "algorithm" => algorithm = choice(), "auto | brute | kd_tree",
+        "search method (same answers); auto = k-d tree up to 16 features";
+}
 
-    fn describe() -> Vec<ParamInfo> {
-        vec![
-            ParamInfo {
-                name: "k",
-                default: "3".into(),
-                range: "1..=training rows",
-                meaning: "number of nearest neighbours that vote",
-            },
-            ParamInfo {
-                name: "weights",
-                default: "uniform".into(),
-                range: "uniform | distance",
-                meaning: "a neighbour's vote: 1, or 1/distance",
-            },
-            ParamInfo {
-                name: "algorithm",
-                default: "auto".into(),
-                range: "auto | brute | kd_tree",
-                meaning: "search method (same answers); auto = k-d tree up to 16 features",
-            },
-        ]
-    }
+impl Choice for KnnWeights {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("uniform", KnnWeights::Uniform),
+        ("distance", KnnWeights::Distance),
+    ];
+}
 
-    fn set(&mut self, name: &str, value: &str) -> Result<()> {
-        match name {
-            "k" => {
-                self.k = parse_usize(Self::LEARNER, name, value, "a whole number >= 1", |v| {
-                    v >= 1
-                })?
-            }
-            "weights" => {
-                self.weights =
-                    match parse_choice(Self::LEARNER, name, value, &["uniform", "distance"])? {
-                        "uniform" => KnnWeights::Uniform,
-                        _ => KnnWeights::Distance,
-                    }
-            }
-            "algorithm" => {
-                self.algorithm =
-                    match parse_choice(Self::LEARNER, name, value, &["auto", "brute", "kd_tree"])? {
-                        "auto" => KnnAlgorithm::Auto,
-                        "brute" => KnnAlgorithm::Brute,
-                        _ => KnnAlgorithm::KdTree,
-                    }
-            }
-            _ => return Err(unknown_param::<Self>(name)),
-        }
-        Ok(())
-    }
-
-    fn values(&self) -> Vec<(String, String)> {
-        vec![
-            ("k".into(), self.k.to_string()),
-            (
-                "weights".into(),
-                match self.weights {
-                    KnnWeights::Uniform => "uniform",
-                    KnnWeights::Distance => "distance",
-                }
-                .into(),
-            ),
-            (
-                "algorithm".into(),
-                match self.algorithm {
-                    KnnAlgorithm::Auto => "auto",
-                    KnnAlgorithm::Brute => "brute",
-                    KnnAlgorithm::KdTree => "kd_tree",
-                }
-                .into(),
-            ),
-        ]
-    }
+impl Choice for KnnAlgorithm {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("auto", KnnAlgorithm::Auto),
+        ("brute", KnnAlgorithm::Brute),
+        ("kd_tree", KnnAlgorithm::KdTree),
+    ];
 }
 
 impl Learner for KnnParams {

@@ -26,9 +26,10 @@
 //! ```
 
 use crate::check;
-use crate::params::{self, ParamInfo, Params};
+use crate::params;
 use crate::svm::dot;
-use crate::svm_linear::linear_decision;
+use crate::svm::platt::sigmoid;
+use crate::svm_linear::{linear_decision, linear_scores};
 use crate::{Dataset, LearnError, MatRef, Model, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -59,60 +60,16 @@ impl Default for LogisticParams {
     }
 }
 
-impl Params for LogisticParams {
-    const LEARNER: &'static str = LEARNER;
-
-    fn describe() -> Vec<ParamInfo> {
-        let d = Self::default();
-        vec![
-            ParamInfo {
-                name: "C",
-                default: d.c.to_string(),
-                range: "> 0",
-                meaning: "inverse regularisation strength (penalty |w|^2 / (2 C))",
-            },
-            ParamInfo {
-                name: "tol",
-                default: d.tol.to_string(),
-                range: "> 0",
-                meaning: "stop when the largest gradient component / n is below this",
-            },
-            ParamInfo {
-                name: "max_iter",
-                default: d.max_iter.to_string(),
-                range: ">= 1",
-                meaning: "Newton iterations",
-            },
-            ParamInfo {
-                name: "fit_intercept",
-                default: d.fit_intercept.to_string(),
-                range: "true | false",
-                meaning: "learn an unpenalised intercept",
-            },
-        ]
-    }
-
-    fn set(&mut self, name: &str, value: &str) -> Result<()> {
-        match name {
-            "C" | "c" => self.c = params::parse_f64(LEARNER, "C", value, "> 0", |v| v > 0.0)?,
-            "tol" => self.tol = params::parse_f64(LEARNER, name, value, "> 0", |v| v > 0.0)?,
-            "max_iter" => {
-                self.max_iter = params::parse_usize(LEARNER, name, value, ">= 1", |v| v >= 1)?
-            }
-            "fit_intercept" => self.fit_intercept = params::parse_bool(LEARNER, name, value)?,
-            _ => return Err(params::unknown_param::<Self>(name)),
-        }
-        Ok(())
-    }
-
-    fn values(&self) -> Vec<(String, String)> {
-        vec![
-            ("C".into(), self.c.to_string()),
-            ("tol".into(), self.tol.to_string()),
-            ("max_iter".into(), self.max_iter.to_string()),
-            ("fit_intercept".into(), self.fit_intercept.to_string()),
-        ]
-    }
+params::learner_params! {
+    LogisticParams, LEARNER;
+    "C" | "c" => c = params::number("> 0", |v| v > 0.0), "> 0",
+        "inverse regularisation strength (penalty |w|^2 / (2 C))";
+    "tol" => tol = params::number("> 0", |v| v > 0.0), "> 0",
+        "stop when the largest gradient component / n is below this";
+    "max_iter" => max_iter = params::count(">= 1", |v| v >= 1), ">= 1",
+        "Newton iterations";
+    "fit_intercept" => fit_intercept = params::flag(), "true | false",
+        "learn an unpenalised intercept";
 }
 
 /// The objective and its derivatives on one dataset; parameters are `[w..., b]`.
@@ -185,15 +142,6 @@ fn log1pexp(t: f64) -> f64 {
         t + (-t).exp().ln_1p()
     } else {
         t.exp().ln_1p()
-    }
-}
-
-fn sigmoid(t: f64) -> f64 {
-    if t >= 0.0 {
-        1.0 / (1.0 + (-t).exp())
-    } else {
-        let e = t.exp();
-        e / (1.0 + e)
     }
 }
 
@@ -355,9 +303,7 @@ impl Model for LogisticModel {
     }
 
     fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
-        x.check_cols(self.w.len())?;
-        x.check_finite()?;
-        Ok(linear_decision(&self.w, self.intercept, x))
+        linear_scores(&self.w, self.intercept, x)
     }
 
     fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {

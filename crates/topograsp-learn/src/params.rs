@@ -2,6 +2,13 @@
 //!
 //! Each learner's parameter struct implements [`Params`]; the helpers below parse one value and
 //! produce errors that name the learner, the parameter and what is accepted.
+//!
+//! Inside the crate a learner writes its parameters once, as a table given to the
+//! `learner_params!` macro: one line per parameter with its name (and aliases), the field, how
+//! its text is parsed ([`number`], [`count`], [`flag`], [`seed`], [`choice`] or a closure),
+//! its range text and its meaning. The macro derives `describe` (the defaults shown as
+//! [`ParamText`] of `Default::default()`), `set` and `values` from it, so the three always list
+//! the same parameters in the same order.
 
 use crate::{LearnError, Result};
 
@@ -141,9 +148,313 @@ pub fn parse_choice<'c>(
         .ok_or_else(|| bad_value(learner, name, value, &choices.join(" | ")))
 }
 
+/// How a parameter's value is written as text (in `values()` and as its default); parsing
+/// the text back gives the same value.
+pub trait ParamText {
+    /// The value as text.
+    fn param_text(&self) -> String;
+}
+
+impl ParamText for f64 {
+    fn param_text(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl ParamText for usize {
+    fn param_text(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl ParamText for u64 {
+    fn param_text(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl ParamText for bool {
+    fn param_text(&self) -> String {
+        self.to_string()
+    }
+}
+
+/// An optional number: `none` or the number.
+impl ParamText for Option<f64> {
+    fn param_text(&self) -> String {
+        self.map_or("none".into(), |v| v.to_string())
+    }
+}
+
+/// A parameter that takes one of a fixed set of names.
+pub trait Choice: Copy + PartialEq + 'static {
+    /// Every accepted name with its value, in the order errors list them; a value's first
+    /// name is its text.
+    const CHOICES: &'static [(&'static str, Self)];
+
+    /// The value's text: its first name in [`Choice::CHOICES`].
+    fn choice_name(&self) -> &'static str {
+        Self::CHOICES
+            .iter()
+            .find(|(_, v)| v == self)
+            .map_or("?", |(name, _)| name)
+    }
+}
+
+impl<T: Choice> ParamText for T {
+    fn param_text(&self) -> String {
+        self.choice_name().into()
+    }
+}
+
+/// A finite number satisfying `ok`; `expected` is shown when it does not.
+pub fn number(
+    expected: &'static str,
+    ok: fn(f64) -> bool,
+) -> impl Fn(&str, &str, &str) -> Result<f64> {
+    move |learner, name, value| parse_f64(learner, name, value, expected, ok)
+}
+
+/// A whole number satisfying `ok`; `expected` is shown when it does not.
+pub fn count(
+    expected: &'static str,
+    ok: fn(usize) -> bool,
+) -> impl Fn(&str, &str, &str) -> Result<usize> {
+    move |learner, name, value| parse_usize(learner, name, value, expected, ok)
+}
+
+/// `true` / `false` (see [`parse_bool`]).
+pub fn flag() -> impl Fn(&str, &str, &str) -> Result<bool> {
+    parse_bool
+}
+
+/// A whole number >= 0 (see [`parse_u64`]).
+pub fn seed() -> impl Fn(&str, &str, &str) -> Result<u64> {
+    parse_u64
+}
+
+/// One of `T`'s names (see [`parse_choice`]).
+pub fn choice<T: Choice>() -> impl Fn(&str, &str, &str) -> Result<T> {
+    |learner, name, value| {
+        let names: Vec<&str> = T::CHOICES.iter().map(|(n, _)| *n).collect();
+        let picked = parse_choice(learner, name, value, &names)?;
+        Ok(T::CHOICES
+            .iter()
+            .find(|(n, _)| *n == picked)
+            .map(|(_, v)| *v)
+            .expect("a name parse_choice accepted"))
+    }
+}
+
+/// Implements [`Params`] for a parameter struct from one table line per parameter:
+///
+/// ```text
+/// learner_params! {
+///     StructName, "learner-name";
+///     "name" | "alias" => field = parser, "range text", "meaning text";
+///     ...
+/// }
+/// ```
+///
+/// `parser` is one of [`number`], [`count`], [`flag`], [`seed`], [`choice`] or any closure
+/// `|learner, name, value| -> Result<T>`; the field's type implements [`ParamText`]. Errors name
+/// the parameter by its first name, also when it was set through an alias.
+macro_rules! learner_params {
+    (
+        $ty:ty, $learner:expr;
+        $( $name:literal $(| $alias:literal)* => $field:ident = $parse:expr, $range:literal, $meaning:literal; )+
+    ) => {
+        impl $crate::params::Params for $ty {
+            const LEARNER: &'static str = $learner;
+
+            fn describe() -> Vec<$crate::params::ParamInfo> {
+                let d = <$ty as Default>::default();
+                vec![$(
+                    $crate::params::ParamInfo {
+                        name: $name,
+                        default: $crate::params::ParamText::param_text(&d.$field),
+                        range: $range,
+                        meaning: $meaning,
+                    },
+                )+]
+            }
+
+            fn set(&mut self, name: &str, value: &str) -> $crate::Result<()> {
+                match name {
+                    $( $name $(| $alias)* => {
+                        self.$field = $crate::params::parse_with(&$parse, $learner, $name, value)?
+                    } )+
+                    _ => return Err($crate::params::unknown_param::<Self>(name)),
+                }
+                Ok(())
+            }
+
+            fn values(&self) -> Vec<(String, String)> {
+                vec![$(
+                    ($name.to_string(), $crate::params::ParamText::param_text(&self.$field)),
+                )+]
+            }
+        }
+    };
+}
+pub(crate) use learner_params;
+
+/// Runs `parse` on one value: a parser takes `(learner, parameter, value)` and returns the
+/// value or an error naming all three and what is accepted. (The macro calls it so that a
+/// closure's argument types are known.)
+#[doc(hidden)]
+pub fn parse_with<T>(
+    parse: &impl Fn(&str, &str, &str) -> Result<T>,
+    learner: &str,
+    name: &str,
+    value: &str,
+) -> Result<T> {
+    parse(learner, name, value)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum Shape {
+        Round,
+        Square,
+    }
+
+    impl Choice for Shape {
+        const CHOICES: &'static [(&'static str, Self)] = &[
+            ("round", Shape::Round),
+            ("circle", Shape::Round),
+            ("square", Shape::Square),
+        ];
+    }
+
+    #[derive(Debug, Clone, PartialEq)]
+    struct Demo {
+        c: f64,
+        n: usize,
+        shape: Shape,
+        tol: Option<f64>,
+        on: bool,
+        seed: u64,
+    }
+
+    impl Default for Demo {
+        fn default() -> Self {
+            Self {
+                c: 0.5,
+                n: 3,
+                shape: Shape::Square,
+                tol: None,
+                on: true,
+                seed: 7,
+            }
+        }
+    }
+
+    fn parse_tol(learner: &str, name: &str, value: &str) -> Result<Option<f64>> {
+        match value {
+            "none" => Ok(None),
+            _ => parse_f64(learner, name, value, "> 0 | none", |v| v > 0.0).map(Some),
+        }
+    }
+
+    learner_params! {
+        Demo, "demo";
+        "C" | "c" => c = number("> 0", |v| v > 0.0), "> 0", "a penalty";
+        "n" => n = count(">= 2", |v| v >= 2), ">= 2 (or more)", "a count";
+        "shape" => shape = choice(), "round | square", "a choice";
+        "tol" => tol = parse_tol, "> 0 | none", "an optional number";
+        "on" => on = flag(), "true | false", "a flag";
+        "seed" => seed = seed(), ">= 0", "a seed";
+    }
+
+    #[test]
+    fn the_table_gives_describe_set_and_values_in_one_order() {
+        let info = Demo::describe();
+        let shown: Vec<_> = info
+            .iter()
+            .map(|p| format!("{} {} [{}] {}", p.name, p.default, p.range, p.meaning))
+            .collect();
+        assert_eq!(
+            shown,
+            [
+                "C 0.5 [> 0] a penalty",
+                "n 3 [>= 2 (or more)] a count",
+                "shape square [round | square] a choice",
+                "tol none [> 0 | none] an optional number",
+                "on true [true | false] a flag",
+                "seed 7 [>= 0] a seed",
+            ]
+        );
+        let p = Demo::from_pairs(&[
+            ("c".into(), "2".into()),
+            ("n".into(), "4".into()),
+            ("shape".into(), "circle".into()),
+            ("tol".into(), "0.25".into()),
+            ("on".into(), "no".into()),
+            ("seed".into(), "11".into()),
+        ])
+        .unwrap();
+        assert_eq!(
+            p,
+            Demo {
+                c: 2.0,
+                n: 4,
+                shape: Shape::Round,
+                tol: Some(0.25),
+                on: false,
+                seed: 11,
+            }
+        );
+        // A value's text is its first name; values() parse back to the same parameters.
+        let values = p.values();
+        assert_eq!(values[2], ("shape".to_string(), "round".to_string()));
+        assert_eq!(Demo::from_pairs(&values).unwrap(), p);
+        let keys: Vec<_> = values.iter().map(|(k, _)| k.as_str()).collect();
+        assert_eq!(keys, ["C", "n", "shape", "tol", "on", "seed"]);
+    }
+
+    #[test]
+    fn table_errors_name_the_first_name_and_what_is_accepted() {
+        let err = |k: &str, v: &str| {
+            Demo::from_pairs(&[(k.into(), v.into())])
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            err("c", "0"),
+            "learner demo: parameter C = \"0\" is not valid (expected > 0)"
+        );
+        assert_eq!(
+            err("n", "1"),
+            "learner demo: parameter n = \"1\" is not valid (expected >= 2)"
+        );
+        assert_eq!(
+            err("shape", "oval"),
+            "learner demo: parameter shape = \"oval\" is not valid (expected round | circle | \
+             square)"
+        );
+        assert_eq!(
+            err("tol", "-1"),
+            "learner demo: parameter tol = \"-1\" is not valid (expected > 0 | none)"
+        );
+        assert_eq!(
+            err("on", "maybe"),
+            "learner demo: parameter on = \"maybe\" is not valid (expected true or false)"
+        );
+        assert_eq!(
+            err("seed", "-3"),
+            "learner demo: parameter seed = \"-3\" is not valid (expected a whole number >= 0)"
+        );
+        assert_eq!(
+            err("size", "1"),
+            "learner demo has no parameter \"size\"; its parameters are: C (default 0.5; > 0), \
+             n (default 3; >= 2 (or more)), shape (default square; round | square), tol (default \
+             none; > 0 | none), on (default true; true | false), seed (default 7; >= 0)"
+        );
+    }
 
     #[test]
     fn value_errors_name_learner_parameter_and_range() {

@@ -36,10 +36,10 @@
 //! ```
 
 use crate::check;
-use crate::params::{self, ParamInfo, Params};
+use crate::params::{self, Params};
 use crate::simd;
 use crate::svm::dot;
-use crate::svm_linear::linear_decision;
+use crate::svm_linear::linear_scores;
 use crate::{Dataset, LearnError, MatRef, Model, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -75,16 +75,18 @@ pub enum Penalty {
     ElasticNet,
 }
 
-impl SgdLoss {
-    fn text(&self) -> &'static str {
-        match self {
-            SgdLoss::ModifiedHuber => "modified_huber",
-            SgdLoss::Hinge => "hinge",
-            SgdLoss::Log => "log",
-            SgdLoss::Huber => "huber",
-        }
-    }
+/// `log_loss` is scikit-learn's newer name of `log`.
+impl params::Choice for SgdLoss {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("modified_huber", SgdLoss::ModifiedHuber),
+        ("hinge", SgdLoss::Hinge),
+        ("log", SgdLoss::Log),
+        ("log_loss", SgdLoss::Log),
+        ("huber", SgdLoss::Huber),
+    ];
+}
 
+impl SgdLoss {
     fn loss(&self, p: f64, y: f64, eps: f64) -> f64 {
         let z = p * y;
         match self {
@@ -173,15 +175,13 @@ fn log1pexp(x: f64) -> f64 {
     }
 }
 
-impl Penalty {
-    fn text(&self) -> &'static str {
-        match self {
-            Penalty::None => "none",
-            Penalty::L2 => "l2",
-            Penalty::L1 => "l1",
-            Penalty::ElasticNet => "elasticnet",
-        }
-    }
+impl params::Choice for Penalty {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("l2", Penalty::L2),
+        ("l1", Penalty::L1),
+        ("elasticnet", Penalty::ElasticNet),
+        ("none", Penalty::None),
+    ];
 }
 
 /// Parameters of `sgd` (see the module table).
@@ -229,165 +229,38 @@ impl Default for SgdParams {
     }
 }
 
-fn tol_text(t: Option<f64>) -> String {
-    t.map_or("none".into(), |v| v.to_string())
+/// `none` or a number >= 0.
+fn parse_tol(learner: &str, name: &str, value: &str) -> Result<Option<f64>> {
+    if value == "none" {
+        return Ok(None);
+    }
+    params::parse_f64(learner, name, value, ">= 0 | none", |v| v >= 0.0).map(Some)
 }
 
-impl Params for SgdParams {
-    const LEARNER: &'static str = LEARNER;
-
-    fn describe() -> Vec<ParamInfo> {
-        let d = Self::default();
-        let p = |name, default: String, range, meaning| ParamInfo {
-            name,
-            default,
-            range,
-            meaning,
-        };
-        vec![
-            p(
-                "loss",
-                d.loss.text().into(),
-                "modified_huber | hinge | log | huber",
-                "loss of the margin y f(x)",
-            ),
-            p(
-                "penalty",
-                d.penalty.text().into(),
-                "l2 | l1 | elasticnet | none",
-                "regulariser of the weights",
-            ),
-            p(
-                "alpha",
-                d.alpha.to_string(),
-                "> 0",
-                "regularisation strength; also sets the optimal learning rate",
-            ),
-            p(
-                "l1_ratio",
-                d.l1_ratio.to_string(),
-                "0..=1",
-                "share of L1 in the elasticnet penalty",
-            ),
-            p(
-                "epsilon",
-                d.epsilon.to_string(),
-                ">= 0",
-                "quadratic zone of the huber loss (unused by the other losses)",
-            ),
-            p(
-                "max_iter",
-                d.max_iter.to_string(),
-                ">= 1",
-                "epochs over the data",
-            ),
-            p(
-                "tol",
-                tol_text(d.tol),
-                ">= 0 | none",
-                "an epoch improves when the mean objective drops by more than tol",
-            ),
-            p(
-                "n_iter_no_change",
-                d.n_iter_no_change.to_string(),
-                ">= 1",
-                "epochs without improvement before stopping",
-            ),
-            p(
-                "shuffle",
-                d.shuffle.to_string(),
-                "true | false",
-                "shuffle the rows every epoch",
-            ),
-            p(
-                "fit_intercept",
-                d.fit_intercept.to_string(),
-                "true | false",
-                "learn an intercept",
-            ),
-            p("seed", d.seed.to_string(), ">= 0", "shuffle seed"),
-        ]
-    }
-
-    fn set(&mut self, name: &str, value: &str) -> Result<()> {
-        match name {
-            "loss" => {
-                self.loss = match params::parse_choice(
-                    LEARNER,
-                    name,
-                    value,
-                    &["modified_huber", "hinge", "log", "log_loss", "huber"],
-                )? {
-                    "modified_huber" => SgdLoss::ModifiedHuber,
-                    "hinge" => SgdLoss::Hinge,
-                    "huber" => SgdLoss::Huber,
-                    _ => SgdLoss::Log,
-                }
-            }
-            "penalty" => {
-                self.penalty = match params::parse_choice(
-                    LEARNER,
-                    name,
-                    value,
-                    &["l2", "l1", "elasticnet", "none"],
-                )? {
-                    "l2" => Penalty::L2,
-                    "l1" => Penalty::L1,
-                    "elasticnet" => Penalty::ElasticNet,
-                    _ => Penalty::None,
-                }
-            }
-            "alpha" => self.alpha = params::parse_f64(LEARNER, name, value, "> 0", |v| v > 0.0)?,
-            "l1_ratio" => {
-                self.l1_ratio =
-                    params::parse_f64(LEARNER, name, value, "0..=1", |v| (0.0..=1.0).contains(&v))?
-            }
-            "epsilon" => {
-                self.epsilon = params::parse_f64(LEARNER, name, value, ">= 0", |v| v >= 0.0)?
-            }
-            "max_iter" => {
-                self.max_iter = params::parse_usize(LEARNER, name, value, ">= 1", |v| v >= 1)?
-            }
-            "tol" => {
-                self.tol = if value == "none" {
-                    None
-                } else {
-                    Some(params::parse_f64(
-                        LEARNER,
-                        name,
-                        value,
-                        ">= 0 | none",
-                        |v| v >= 0.0,
-                    )?)
-                }
-            }
-            "n_iter_no_change" => {
-                self.n_iter_no_change =
-                    params::parse_usize(LEARNER, name, value, ">= 1", |v| v >= 1)?
-            }
-            "shuffle" => self.shuffle = params::parse_bool(LEARNER, name, value)?,
-            "fit_intercept" => self.fit_intercept = params::parse_bool(LEARNER, name, value)?,
-            "seed" => self.seed = params::parse_u64(LEARNER, name, value)?,
-            _ => return Err(params::unknown_param::<Self>(name)),
-        }
-        Ok(())
-    }
-
-    fn values(&self) -> Vec<(String, String)> {
-        vec![
-            ("loss".into(), self.loss.text().into()),
-            ("penalty".into(), self.penalty.text().into()),
-            ("alpha".into(), self.alpha.to_string()),
-            ("l1_ratio".into(), self.l1_ratio.to_string()),
-            ("epsilon".into(), self.epsilon.to_string()),
-            ("max_iter".into(), self.max_iter.to_string()),
-            ("tol".into(), tol_text(self.tol)),
-            ("n_iter_no_change".into(), self.n_iter_no_change.to_string()),
-            ("shuffle".into(), self.shuffle.to_string()),
-            ("fit_intercept".into(), self.fit_intercept.to_string()),
-            ("seed".into(), self.seed.to_string()),
-        ]
-    }
+params::learner_params! {
+    SgdParams, LEARNER;
+    "loss" => loss = params::choice(), "modified_huber | hinge | log | huber",
+        "loss of the margin y f(x)";
+    "penalty" => penalty = params::choice(), "l2 | l1 | elasticnet | none",
+        "regulariser of the weights";
+    "alpha" => alpha = params::number("> 0", |v| v > 0.0), "> 0",
+        "regularisation strength; also sets the optimal learning rate";
+    "l1_ratio" => l1_ratio = params::number("0..=1", |v| (0.0..=1.0).contains(&v)), "0..=1",
+        "share of L1 in the elasticnet penalty";
+    "epsilon" => epsilon = params::number(">= 0", |v| v >= 0.0), ">= 0",
+        "quadratic zone of the huber loss (unused by the other losses)";
+    "max_iter" => max_iter = params::count(">= 1", |v| v >= 1), ">= 1",
+        "epochs over the data";
+    "tol" => tol = parse_tol, ">= 0 | none",
+        "an epoch improves when the mean objective drops by more than tol";
+    "n_iter_no_change" => n_iter_no_change = params::count(">= 1", |v| v >= 1), ">= 1",
+        "epochs without improvement before stopping";
+    "shuffle" => shuffle = params::flag(), "true | false",
+        "shuffle the rows every epoch";
+    "fit_intercept" => fit_intercept = params::flag(), "true | false",
+        "learn an intercept";
+    "seed" => seed = params::seed(), ">= 0",
+        "shuffle seed";
 }
 
 impl SgdParams {
@@ -584,9 +457,7 @@ impl Model for SgdModel {
     }
 
     fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
-        x.check_cols(self.w.len())?;
-        x.check_finite()?;
-        Ok(linear_decision(&self.w, self.intercept, x))
+        linear_scores(&self.w, self.intercept, x)
     }
 
     /// `modified_huber`: `(clip(f, -1, 1) + 1) / 2`; `log`: `1 / (1 + exp(-f))`, as

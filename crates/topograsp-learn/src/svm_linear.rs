@@ -46,7 +46,7 @@
 //! ```
 
 use crate::check;
-use crate::params::{self, ParamInfo, Params};
+use crate::params::{self, Params};
 use crate::simd;
 use crate::svm::{dot, platt};
 use crate::{Dataset, MatRef, Model, Result};
@@ -67,13 +67,11 @@ pub enum LinearLoss {
     SquaredHinge,
 }
 
-impl LinearLoss {
-    fn text(&self) -> &'static str {
-        match self {
-            LinearLoss::Hinge => "hinge",
-            LinearLoss::SquaredHinge => "squared_hinge",
-        }
-    }
+impl params::Choice for LinearLoss {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("hinge", LinearLoss::Hinge),
+        ("squared_hinge", LinearLoss::SquaredHinge),
+    ];
 }
 
 /// Parameters of `svm-linear` (see the module table).
@@ -112,99 +110,24 @@ impl Default for SvmLinearParams {
     }
 }
 
-impl Params for SvmLinearParams {
-    const LEARNER: &'static str = LEARNER;
-
-    fn describe() -> Vec<ParamInfo> {
-        let d = Self::default();
-        vec![
-            ParamInfo {
-                name: "C",
-                default: d.c.to_string(),
-                range: "> 0",
-                meaning: "penalty of margin violations",
-            },
-            ParamInfo {
-                name: "loss",
-                default: d.loss.text().into(),
-                range: "hinge | squared_hinge",
-                meaning: "L1 loss (as SVC) or L2 loss (as LinearSVC's default)",
-            },
-            ParamInfo {
-                name: "tol",
-                default: d.tol.to_string(),
-                range: "> 0",
-                meaning:
-                    "stop when a full pass has max - min projected gradient <= this (liblinear -e)",
-            },
-            ParamInfo {
-                name: "max_iter",
-                default: d.max_iter.to_string(),
-                range: ">= 1",
-                meaning: "passes of coordinate descent over the data",
-            },
-            ParamInfo {
-                name: "bias",
-                default: d.bias.to_string(),
-                range: ">= 0 (0 = no intercept)",
-                meaning: "value of the constant feature that carries the intercept",
-            },
-            ParamInfo {
-                name: "shrinking",
-                default: d.shrinking.to_string(),
-                range: "true | false",
-                meaning: "skip coordinates at a bound during a pass",
-            },
-            ParamInfo {
-                name: "probability",
-                default: d.probability.to_string(),
-                range: "true | false",
-                meaning: "fit Platt scaling by internal 5-fold CV for probabilities",
-            },
-            ParamInfo {
-                name: "seed",
-                default: d.seed.to_string(),
-                range: ">= 0",
-                meaning: "order of the coordinates and of the probability CV",
-            },
-        ]
-    }
-
-    fn set(&mut self, name: &str, value: &str) -> Result<()> {
-        match name {
-            "C" | "c" => self.c = params::parse_f64(LEARNER, "C", value, "> 0", |v| v > 0.0)?,
-            "loss" => {
-                self.loss =
-                    match params::parse_choice(LEARNER, name, value, &["hinge", "squared_hinge"])? {
-                        "hinge" => LinearLoss::Hinge,
-                        _ => LinearLoss::SquaredHinge,
-                    }
-            }
-            "tol" => self.tol = params::parse_f64(LEARNER, name, value, "> 0", |v| v > 0.0)?,
-            "max_iter" => {
-                self.max_iter = params::parse_usize(LEARNER, name, value, ">= 1", |v| v >= 1)?
-            }
-            "bias" => self.bias = params::parse_f64(LEARNER, name, value, ">= 0", |v| v >= 0.0)?,
-            "shrinking" => self.shrinking = params::parse_bool(LEARNER, name, value)?,
-            "probability" => self.probability = params::parse_bool(LEARNER, name, value)?,
-            "seed" => self.seed = params::parse_u64(LEARNER, name, value)?,
-            _ => return Err(params::unknown_param::<Self>(name)),
-        }
-        Ok(())
-    }
-
-    fn values(&self) -> Vec<(String, String)> {
-        vec![
-            ("C".into(), self.c.to_string()),
-            ("loss".into(), self.loss.text().into()),
-            ("tol".into(), self.tol.to_string()),
-            ("max_iter".into(), self.max_iter.to_string()),
-            ("bias".into(), self.bias.to_string()),
-            ("shrinking".into(), self.shrinking.to_string()),
-            ("probability".into(), self.probability.to_string()),
-            ("seed".into(), self.seed.to_string()),
-        ]
-    }
+params::learner_params! {
+    SvmLinearParams, LEARNER;
+    "C" | "c" => c = params::number("> 0", |v| v > 0.0), "> 0",
+        "penalty of margin violations";
+    "loss" => loss = params::choice(), "hinge | squared_hinge",
+        "L1 loss (as SVC) or L2 loss (as LinearSVC's default)";
+    "tol" => tol = params::number("> 0", |v| v > 0.0), "> 0",
+        "stop when a full pass has max - min projected gradient <= this (liblinear -e)";
+    "max_iter" => max_iter = params::count(">= 1", |v| v >= 1), ">= 1",
+        "passes of coordinate descent over the data";
+    "bias" => bias = params::number(">= 0", |v| v >= 0.0), ">= 0 (0 = no intercept)",
+        "value of the constant feature that carries the intercept";
+    "shrinking" => shrinking = params::flag(), "true | false",
+        "skip coordinates at a bound during a pass";
+    "probability" => probability = params::flag(), "true | false",
+        "fit Platt scaling by internal 5-fold CV for probabilities";
+    "seed" => seed = params::seed(), ">= 0",
+        "order of the coordinates and of the probability CV";
 }
 
 impl SvmLinearParams {
@@ -382,6 +305,14 @@ impl SvmLinearModel {
     }
 }
 
+/// `w . x + b` for every row of `x` after checking its columns and values: the decision
+/// function of every linear learner.
+pub(crate) fn linear_scores(w: &[f64], b: f64, x: MatRef<'_>) -> Result<Vec<f64>> {
+    x.check_cols(w.len())?;
+    x.check_finite()?;
+    Ok(linear_decision(w, b, x))
+}
+
 /// `w . x + b` for every row, in parallel for large inputs.
 pub(crate) fn linear_decision(w: &[f64], b: f64, x: MatRef<'_>) -> Vec<f64> {
     if x.data.len() >= 1 << 16 {
@@ -397,20 +328,10 @@ impl Model for SvmLinearModel {
     }
 
     fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
-        x.check_cols(self.w.len())?;
-        x.check_finite()?;
-        Ok(linear_decision(&self.w, self.intercept, x))
+        linear_scores(&self.w, self.intercept, x)
     }
 
     fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
-        let Some((a, b)) = self.prob_ab else {
-            return Ok(None);
-        };
-        let dec = self.decision_function(x)?;
-        Ok(Some(
-            dec.into_iter()
-                .map(|f| platt::sigmoid_predict(f, a, b))
-                .collect(),
-        ))
+        platt::probabilities(self.prob_ab, || self.decision_function(x))
     }
 }

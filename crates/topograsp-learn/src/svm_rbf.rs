@@ -31,7 +31,7 @@
 //! ```
 
 use crate::check;
-use crate::params::{self, ParamInfo, Params};
+use crate::params;
 use crate::svm::{platt, rbf_decision, row_norms, smo};
 use crate::{Dataset, LearnError, MatRef, Model, Result};
 use serde::{Deserialize, Serialize};
@@ -68,7 +68,24 @@ impl Gamma {
         }
     }
 
-    fn text(&self) -> String {
+    /// `auto`, `scale` or a number > 0, for parameter `name` of `learner`.
+    fn parse(learner: &str, name: &str, value: &str) -> Result<Gamma> {
+        Ok(match value {
+            "auto" => Gamma::Auto,
+            "scale" => Gamma::Scale,
+            _ => Gamma::Value(params::parse_f64(
+                learner,
+                name,
+                value,
+                "auto | scale | a number > 0",
+                |v| v > 0.0,
+            )?),
+        })
+    }
+}
+
+impl params::ParamText for Gamma {
+    fn param_text(&self) -> String {
         match self {
             Gamma::Auto => "auto".into(),
             Gamma::Scale => "scale".into(),
@@ -113,106 +130,24 @@ impl Default for SvmRbfParams {
     }
 }
 
-impl Params for SvmRbfParams {
-    const LEARNER: &'static str = LEARNER;
-
-    fn describe() -> Vec<ParamInfo> {
-        let d = Self::default();
-        vec![
-            ParamInfo {
-                name: "C",
-                default: d.c.to_string(),
-                range: "> 0",
-                meaning: "penalty of margin violations",
-            },
-            ParamInfo {
-                name: "gamma",
-                default: d.gamma.text(),
-                range: "auto (1/n_features) | scale (1/(n_features var X)) | > 0",
-                meaning: "RBF kernel width: K = exp(-gamma |x - z|^2)",
-            },
-            ParamInfo {
-                name: "tol",
-                default: d.tol.to_string(),
-                range: "> 0",
-                meaning: "stopping tolerance on the KKT violation (libsvm -e)",
-            },
-            ParamInfo {
-                name: "shrinking",
-                default: d.shrinking.to_string(),
-                range: "true | false",
-                meaning: "shrink bounded variables during SMO (libsvm -h)",
-            },
-            ParamInfo {
-                name: "cache_mb",
-                default: d.cache_mb.to_string(),
-                range: "> 0",
-                meaning: "kernel row cache size in MB (libsvm -m)",
-            },
-            ParamInfo {
-                name: "max_iter",
-                default: d.max_iter.to_string(),
-                range: ">= 0 (0 = max(10^7, 100 n))",
-                meaning: "limit on SMO iterations",
-            },
-            ParamInfo {
-                name: "probability",
-                default: d.probability.to_string(),
-                range: "true | false",
-                meaning: "fit Platt scaling by internal 5-fold CV for probabilities",
-            },
-            ParamInfo {
-                name: "seed",
-                default: d.seed.to_string(),
-                range: ">= 0",
-                meaning: "seed of the probability cross-validation shuffle",
-            },
-        ]
-    }
-
-    fn set(&mut self, name: &str, value: &str) -> Result<()> {
-        match name {
-            "C" | "c" => self.c = params::parse_f64(LEARNER, "C", value, "> 0", |v| v > 0.0)?,
-            "gamma" => {
-                self.gamma = match value {
-                    "auto" => Gamma::Auto,
-                    "scale" => Gamma::Scale,
-                    _ => Gamma::Value(params::parse_f64(
-                        LEARNER,
-                        "gamma",
-                        value,
-                        "auto | scale | a number > 0",
-                        |v| v > 0.0,
-                    )?),
-                }
-            }
-            "tol" => self.tol = params::parse_f64(LEARNER, name, value, "> 0", |v| v > 0.0)?,
-            "shrinking" => self.shrinking = params::parse_bool(LEARNER, name, value)?,
-            "cache_mb" => {
-                self.cache_mb = params::parse_f64(LEARNER, name, value, "> 0", |v| v > 0.0)?
-            }
-            "max_iter" => {
-                self.max_iter = params::parse_usize(LEARNER, name, value, ">= 0", |_| true)?
-            }
-            "probability" => self.probability = params::parse_bool(LEARNER, name, value)?,
-            "seed" => self.seed = params::parse_u64(LEARNER, name, value)?,
-            _ => return Err(params::unknown_param::<Self>(name)),
-        }
-        Ok(())
-    }
-
-    fn values(&self) -> Vec<(String, String)> {
-        vec![
-            ("C".into(), self.c.to_string()),
-            ("gamma".into(), self.gamma.text()),
-            ("tol".into(), self.tol.to_string()),
-            ("shrinking".into(), self.shrinking.to_string()),
-            ("cache_mb".into(), self.cache_mb.to_string()),
-            ("max_iter".into(), self.max_iter.to_string()),
-            ("probability".into(), self.probability.to_string()),
-            ("seed".into(), self.seed.to_string()),
-        ]
-    }
+params::learner_params! {
+    SvmRbfParams, LEARNER;
+    "C" | "c" => c = params::number("> 0", |v| v > 0.0), "> 0",
+        "penalty of margin violations";
+    "gamma" => gamma = Gamma::parse, "auto (1/n_features) | scale (1/(n_features var X)) | > 0",
+        "RBF kernel width: K = exp(-gamma |x - z|^2)";
+    "tol" => tol = params::number("> 0", |v| v > 0.0), "> 0",
+        "stopping tolerance on the KKT violation (libsvm -e)";
+    "shrinking" => shrinking = params::flag(), "true | false",
+        "shrink bounded variables during SMO (libsvm -h)";
+    "cache_mb" => cache_mb = params::number("> 0", |v| v > 0.0), "> 0",
+        "kernel row cache size in MB (libsvm -m)";
+    "max_iter" => max_iter = params::count(">= 0", |_| true), ">= 0 (0 = max(10^7, 100 n))",
+        "limit on SMO iterations";
+    "probability" => probability = params::flag(), "true | false",
+        "fit Platt scaling by internal 5-fold CV for probabilities";
+    "seed" => seed = params::seed(), ">= 0",
+        "seed of the probability cross-validation shuffle";
 }
 
 impl SvmRbfParams {
@@ -423,14 +358,6 @@ impl Model for SvmRbfModel {
     }
 
     fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
-        let Some((a, b)) = self.prob_ab else {
-            return Ok(None);
-        };
-        let dec = self.decision_function(x)?;
-        Ok(Some(
-            dec.into_iter()
-                .map(|f| platt::sigmoid_predict(f, a, b))
-                .collect(),
-        ))
+        platt::probabilities(self.prob_ab, || self.decision_function(x))
     }
 }

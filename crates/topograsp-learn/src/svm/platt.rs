@@ -9,14 +9,36 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// The logistic function `1 / (1 + exp(-t))`, computed without overflow.
+pub fn sigmoid(t: f64) -> f64 {
+    if t >= 0.0 {
+        1.0 / (1.0 + (-t).exp())
+    } else {
+        let e = t.exp();
+        e / (1.0 + e)
+    }
+}
+
 /// `P(+1)` for decision value `f` under the sigmoid `(a, b)`, computed without overflow.
 pub fn sigmoid_predict(f: f64, a: f64, b: f64) -> f64 {
-    let fapb = f * a + b;
-    if fapb >= 0.0 {
-        (-fapb).exp() / (1.0 + (-fapb).exp())
-    } else {
-        1.0 / (1.0 + fapb.exp())
-    }
+    sigmoid(-(f * a + b))
+}
+
+/// `P(+1)` of every decision value that `scores` computes, under the sigmoid `prob_ab`; `None`
+/// (and `scores` not run) for a model fitted without one.
+pub fn probabilities(
+    prob_ab: Option<(f64, f64)>,
+    scores: impl FnOnce() -> Result<Vec<f64>>,
+) -> Result<Option<Vec<f64>>> {
+    let Some((a, b)) = prob_ab else {
+        return Ok(None);
+    };
+    Ok(Some(
+        scores()?
+            .into_iter()
+            .map(|f| sigmoid_predict(f, a, b))
+            .collect(),
+    ))
 }
 
 /// Fits `(A, B)` to decision values `dec` (larger = +1) and labels `y` (+1/-1).
