@@ -64,7 +64,8 @@ pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, S
                 .map(|s| SceneItem {
                     path: topograsp_synth::Manifest::scene_path(&folder, s),
                     label: s.label,
-                    // the chunk groups a scene with its flips and keeps chunks apart
+                    // one group per scene: a scene and its flipped copies stay on one side
+                    // of a grouped split (chunks are recorded by the grids stage)
                     group: s.index,
                     table_from_camera: s.camera.table_from_camera(),
                 })
@@ -299,6 +300,7 @@ pub fn split(
     p: &Protocol,
     labels: &[i8],
     groups: &[u64],
+    chunks: Option<&[u8]>,
     seed: u64,
 ) -> Result<Vec<(Vec<usize>, Vec<usize>)>, String> {
     use topograsp_learn::split;
@@ -310,6 +312,10 @@ pub fn split(
         Protocol::Kfold { k } => split::kfold(labels, *k, seed).map_err(|e| e.to_string())?,
         Protocol::GroupedKfold { k } => {
             split::grouped_kfold(labels, groups, *k, seed).map_err(|e| e.to_string())?
+        }
+        Protocol::LeaveOneChunkOut => {
+            let chunks = chunks.ok_or("leave-one-chunk-out needs each row's chunk")?;
+            split::leave_one_chunk_out(chunks).map_err(|e| e.to_string())?
         }
     };
     Ok(s.into_iter().map(|s| (s.train, s.test)).collect())

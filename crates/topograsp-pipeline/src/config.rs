@@ -223,49 +223,18 @@ pub enum Protocol {
         /// Number of folds.
         k: usize,
     },
-}
-
-/// How the results are measured: a [`Protocol`], or leave-one-chunk-out.
-///
-/// Leave-one-chunk-out is not a [`Protocol`] variant because `adapters::split` turns those into
-/// folds from labels and groups alone, while this one needs each row's chunk, which only the
-/// engine knows (from the synth manifest or a grid dataset's group ids).
-#[derive(Debug, Clone, PartialEq)]
-pub enum TestProtocol {
-    /// `separate`, `holdout`, `kfold` or `grouped-kfold`.
-    Protocol(Protocol),
     /// One fold per chunk of the data (the thesis's 5 disjoint chunks): each chunk is the test
-    /// set once and the model trains on the others.
+    /// set once and the model trains on the others. Each row's chunk comes from the synth
+    /// manifest or a grid dataset's group ids (the engine finds them).
     LeaveOneChunkOut,
 }
 
-impl TestProtocol {
+impl Protocol {
     /// The separate test set, for protocol `separate`.
     pub fn separate_test(&self) -> Option<&Source> {
         match self {
-            TestProtocol::Protocol(Protocol::Separate { test }) => Some(test),
+            Protocol::Separate { test } => Some(test),
             _ => None,
-        }
-    }
-}
-
-impl From<Protocol> for TestProtocol {
-    fn from(p: Protocol) -> Self {
-        TestProtocol::Protocol(p)
-    }
-}
-
-/// Serialised like [`Protocol`]: `{"kind": "leave-one-chunk-out"}`.
-impl serde::Serialize for TestProtocol {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        match self {
-            TestProtocol::Protocol(p) => p.serialize(s),
-            TestProtocol::LeaveOneChunkOut => {
-                let mut st = s.serialize_struct("Protocol", 1)?;
-                st.serialize_field("kind", "leave-one-chunk-out")?;
-                st.end()
-            }
         }
     }
 }
@@ -328,7 +297,7 @@ pub struct Experiment {
     /// The training (or, for cross-validation, the whole) data.
     pub data: Source,
     /// How results are measured.
-    pub protocol: TestProtocol,
+    pub protocol: Protocol,
     /// Grid rows.
     pub grid_rows: usize,
     /// Grid columns.
@@ -632,7 +601,7 @@ impl Experiment {
                             .into(),
                     ));
                 };
-                Protocol::Separate { test: t }.into()
+                Protocol::Separate { test: t }
             }
             other => {
                 if test.dataset.is_some()
@@ -650,7 +619,7 @@ impl Experiment {
                     leave_one_chunk_out(ck, &test, &data)?
                 } else {
                     let p = portion(Some(0.5))?;
-                    split_protocol(ck, other, p)?.into()
+                    split_protocol(ck, other, p)?
                 }
             }
         };
@@ -819,7 +788,7 @@ fn split_protocol(ck: &Checker<'_>, name: &str, p: f64) -> Result<Protocol> {
 }
 
 /// Protocol `leave-one-chunk-out`: no test portion, and data whose scenes have chunks.
-fn leave_one_chunk_out(ck: &Checker<'_>, test: &RawData, data: &Source) -> Result<TestProtocol> {
+fn leave_one_chunk_out(ck: &Checker<'_>, test: &RawData, data: &Source) -> Result<Protocol> {
     if test.test_portion.is_some() {
         return Err(ck.err(
             "test.test_portion",
@@ -831,7 +800,7 @@ fn leave_one_chunk_out(ck: &Checker<'_>, test: &RawData, data: &Source) -> Resul
     if let Source::Folders { .. } = data {
         return Err(ck.err("test.protocol", NO_CHUNKS_IN_FOLDERS.into()));
     }
-    Ok(TestProtocol::LeaveOneChunkOut)
+    Ok(Protocol::LeaveOneChunkOut)
 }
 
 /// Why folders of clouds cannot be split by chunk, and what can.
@@ -1016,7 +985,6 @@ params = { k = 3 }
                     part: "test".into()
                 }
             }
-            .into()
         );
         assert_eq!(e.feature_sets[0].name, "HAF-SHAF");
         assert_eq!(e.feature_sets[0].spec, "haf,shaf");
@@ -1072,14 +1040,11 @@ params = { k = 3 }
     #[test]
     fn kfold_uses_floor_of_one_over_p() {
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"kfold\"\ntest_portion = 0.3\n");
-        assert_eq!(
-            parse(&text).unwrap().protocol,
-            Protocol::Kfold { k: 3 }.into()
-        );
+        assert_eq!(parse(&text).unwrap().protocol, Protocol::Kfold { k: 3 });
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"grouped-kfold\"\ntest_portion = 0.2\n");
         assert_eq!(
             parse(&text).unwrap().protocol,
-            Protocol::GroupedKfold { k: 5 }.into()
+            Protocol::GroupedKfold { k: 5 }
         );
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"kfold\"\ntest_portion = 0.6\n");
         assert!(parse(&text)
@@ -1087,17 +1052,14 @@ params = { k = 3 }
             .to_string()
             .contains("k = floor(1/p) = 1"));
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"holdout\"\n");
-        assert_eq!(
-            parse(&text).unwrap().protocol,
-            Protocol::Holdout { p: 0.5 }.into()
-        );
+        assert_eq!(parse(&text).unwrap().protocol, Protocol::Holdout { p: 0.5 });
     }
 
     #[test]
     fn leave_one_chunk_out_is_a_protocol_of_sources_with_chunks() {
         let loco = "\n[test]\nprotocol = \"leave-one-chunk-out\"\n";
         let e = parse(&format!("{MINIMAL}{loco}")).unwrap();
-        assert_eq!(e.protocol, TestProtocol::LeaveOneChunkOut);
+        assert_eq!(e.protocol, Protocol::LeaveOneChunkOut);
         assert_eq!(
             serde_json::to_value(&e).unwrap()["protocol"],
             serde_json::json!({ "kind": "leave-one-chunk-out" })
@@ -1117,7 +1079,7 @@ params = { k = 3 }
                 &format!("{key} = {folder:?}"),
             );
             let e = parse(&format!("{text}{loco}")).unwrap();
-            assert_eq!(e.protocol, TestProtocol::LeaveOneChunkOut, "{key}");
+            assert_eq!(e.protocol, Protocol::LeaveOneChunkOut, "{key}");
         }
         // folders of clouds have no chunks: the key, its line and what is needed
         let text = MINIMAL.replace(

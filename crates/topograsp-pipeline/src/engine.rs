@@ -15,7 +15,7 @@ use topograsp_learn::Dataset;
 
 use crate::adapters::{self, GridDataset};
 use crate::cache::{hash_file, Cache, Key, KeyBuilder, Lookup};
-use crate::config::{Experiment, Protocol, Source, TestProtocol};
+use crate::config::{Experiment, Protocol, Source};
 use crate::error::{PipelineError, Result};
 use crate::results::{
     CacheEvent, CacheStatus, DataSize, FoldSummary, McNemarRow, McNemarTable, PlannerPick, Results,
@@ -869,23 +869,19 @@ fn folds_of(
 ) -> Result<Vec<Fold>> {
     let n = train.labels.len();
     let folds = match &exp.protocol {
-        TestProtocol::Protocol(Protocol::Separate { .. }) => vec![Fold {
+        Protocol::Separate { .. } => vec![Fold {
             train: (0..n).collect(),
             test: (0..test.map_or(0, |t| t.labels.len())).collect(),
         }],
-        TestProtocol::Protocol(p) => adapters::split(p, &train.labels, &train.groups, exp.seed)
-            .map_err(|e| PipelineError::stage("models", "split", e))?
-            .into_iter()
-            .map(|(train, test)| Fold { train, test })
-            .collect(),
-        TestProtocol::LeaveOneChunkOut => {
-            topograsp_learn::split::leave_one_chunk_out(&chunks_of(exp, train)?)
+        p => {
+            let chunks = match p {
+                Protocol::LeaveOneChunkOut => Some(chunks_of(exp, train)?),
+                _ => None,
+            };
+            adapters::split(p, &train.labels, &train.groups, chunks.as_deref(), exp.seed)
                 .map_err(|e| PipelineError::stage("models", "split", e))?
                 .into_iter()
-                .map(|s| Fold {
-                    train: s.train,
-                    test: s.test,
-                })
+                .map(|(train, test)| Fold { train, test })
                 .collect()
         }
     };
@@ -981,13 +977,13 @@ fn manifest_chunks(dir: Option<&Path>, sources: &[String]) -> std::result::Resul
         .collect()
 }
 
-fn protocol_text(p: &TestProtocol) -> String {
+fn protocol_text(p: &Protocol) -> String {
     match p {
-        TestProtocol::Protocol(Protocol::Separate { .. }) => "separate".into(),
-        TestProtocol::Protocol(Protocol::Holdout { p }) => format!("holdout p={p}"),
-        TestProtocol::Protocol(Protocol::Kfold { k }) => format!("kfold k={k}"),
-        TestProtocol::Protocol(Protocol::GroupedKfold { k }) => format!("grouped-kfold k={k}"),
-        TestProtocol::LeaveOneChunkOut => "leave-one-chunk-out".into(),
+        Protocol::Separate { .. } => "separate".into(),
+        Protocol::Holdout { p } => format!("holdout p={p}"),
+        Protocol::Kfold { k } => format!("kfold k={k}"),
+        Protocol::GroupedKfold { k } => format!("grouped-kfold k={k}"),
+        Protocol::LeaveOneChunkOut => "leave-one-chunk-out".into(),
     }
 }
 
