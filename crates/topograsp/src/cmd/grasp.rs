@@ -28,9 +28,10 @@ pub struct GraspArgs {
     /// The scene's point cloud (PCD or PLY), in a frame with z up and the table at z = 0
     /// (e.g. the robot's).
     pub cloud: PathBuf,
-    /// A topograsp model file (from `topograsp train` or `topograsp run`/`demo`), or with
-    /// --haf-grasping-compat a libsvm model file. Default: the model built into topograsp
-    /// (see docs/planner.md).
+    /// A topograsp model file (from `topograsp train`, or `run`/`demo`: their
+    /// planner-model.tgm), or with --haf-grasping-compat a libsvm model file. Default: the
+    /// model built into topograsp, the demo's planner pick (a forest on BCF, trained on the
+    /// synth thesis preset; see docs/planner.md).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// For a libsvm --model: the feature definitions (e.g. haf_grasping's Features.txt or a
