@@ -220,3 +220,49 @@ fn real_scenes_give_distinct_grasps() {
         }
     }
 }
+
+#[test]
+fn a_tilted_table_with_the_approach_along_its_normal_gives_the_grasp_on_the_box() {
+    // The box scene turned by 25 degrees about x: the table is tilted, and approaching along
+    // its normal must find the grasp on the (tilted) box, approach = the normal.
+    let (x0, y0) = (0.03f32, 0.02f32);
+    let flat = scene(0.0, 0.0, &[(x0, y0, 0.02, 0.03, 0.06)]);
+    let t = 25f64.to_radians();
+    let (s, c) = t.sin_cos();
+    let tilt = |p: [f64; 3]| [p[0], c * p[1] - s * p[2], s * p[1] + c * p[2]];
+    let untilt = |p: [f64; 3]| [p[0], c * p[1] + s * p[2], -s * p[1] + c * p[2]];
+    let tilted: Vec<[f32; 3]> = flat
+        .iter()
+        .map(|q| tilt([q[0] as f64, q[1] as f64, q[2] as f64]).map(|v| v as f32))
+        .collect();
+    let normal = tilt([0.0, 0.0, 1.0]);
+    let cfg = PlannerConfig {
+        approach: normal,
+        ..PlannerConfig::default()
+    };
+    let p = Planner::new(GraspModel::builtin().unwrap(), cfg).unwrap();
+    let r = p.plan(&tilted).unwrap();
+    assert!(!r.grasps.is_empty(), "no grasp on the tilted box");
+    let g = &r.grasps[0];
+    for k in 0..3 {
+        assert!(
+            (g.approach[k] - normal[k]).abs() < 1e-12,
+            "{:?}",
+            g.approach
+        );
+    }
+    // Back in the table's own frame the grasp is the flat scene's kind of grasp.
+    let back = topograsp_planner::Grasp {
+        finger_points: g.finger_points.map(untilt),
+        center: untilt(g.center),
+        ..g.clone()
+    };
+    check_box_grasp(&back, x0 as f64, y0 as f64, 0.02, 0.03);
+    assert!(
+        back.center[2] > 0.0 && back.center[2] < 0.06,
+        "{:?}",
+        back.center
+    );
+    // The fingers are level with each other in the table's frame.
+    assert!((back.finger_points[0][2] - back.finger_points[1][2]).abs() < 1e-9);
+}
