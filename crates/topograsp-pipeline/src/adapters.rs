@@ -1,6 +1,7 @@
 //! The one place where the pipeline calls the lower layers (synth, cloud, grid, features,
 //! learn), each call turned into `Result<_, String>` for the stage error that wraps it.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use topograsp_cloud::frames::CameraPose;
@@ -319,4 +320,37 @@ pub fn split(
         }
     };
     Ok(s.into_iter().map(|s| (s.train, s.test)).collect())
+}
+
+/// Each grid's chunk, from the manifest of the synth folder `dir` the grids' `sources` (one
+/// scene file per grid) come from.
+pub fn manifest_chunks(
+    dir: Option<&Path>,
+    sources: &[String],
+) -> std::result::Result<Vec<u8>, String> {
+    use topograsp_synth::Manifest;
+    let dir = dir.ok_or("no synth folder")?;
+    let manifest = Manifest::read(dir).map_err(|e| e.to_string())?;
+    let folder = Manifest::folder_of(dir);
+    let by_path: BTreeMap<String, u8> = manifest
+        .scenes
+        .iter()
+        .map(|s| {
+            (
+                Manifest::scene_path(&folder, s).display().to_string(),
+                s.chunk,
+            )
+        })
+        .collect();
+    sources
+        .iter()
+        .map(|src| {
+            by_path.get(src).copied().ok_or_else(|| {
+                format!(
+                    "grid source {src} names no scene of {}",
+                    Manifest::file_in(dir).display()
+                )
+            })
+        })
+        .collect()
 }

@@ -699,7 +699,7 @@ fn grids_stage(
             }
             let chunks = match src {
                 Source::Synth { .. } | Source::Manifest { .. } => Some(
-                    manifest_chunks(dir, &adapters::grids_sources(&data))
+                    adapters::manifest_chunks(dir, &adapters::grids_sources(&data))
                         .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?,
                 ),
                 _ => None,
@@ -945,36 +945,6 @@ fn chunks_from_groups(groups: &[u64], sources: &[String]) -> std::result::Result
         ));
     }
     Ok(groups.iter().map(|&g| g as u8).collect())
-}
-
-/// Each grid's chunk, from the manifest of the synth folder `dir` the grids' `sources` (one
-/// scene file per grid) come from.
-fn manifest_chunks(dir: Option<&Path>, sources: &[String]) -> std::result::Result<Vec<u8>, String> {
-    use topograsp_synth::Manifest;
-    let dir = dir.ok_or("no synth folder")?;
-    let manifest = Manifest::read(dir).map_err(|e| e.to_string())?;
-    let folder = Manifest::folder_of(dir);
-    let by_path: BTreeMap<String, u8> = manifest
-        .scenes
-        .iter()
-        .map(|s| {
-            (
-                Manifest::scene_path(&folder, s).display().to_string(),
-                s.chunk,
-            )
-        })
-        .collect();
-    sources
-        .iter()
-        .map(|src| {
-            by_path.get(src).copied().ok_or_else(|| {
-                format!(
-                    "grid source {src} names no scene of {}",
-                    Manifest::file_in(dir).display()
-                )
-            })
-        })
-        .collect()
 }
 
 fn protocol_text(p: &Protocol) -> String {
@@ -1355,7 +1325,7 @@ mod tests {
                 );
             }
         }
-        let chunks = manifest_chunks(Some(dir.path()), &sources).unwrap();
+        let chunks = adapters::manifest_chunks(Some(dir.path()), &sources).unwrap();
         let expected: Vec<u8> = groups.iter().map(|&g| (g % 5 + 1) as u8).collect();
         assert_eq!(chunks, expected);
         let exp = experiment(dir.path(), &format!("dataset = {:?}", dir.path()));
@@ -1391,7 +1361,8 @@ mod tests {
     fn a_grid_without_its_scene_in_the_manifest_is_an_error() {
         let dir = tempfile::tempdir().unwrap();
         write_manifest(dir.path(), 2);
-        let e = manifest_chunks(Some(dir.path()), &["elsewhere/x.pcd".to_string()]).unwrap_err();
+        let e = adapters::manifest_chunks(Some(dir.path()), &["elsewhere/x.pcd".to_string()])
+            .unwrap_err();
         assert_eq!(
             e,
             format!(
