@@ -200,6 +200,9 @@ def learner_table(n_features, seed):
         ("svm-rbf", [], "SVC(rbf, gamma=1/d)",
          lambda: SVC(kernel="rbf", C=1.0, gamma=1.0 / n_features), "decision"),
         ("svm-linear", [], "SVC(kernel='linear')", lambda: SVC(kernel="linear", C=1.0), "decision"),
+        # libsvm's own problem and solver (SMO, unregularised intercept): SVC's exact answers.
+        ("svm-linear", ["solver=smo"], "SVC(kernel='linear')",
+         lambda: SVC(kernel="linear", C=1.0), "decision"),
     ]
 
 
@@ -223,7 +226,8 @@ def run_sklearn(factory, kind, xtr, ytr, xte, yte):
 
 def run_topograsp(args, name, params, train, test, work):
     tg = topograsp_bin(args)
-    model = os.path.join(work, f"{name}.model")
+    stem = "-".join([name] + [p.replace("=", "-") for p in params])
+    model = os.path.join(work, f"{stem}.model")
     cmd = [tg, "train", "--features", train, "--learner", name, "--scale", "none", "-o", model]
     for p in params:
         cmd += ["--param", p]
@@ -286,27 +290,36 @@ def main():
     print(f"train {xtr.shape[0]} x {xtr.shape[1]}, test {xte.shape[0]}; min-max [0, 1] scaled; "
           f"scikit-learn {sklearn.__version__}; {os.cpu_count()} cores")
     wanted = set(args.learners.split(",")) if args.learners else None
-    hdr = (f"{'learner':<11} {'scikit-learn':<29} {'train s tg':>10} {'sk':>9} {'x':>6} "
+    table = [t for t in learner_table(xtr.shape[1], args.seed) if not wanted or t[0] in wanted]
+
+    def label(name, params):
+        return " ".join([name] + params)
+
+    width = max([11] + [len(label(t[0], t[1])) for t in table])
+    hdr = (f"{'learner':<{width}} {'scikit-learn':<29} {'train s tg':>10} {'sk':>9} {'x':>6} "
            f"{'pred s tg':>10} {'sk':>9} {'x':>6} {'acc tg':>7} {'sk':>7} {'AUROC tg':>8} {'sk':>7}")
     print(hdr)
     print("-" * len(hdr), flush=True)
     rows = []
-    cache = {}
-    for name, params, skname, factory, kind in learner_table(xtr.shape[1], args.seed):
-        if wanted and name not in wanted:
-            continue
-        print(f"  {name} vs {skname} ...", file=sys.stderr, flush=True)
-        if name not in cache:
-            cache[name] = run_topograsp(args, name, params, strain, stest, work)
-        tg = cache[name]
-        sk = run_sklearn(factory, kind, xtr, ytr, xte, yte)
-        rows.append({"learner": name, "sklearn": skname, "topograsp": tg, "scikit_learn": sk})
+    cache, sk_cache = {}, {}
+    for name, params, skname, factory, kind in table:
+        lab = label(name, params)
+        print(f"  {lab} vs {skname} ...", file=sys.stderr, flush=True)
+        if lab not in cache:
+            cache[lab] = run_topograsp(args, name, params, strain, stest, work)
+        tg = cache[lab]
+        # An estimator faced by two topograsp settings is fitted once.
+        if skname not in sk_cache:
+            sk_cache[skname] = run_sklearn(factory, kind, xtr, ytr, xte, yte)
+        sk = sk_cache[skname]
+        rows.append({"learner": name, "params": params, "sklearn": skname, "topograsp": tg,
+                     "scikit_learn": sk})
         if "error" in tg:
-            print(f"{name:<11} {skname:<29} topograsp failed: {tg['error'][:80]}", flush=True)
+            print(f"{lab:<{width}} {skname:<29} topograsp failed: {tg['error'][:80]}", flush=True)
             continue
         tr = sk["train_s"] / tg["train_s"] if tg["train_s"] > 0 else None
         pr = sk["predict_s"] / tg["predict_s"] if tg["predict_s"] > 0 else None
-        print(f"{name:<11} {skname:<29} {tg['train_s']:>10.3f} {sk['train_s']:>9.3f} "
+        print(f"{lab:<{width}} {skname:<29} {tg['train_s']:>10.3f} {sk['train_s']:>9.3f} "
               f"{fmt(tr, '>6.1f')} {tg['predict_s']:>10.3f} {sk['predict_s']:>9.3f} {fmt(pr, '>6.1f')} "
               f"{tg['accuracy']:>7.4f} {sk['accuracy']:>7.4f} {fmt(tg['auroc'], '>8.4f')} {sk['auroc']:>7.4f}",
               flush=True)

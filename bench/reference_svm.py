@@ -13,7 +13,9 @@ Writes into crates/topograsp-learn/tests/data/:
                        200 rows (fitted on all 200).
   libsvm_rbf.model     (when libsvm's own Python package is installed in the venv:
                        `pip install libsvm-official`) a model written by libsvm's
-                       svm_save_model, plus its decision values in the JSON.
+                       svm_save_model, plus its decision values in the JSON; with the
+                       same package, libsvm's linear-kernel C-SVC (`-t 0`, C = 1 and
+                       C = 10 without shrinking) in the JSON as libsvm_linear*.
 """
 import json
 import os
@@ -151,6 +153,26 @@ def main():
             "labels": [int(v) for v in model.get_labels()],
             "decision": [float(v[0]) for v in dec],
         }
+        # libsvm's C-SVC with the linear kernel (svm-train -t 0): the exact answers that
+        # svm-linear solver=smo reproduces. Decision values are for label +1 (libsvm orders
+        # them by first appearance; the sign is flipped when -1 comes first).
+        for name, c, shrink in [("libsvm_linear", 1.0, 1), ("libsvm_linear_c10_noshrink", 10.0, 0)]:
+            param = svmutil.svm_parameter(f"-s 0 -t 0 -c {c:g} -e 0.001 -h {shrink} -q")
+            model = svmutil.svm_train(prob, param)
+            _, _, dec = svmutil.svm_predict(y.tolist(), x.tolist(), model, "-q")
+            labels = [int(v) for v in model.get_labels()]
+            sign = 1.0 if labels[0] == 1 else -1.0
+            coef = np.array([v[0] for v in model.get_sv_coef()]) * sign
+            sv = np.array([[d.get(j + 1, 0.0) for j in range(x.shape[1])]
+                           for d in model.get_SV()])
+            ref["models"][name] = {
+                "params": {"C": c, "tol": 1e-3, "shrinking": bool(shrink)},
+                "labels": labels,
+                "coef": [float(v) for v in coef @ sv],
+                "intercept": float(-model.rho[0] * sign),
+                "support": sorted(int(i) - 1 for i in model.get_sv_indices()),
+                "decision": [float(v[0]) * sign for v in dec],
+            }
 
     path = os.path.join(OUT, "reference_svm.json")
     with open(path + ".tmp", "w") as f:

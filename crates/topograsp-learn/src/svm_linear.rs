@@ -1,6 +1,7 @@
 //! `svm-linear`: C-SVM with a linear kernel, solved by dual coordinate descent (liblinear's
 //! method: Hsieh, Chang, Lin, Keerthi and Sundararajan 2008, "A dual coordinate descent method
-//! for large-scale linear SVM"), with shrinking and a seeded random order of the coordinates.
+//! for large-scale linear SVM"), with shrinking and a seeded random order of the coordinates;
+//! or, with `solver = smo`, by libsvm's SMO (see below).
 //!
 //! The bias is learned as the weight of an extra constant feature of value `bias` (liblinear
 //! `-B 1`, scikit-learn `LinearSVC(intercept_scaling=1)`); the intercept is `w_b * bias`.
@@ -17,13 +18,32 @@
 //! | parameter | default | range | meaning |
 //! |---|---|---|---|
 //! | `C` | 1 | > 0 | penalty of margin violations |
-//! | `loss` | `hinge` | `hinge` \| `squared_hinge` | L1 (as SVC) or L2 loss of the margin violation |
-//! | `tol` | 0.1 | > 0 | stop when the projected-gradient spread is below this (see below) |
-//! | `max_iter` | 1000 | >= 1 | passes over the data |
-//! | `bias` | 1 | >= 0 | value of the constant feature (0 = no intercept) |
-//! | `shrinking` | true | bool | skip bounded coordinates during a pass |
+//! | `solver` | `dcd` | `dcd` \| `smo` | liblinear's dual coordinate descent, or libsvm's SMO (SVC's exact answers) |
+//! | `loss` | `hinge` | `hinge` \| `squared_hinge` | L1 (as SVC) or L2 loss of the margin violation (`dcd` only) |
+//! | `tol` | 0.1 | > 0 | stop when the projected-gradient spread is below this (see below; `dcd` only) |
+//! | `max_iter` | 1000 | >= 1 | passes over the data (`dcd` only) |
+//! | `bias` | 1 | >= 0 | value of the constant feature (0 = no intercept; `dcd` only) |
+//! | `shrinking` | true | bool | skip bounded coordinates during a pass (`smo`: libsvm `-h`) |
+//! | `smo_tol` | 0.001 | > 0 | stopping tolerance on the maximal KKT violation (libsvm `-e`; `smo` only) |
+//! | `cache_mb` | 1024 | > 0 | kernel cache in MB (libsvm `-m`; `smo` only) |
 //! | `probability` | false | bool | fit Platt scaling by internal 5-fold CV |
 //! | `seed` | 0 | >= 0 | order of the coordinates and of the probability CV |
+//!
+//! **`solver = smo`** solves libsvm's C-SVC dual with the linear kernel
+//! ([`crate::svm::smo`], the solver of `svm-rbf`): hinge loss and an *unregularised*
+//! intercept, the problem of libsvm `svm-train -t 0` and scikit-learn `SVC(kernel='linear')`,
+//! whose answers it reproduces (decision values within 1e-6 of libsvm 3.x's on the test
+//! data). The model is the same linear one, `w = sum_i alpha_i y_i x_i` and intercept `-rho`,
+//! so prediction, model files and the planner do not see which solver fitted it (`passes`
+//! then counts SMO iterations, at most libsvm's `max(10^7, 100 n)`). The stopping tolerance is
+//! its own parameter, `smo_tol`, with libsvm's default 0.001, because `tol` measures something
+//! else (and its default 0.1 would stop SMO far from the optimum). When the `4 n^2`-byte
+//! kernel matrix fits in `cache_mb` (527 MB for the thesis's 11,476 rows, hence the default
+//! of 1024, as `svm-rbf`) it is computed at once by blocked matrix products; otherwise rows
+//! go through an LRU cache of that size. The parameters of the other solver must keep their
+//! defaults: `solver=smo` with `loss=squared_hinge`, or a `tol`, `max_iter` or `bias` other
+//! than the default, is an error (as is `smo_tol` or `cache_mb` with `dcd`), rather than a
+//! setting silently ignored.
 //!
 //! **Stopping rule** (liblinear's, for its dual solvers): during a pass the projected gradients
 //! of the visited coordinates give `PGmax` and `PGmin`; a coordinate at a bound whose gradient
@@ -48,7 +68,7 @@
 use crate::check;
 use crate::params::{self, Params};
 use crate::simd;
-use crate::svm::{dot, platt};
+use crate::svm::{dot, platt, smo};
 use crate::{Dataset, MatRef, Model, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -74,21 +94,43 @@ impl params::Choice for LinearLoss {
     ];
 }
 
+/// How the C-SVM problem is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LinearSolver {
+    /// Dual coordinate descent on liblinear's problem (the intercept is the weight of a
+    /// constant feature, so it is regularised).
+    Dcd,
+    /// libsvm's SMO on the C-SVC dual with the linear kernel (an unregularised intercept):
+    /// the answers of libsvm `svm-train -t 0` and scikit-learn `SVC(kernel='linear')`.
+    Smo,
+}
+
+impl params::Choice for LinearSolver {
+    const CHOICES: &'static [(&'static str, Self)] =
+        &[("dcd", LinearSolver::Dcd), ("smo", LinearSolver::Smo)];
+}
+
 /// Parameters of `svm-linear` (see the module table).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SvmLinearParams {
     /// Penalty `C` (> 0).
     pub c: f64,
-    /// Loss.
+    /// Solver.
+    pub solver: LinearSolver,
+    /// Loss (`dcd` only; `smo` solves the hinge loss).
     pub loss: LinearLoss,
-    /// Stopping tolerance (> 0).
+    /// Stopping tolerance of `dcd` (> 0).
     pub tol: f64,
-    /// Passes over the data (>= 1).
+    /// Passes over the data of `dcd` (>= 1).
     pub max_iter: usize,
-    /// Value of the constant bias feature (>= 0; 0 = no intercept).
+    /// Value of the constant bias feature of `dcd` (>= 0; 0 = no intercept).
     pub bias: f64,
-    /// Shrinking of bounded coordinates.
+    /// Shrinking of bounded coordinates (both solvers).
     pub shrinking: bool,
+    /// Stopping tolerance of `smo` on the maximal KKT violation (> 0; libsvm `-e`).
+    pub smo_tol: f64,
+    /// Kernel cache of `smo` in MB (> 0; libsvm `-m`).
+    pub cache_mb: f64,
     /// Fit Platt scaling.
     pub probability: bool,
     /// Seed.
@@ -99,11 +141,14 @@ impl Default for SvmLinearParams {
     fn default() -> Self {
         Self {
             c: 1.0,
+            solver: LinearSolver::Dcd,
             loss: LinearLoss::Hinge,
             tol: 0.1,
             max_iter: 1000,
             bias: 1.0,
             shrinking: true,
+            smo_tol: 1e-3,
+            cache_mb: 1024.0,
             probability: false,
             seed: 0,
         }
@@ -114,6 +159,8 @@ params::learner_params! {
     SvmLinearParams, LEARNER;
     "C" | "c" => c = params::number("> 0", |v| v > 0.0), "> 0",
         "penalty of margin violations";
+    "solver" => solver = params::choice(), "dcd | smo",
+        "dcd: liblinear's dual coordinate descent; smo: libsvm's SMO, as SVC(kernel='linear')";
     "loss" => loss = params::choice(), "hinge | squared_hinge",
         "L1 loss (as SVC) or L2 loss (as LinearSVC's default)";
     "tol" => tol = params::number("> 0", |v| v > 0.0), "> 0",
@@ -124,6 +171,10 @@ params::learner_params! {
         "value of the constant feature that carries the intercept";
     "shrinking" => shrinking = params::flag(), "true | false",
         "skip coordinates at a bound during a pass";
+    "smo_tol" => smo_tol = params::number("> 0", |v| v > 0.0), "> 0",
+        "solver=smo: stopping tolerance on the KKT violation (libsvm -e)";
+    "cache_mb" => cache_mb = params::number("> 0", |v| v > 0.0), "> 0",
+        "solver=smo: kernel cache size in MB (libsvm -m)";
     "probability" => probability = params::flag(), "true | false",
         "fit Platt scaling by internal 5-fold CV for probabilities";
     "seed" => seed = params::seed(), ">= 0",
@@ -139,14 +190,79 @@ impl SvmLinearParams {
             && self.bias.is_finite()
             && self.bias >= 0.0
             && self.max_iter >= 1;
-        if ok {
-            Ok(())
-        } else {
-            Err(crate::LearnError::Param(format!(
+        if !ok {
+            return Err(crate::LearnError::Param(format!(
                 "learner {LEARNER}: C and tol must be finite and > 0, bias finite and >= 0, max_iter >= 1 (got {:?})",
                 self.values()
-            )))
+            )));
         }
+        for (name, v) in [("smo_tol", self.smo_tol), ("cache_mb", self.cache_mb)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(params::bad_value(
+                    LEARNER,
+                    name,
+                    &v.to_string(),
+                    "a finite number > 0",
+                ));
+            }
+        }
+        self.check_solver_params()
+    }
+
+    /// A parameter of the other solver must keep its default, so that a setting that would
+    /// have no effect is an error rather than silently ignored.
+    fn check_solver_params(&self) -> Result<()> {
+        let (solver, why, others): (&str, &str, &[&str]) = match self.solver {
+            LinearSolver::Smo => (
+                "smo",
+                "it applies only to solver=dcd; smo solves SVC's problem: hinge loss, an \
+                 unregularised intercept, stopping by smo_tol",
+                &["loss", "tol", "max_iter", "bias"],
+            ),
+            LinearSolver::Dcd => (
+                "dcd",
+                "it applies only to solver=smo",
+                &["smo_tol", "cache_mb"],
+            ),
+        };
+        let defaults = Self::default().values();
+        for ((name, value), (_, default)) in self.values().iter().zip(&defaults) {
+            if others.contains(&name.as_str()) && value != default {
+                return Err(crate::LearnError::Param(format!(
+                    "learner {LEARNER}: parameter {name} = {value:?} cannot be used with \
+                     solver={solver} ({why}; leave {name} at its default {default})"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// libsvm's SMO on the C-SVC dual with the linear kernel; returns `(w, intercept,
+    /// iterations, converged)` with `w = sum_i alpha_i y_i x_i` and intercept `-rho`.
+    fn solve_smo(&self, data: &Dataset) -> (Vec<f64>, f64, usize, bool) {
+        let x = data.features();
+        let d = x.n_cols;
+        let sol = smo::solve(
+            x.data,
+            d,
+            data.labels(),
+            smo::Kernel::Linear,
+            self.c,
+            self.smo_tol,
+            self.shrinking,
+            (self.cache_mb * 1024.0 * 1024.0) as usize,
+            0,
+        );
+        let mut w = vec![0.0; d];
+        for (i, &a) in sol.alpha.iter().enumerate() {
+            if a > 0.0 {
+                let coef = a * f64::from(data.labels()[i]);
+                for (wj, &xj) in w.iter_mut().zip(x.row(i)) {
+                    *wj += coef * xj;
+                }
+            }
+        }
+        (w, -sol.rho, sol.iterations, sol.converged)
     }
 
     /// Dual coordinate descent; returns `(w, intercept, passes, converged)`.
@@ -251,7 +367,10 @@ impl crate::Learner for SvmLinearParams {
     fn fit(&self, data: &Dataset) -> Result<SvmLinearModel> {
         self.validate()?;
         data.check_trainable()?;
-        let (w, intercept, passes, converged) = self.solve(data);
+        let (w, intercept, passes, converged) = match self.solver {
+            LinearSolver::Dcd => self.solve(data),
+            LinearSolver::Smo => self.solve_smo(data),
+        };
         let mut model = SvmLinearModel {
             w,
             intercept,
@@ -290,9 +409,9 @@ pub struct SvmLinearModel {
     pub intercept: f64,
     /// Platt sigmoid `(A, B)`: `P(+1) = 1 / (1 + exp(A f + B))`.
     pub prob_ab: Option<(f64, f64)>,
-    /// Passes of coordinate descent done.
+    /// Passes of coordinate descent done (`solver=dcd`), or SMO iterations (`solver=smo`).
     pub passes: usize,
-    /// Whether the tolerance was reached before `max_iter`.
+    /// Whether the tolerance was reached before the iteration limit.
     pub converged: bool,
 }
 

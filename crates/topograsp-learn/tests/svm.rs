@@ -7,7 +7,7 @@ use std::path::Path;
 use topograsp_learn::logistic::LogisticParams;
 use topograsp_learn::sgd::{Penalty, SgdLoss, SgdParams};
 use topograsp_learn::svm::smo;
-use topograsp_learn::svm_linear::{LinearLoss, SvmLinearParams};
+use topograsp_learn::svm_linear::{LinearLoss, LinearSolver, SvmLinearParams};
 use topograsp_learn::svm_rbf::{Gamma, SvmRbfParams};
 use topograsp_learn::{Dataset, LearnError, Learner, MatRef, Model, Params};
 
@@ -521,6 +521,13 @@ fn parameters_from_text() {
     }
     round(SvmRbfParams::default());
     round(SvmLinearParams::default());
+    round(SvmLinearParams {
+        solver: LinearSolver::Smo,
+        shrinking: false,
+        smo_tol: 1e-4,
+        cache_mb: 64.0,
+        ..Default::default()
+    });
     round(SgdParams::default());
     round(LogisticParams::default());
 }
@@ -622,4 +629,255 @@ fn libsvm_model_files_load_and_score_as_libsvm() {
     assert_eq!(back.intercept, lin.intercept);
     let missing = read_libsvm_model(&dir.path().join("none.model"), None).unwrap_err();
     assert!(missing.to_string().contains("none.model"), "{missing}");
+}
+
+/// `|a - b| <= rel * max(1, |b|)` for every pair; returns the worst `|a - b| / max(1, |b|)`.
+fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn svm_linear_smo_gives_libsvms_linear_kernel_answers() {
+    let data = small();
+    let x = data.features();
+    for (name, c, shrinking) in [
+        ("libsvm_linear", 1.0, true),
+        ("libsvm_linear_c10_noshrink", 10.0, false),
+    ] {
+        let r = reference(name);
+        assert_eq!(r["labels"], serde_json::json!([1, -1]), "{name}");
+        let p = SvmLinearParams {
+            c,
+            solver: LinearSolver::Smo,
+            shrinking,
+            ..Default::default()
+        };
+        // The whole kernel matrix at once, and an LRU cache of a few rows (rows swapped by
+        // shrinking): the same solution.
+        for cache_mb in [1024.0, 0.01] {
+            let m = SvmLinearParams {
+                cache_mb,
+                ..p.clone()
+            }
+            .fit(&data)
+            .unwrap();
+            assert!(m.converged, "{name}");
+            let dec = m.decision_function(x).unwrap();
+            let diff = max_rel_diff(&dec, &floats(&r["decision"]));
+            assert!(
+                diff < 1e-6,
+                "{name}, cache {cache_mb} MB: decision values differ by {diff} (relative)"
+            );
+            let diff = max_rel_diff(&m.w, &floats(&r["coef"]));
+            assert!(diff < 1e-6, "{name}: weights differ by {diff}");
+            let want_b = r["intercept"].as_f64().unwrap();
+            assert!(
+                (m.intercept - want_b).abs() < 1e-6,
+                "{name}: intercept {} vs libsvm {want_b}",
+                m.intercept
+            );
+            let want: Vec<i8> = floats(&r["decision"])
+                .iter()
+                .map(|&v| if v > 0.0 { 1 } else { -1 })
+                .collect();
+            assert_eq!(m.predict(x).unwrap(), want, "{name}");
+        }
+    }
+    // scikit-learn's SVC(kernel='linear'): its bundled libsvm stops at a slightly different
+    // point (as for svm-rbf; its decision values differ from libsvm 3.x's by 2.4e-3 on these
+    // rows): the same predictions, decisions within 5e-3.
+    let r = reference("svc_linear");
+    let m = SvmLinearParams {
+        solver: LinearSolver::Smo,
+        ..Default::default()
+    }
+    .fit(&data)
+    .unwrap();
+    let dec = m.decision_function(x).unwrap();
+    let diff = max_abs_diff(&dec, &floats(&r["decision"]));
+    assert!(diff < 5e-3, "SVC: decision values differ by {diff}");
+    assert_eq!(labels_of(&m.predict(x).unwrap()), ints(&r["predict"]));
+    assert!(max_abs_diff(&m.w, &floats(&r["coef"])) < 2e-3);
+}
+
+#[test]
+fn svm_linear_smo_rejects_the_other_solvers_parameters() {
+    let data = small();
+    let err = |pairs: &[(&str, &str)]| {
+        let pairs: Vec<(String, String)> = pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        SvmLinearParams::from_pairs(&pairs)
+            .unwrap()
+            .fit(&data)
+            .unwrap_err()
+            .to_string()
+    };
+    let dcd_only = "it applies only to solver=dcd; smo solves SVC's problem: hinge loss, an \
+                    unregularised intercept, stopping by smo_tol";
+    assert_eq!(
+        err(&[("solver", "smo"), ("loss", "squared_hinge")]),
+        format!(
+            "learner svm-linear: parameter loss = \"squared_hinge\" cannot be used with \
+             solver=smo ({dcd_only}; leave loss at its default hinge)"
+        )
+    );
+    assert_eq!(
+        err(&[("solver", "smo"), ("bias", "2")]),
+        format!(
+            "learner svm-linear: parameter bias = \"2\" cannot be used with solver=smo \
+             ({dcd_only}; leave bias at its default 1)"
+        )
+    );
+    assert_eq!(
+        err(&[("solver", "smo"), ("tol", "0.001")]),
+        format!(
+            "learner svm-linear: parameter tol = \"0.001\" cannot be used with solver=smo \
+             ({dcd_only}; leave tol at its default 0.1)"
+        )
+    );
+    assert!(err(&[("solver", "smo"), ("max_iter", "5")]).contains("parameter max_iter = \"5\""));
+    assert_eq!(
+        err(&[("smo_tol", "0.01")]),
+        "learner svm-linear: parameter smo_tol = \"0.01\" cannot be used with solver=dcd (it \
+         applies only to solver=smo; leave smo_tol at its default 0.001)"
+    );
+    assert!(err(&[("cache_mb", "10")]).contains("parameter cache_mb = \"10\" cannot be used"));
+    let e = SvmLinearParams::from_pairs(&[("solver".into(), "newton".into())]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "learner svm-linear: parameter solver = \"newton\" is not valid (expected dcd | smo)"
+    );
+    let e = SvmLinearParams {
+        solver: LinearSolver::Smo,
+        smo_tol: f64::NAN,
+        ..Default::default()
+    }
+    .fit(&data)
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "learner svm-linear: parameter smo_tol = \"NaN\" is not valid (expected a finite number > 0)"
+    );
+    // Explicit defaults of the other solver are accepted.
+    let p = SvmLinearParams::from_pairs(&[
+        ("solver".into(), "smo".into()),
+        ("loss".into(), "hinge".into()),
+        ("bias".into(), "1".into()),
+        ("smo_tol".into(), "0.001".into()),
+    ])
+    .unwrap();
+    assert_eq!(p.solver, LinearSolver::Smo);
+    p.fit(&data).unwrap();
+    check_errors(&p);
+}
+
+#[test]
+fn svm_linear_smo_probabilities_and_save_load() {
+    let data = small();
+    let x = data.features();
+    let p = SvmLinearParams {
+        solver: LinearSolver::Smo,
+        probability: true,
+        ..Default::default()
+    };
+    let m = p.fit(&data).unwrap();
+    let (a, b) = m.prob_ab.expect("a Platt sigmoid");
+    assert!(
+        a < 0.0,
+        "P(+1) grows with the decision value (A = {a}, B = {b})"
+    );
+    let dec = m.decision_function(x).unwrap();
+    let prob = m.predict_proba(x).unwrap().unwrap();
+    for i in 0..dec.len() {
+        assert!(prob[i] > 0.0 && prob[i] < 1.0);
+        for j in 0..dec.len() {
+            if dec[i] < dec[j] {
+                assert!(prob[i] <= prob[j]);
+            }
+        }
+    }
+    // The same seed gives the same sigmoid; the decision values are those without Platt.
+    assert_eq!(p.fit(&data).unwrap().prob_ab, m.prob_ab);
+    let plain = SvmLinearParams {
+        probability: false,
+        ..p.clone()
+    }
+    .fit(&data)
+    .unwrap();
+    assert_eq!(plain.decision_function(x).unwrap(), dec);
+    assert_round_trip(&m, x);
+    // Through the model file of the CLI and the planner.
+    use topograsp_learn::learners::{AnyModel, LearnerSpec};
+    use topograsp_learn::model_file::ModelFile;
+    let spec = LearnerSpec::parse("svm-linear", &p.values()).unwrap();
+    let any = spec.fit(&data).unwrap();
+    assert!(matches!(&any, AnyModel::SvmLinear(fitted) if *fitted == m));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("smo.tgm");
+    let file = ModelFile::new(
+        &spec,
+        any,
+        topograsp_learn::Scaler::None,
+        "test",
+        &data,
+        0.0,
+    );
+    file.save(&path).unwrap();
+    let back = ModelFile::load(&path).unwrap();
+    assert_eq!(back, file);
+    assert!(back
+        .params
+        .contains(&("solver".to_string(), "smo".to_string())));
+    assert_eq!(back.model.decision_function(x).unwrap(), dec);
+}
+
+#[test]
+fn svm_linear_lists_its_solver_parameters() {
+    let info = SvmLinearParams::describe();
+    let line = |name: &str| {
+        let p = info.iter().find(|p| p.name == name).unwrap();
+        format!("{} {} [{}] {}", p.name, p.default, p.range, p.meaning)
+    };
+    assert_eq!(
+        line("solver"),
+        "solver dcd [dcd | smo] dcd: liblinear's dual coordinate descent; smo: libsvm's SMO, as \
+         SVC(kernel='linear')"
+    );
+    assert_eq!(
+        line("smo_tol"),
+        "smo_tol 0.001 [> 0] solver=smo: stopping tolerance on the KKT violation (libsvm -e)"
+    );
+    assert_eq!(
+        line("cache_mb"),
+        "cache_mb 1024 [> 0] solver=smo: kernel cache size in MB (libsvm -m)"
+    );
+    // The existing parameters keep their texts and defaults.
+    assert_eq!(
+        line("tol"),
+        "tol 0.1 [> 0] stop when a full pass has max - min projected gradient <= this \
+         (liblinear -e)"
+    );
+    let names: Vec<&str> = info.iter().map(|p| p.name).collect();
+    assert_eq!(
+        names,
+        [
+            "C",
+            "solver",
+            "loss",
+            "tol",
+            "max_iter",
+            "bias",
+            "shrinking",
+            "smo_tol",
+            "cache_mb",
+            "probability",
+            "seed"
+        ]
+    );
 }
