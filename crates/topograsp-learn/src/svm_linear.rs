@@ -64,6 +64,19 @@
 //! let model = SvmLinearParams::default().fit(&data).unwrap();
 //! assert_eq!(model.predict(data.features()).unwrap(), vec![-1, -1, 1, 1]);
 //! ```
+//!
+//! `solver = smo` on the same rows finds SVC's maximal margin, between x = 1 and x = 3:
+//!
+//! ```
+//! use topograsp_learn::{Dataset, Learner, Params};
+//! use topograsp_learn::svm_linear::SvmLinearParams;
+//! let x = vec![0.0, 0.0, 1.0, 0.0, 3.0, 0.0, 4.0, 0.0];
+//! let data = Dataset::new(x, 2, vec![-1, -1, 1, 1]).unwrap();
+//! let pairs = [("solver".to_string(), "smo".to_string()), ("C".to_string(), "100".to_string())];
+//! let model = SvmLinearParams::from_pairs(&pairs).unwrap().fit(&data).unwrap();
+//! assert!((model.w[0] - 1.0).abs() < 1e-6 && model.w[1] == 0.0);
+//! assert!((model.intercept + 2.0).abs() < 1e-6);
+//! ```
 
 use crate::check;
 use crate::params::{self, Params};
