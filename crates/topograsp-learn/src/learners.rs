@@ -130,7 +130,7 @@ macro_rules! registry {
 }
 
 registry! {
-    SvmLinear(SvmLinearParams, SvmLinearModel) = "C-SVM with a linear kernel, by dual coordinate descent (liblinear's method)";
+    SvmLinear(SvmLinearParams, SvmLinearModel) = "C-SVM with a linear kernel, by dual coordinate descent (liblinear's method) or solver=smo (libsvm's: SVC's answers)";
     SvmRbf(SvmRbfParams, SvmRbfModel) = "C-SVM with an RBF kernel, trained by SMO (libsvm's method)";
     Sgd(SgdParams, SgdModel) = "linear model trained by stochastic gradient descent (scikit-learn's SGDClassifier)";
     Knn(KnnParams, KnnModel) = "exact k-nearest neighbours, Euclidean (brute force or k-d tree)";

@@ -152,38 +152,43 @@ fn libsvm_model_with_range_file_and_features_txt_in_haf_grasping_mode() {
         panic!("expected svm-linear");
     };
     let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("all_features.model");
-    topograsp_learn::libsvm_model::write_libsvm_linear(&model, &m).unwrap();
     let pcd = write(
         dir.path(),
         "box.pcd",
         &scene(&[(0.03, -0.02, 0.02, 0.03, 0.06)]),
     );
-    let out = topograsp()
-        .args([
-            "grasp",
-            pcd.to_str().unwrap(),
-            "--center",
-            "0,0,0",
-            "--format",
-            "json",
-        ])
-        .args(["--haf-grasping-compat", "--model", model.to_str().unwrap()])
-        .arg("--features")
-        .arg(haf.join("Features.txt"))
-        .arg("--range")
-        .arg(haf.join("range21062012_allfeatures"))
-        .args(["--threshold", "-1000"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    // The model was trained on topograsp's [0, 1] scaling, not on this range file, so its own
+    // decisions here mean little; shifting its intercept makes every decision positive (or
+    // negative), which the vote evaluation must then show exactly.
+    let run = |shift: f64| {
+        let mut shifted = m.clone();
+        shifted.intercept += shift;
+        let model = dir.path().join(format!("all_features{shift}.model"));
+        topograsp_learn::libsvm_model::write_libsvm_linear(&model, &shifted).unwrap();
+        topograsp()
+            .args(["grasp", pcd.to_str().unwrap(), "--center", "0,0,0"])
+            .args(["--format", "json", "--top", "1"])
+            .args(["--haf-grasping-compat", "--model", model.to_str().unwrap()])
+            .arg("--features")
+            .arg(haf.join("Features.txt"))
+            .arg("--range")
+            .arg(haf.join("range21062012_allfeatures"))
+            .output()
+            .unwrap()
+    };
+    let yes = run(1000.0);
+    assert_eq!(yes.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&yes.stdout).unwrap();
     let g = &v["grasps"][0];
-    // Votes: an integer no larger than the kernel's weight sum.
-    let s = g["score"].as_f64().unwrap();
-    assert!(s.fract() == 0.0 && s <= 123.0, "{s}");
+    // Every window around the box votes +1: the vote sum is the kernel's whole weight, 123;
+    // haf_grasping's fixed 6 cm opening.
+    assert_eq!(g["score"].as_f64().unwrap(), 123.0);
+    assert!((g["opening_m"].as_f64().unwrap() - 0.06).abs() < 1e-9);
+    // Every window votes -1: nothing above the threshold, exit 1.
+    let no = run(-1000.0);
+    assert_eq!(no.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&no.stdout).unwrap();
+    assert_eq!(v["grasps"], serde_json::json!([]));
 }
 
 #[test]
