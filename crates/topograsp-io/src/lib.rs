@@ -49,6 +49,10 @@ where
     fill(&mut w)?;
     w.flush()?;
     let file = w.into_inner().map_err(|e| e.into_error())?;
+    // Replacing a file keeps its mode (as writing into it would).
+    if let Ok(old) = std::fs::metadata(path) {
+        file.set_permissions(old.permissions())?;
+    }
     file.sync_all()?;
     drop(file);
     tmp_path.persist(path).map_err(|e| e.error)?;
@@ -66,7 +70,7 @@ mod tests {
 
     #[cfg(unix)]
     #[test]
-    fn written_files_get_the_mode_of_an_ordinary_new_file() {
+    fn new_files_get_an_ordinary_mode_and_replaced_files_keep_theirs() {
         use std::os::unix::fs::PermissionsExt;
         let dir = tempfile::tempdir().unwrap();
         let plain = dir.path().join("plain.txt");
@@ -79,6 +83,11 @@ mod tests {
             return;
         }
         assert_eq!(mode(&atomic), mode(&plain));
+        // A replaced file keeps its own mode.
+        std::fs::set_permissions(&atomic, std::fs::Permissions::from_mode(0o640)).unwrap();
+        write_bytes_atomic(&atomic, b"y").unwrap();
+        assert_eq!(mode(&atomic), 0o640);
+        assert_eq!(std::fs::read(&atomic).unwrap(), b"y");
     }
 
     #[test]
