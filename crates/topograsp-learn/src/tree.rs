@@ -548,6 +548,29 @@ fn class_weights(rows: impl Iterator<Item = u32>, weights: &[f64], y: &[i8]) -> 
     (tp, tn)
 }
 
+/// Appends a node for the rows of class weights `tp` (+1) and `tn` (-1) as a leaf (a split
+/// turns it into an inner node later), links it to its parent (`u32::MAX` for the root) and
+/// returns its index. Both builders grow trees this way.
+fn push_leaf(nodes: &mut Vec<Node>, parent: u32, is_left: bool, tp: f64, tn: f64) -> u32 {
+    let id = nodes.len() as u32;
+    if parent != u32::MAX {
+        let p = &mut nodes[parent as usize];
+        if is_left {
+            p.left = id;
+        } else {
+            p.right = id;
+        }
+    }
+    nodes.push(Node {
+        feature: u32::MAX,
+        threshold: 0.0,
+        left: 0,
+        right: 0,
+        proba: tp / (tp + tn),
+    });
+    id
+}
+
 /// Whether a node of `n_node` rows at `depth` with class weights `tp`, `tn` becomes a leaf:
 /// the depth limit, too few rows to split or to leave `min_samples_leaf` on each side, or pure.
 fn stops_here(p: &TreeParams, depth: usize, n_node: usize, tp: f64, tn: f64) -> bool {
@@ -635,23 +658,8 @@ pub(crate) fn build(
     // (start, end, depth, parent, is_left)
     let mut stack: Vec<(usize, usize, usize, u32, bool)> = vec![(0, m, 0, u32::MAX, false)];
     while let Some((s, e, depth, parent, is_left)) = stack.pop() {
-        let id = nodes.len() as u32;
-        if parent != u32::MAX {
-            if is_left {
-                nodes[parent as usize].left = id;
-            } else {
-                nodes[parent as usize].right = id;
-            }
-        }
         let (tp, tn) = class_weights(ent[s..e].iter().map(|en| en.i), weights, y);
-        let w = tp + tn;
-        nodes.push(Node {
-            feature: u32::MAX,
-            threshold: 0.0,
-            left: 0,
-            right: 0,
-            proba: tp / w,
-        });
+        let id = push_leaf(&mut nodes, parent, is_left, tp, tn);
         let n_node = e - s;
         if stops_here(p, depth, n_node, tp, tn) {
             continue;
@@ -779,23 +787,8 @@ pub(crate) fn build_sampled(
     let mut seg: Vec<Entry> = Vec::with_capacity(m);
     let mut stack: Vec<(usize, usize, usize, u32, bool)> = vec![(0, m, 0, u32::MAX, false)];
     while let Some((s, e, depth, parent, is_left)) = stack.pop() {
-        let id = nodes.len() as u32;
-        if parent != u32::MAX {
-            if is_left {
-                nodes[parent as usize].left = id;
-            } else {
-                nodes[parent as usize].right = id;
-            }
-        }
         let (tp, tn) = class_weights(samples[s..e].iter().copied(), weights, y);
-        let w = tp + tn;
-        nodes.push(Node {
-            feature: u32::MAX,
-            threshold: 0.0,
-            left: 0,
-            right: 0,
-            proba: tp / w,
-        });
+        let id = push_leaf(&mut nodes, parent, is_left, tp, tn);
         let n_node = e - s;
         if stops_here(p, depth, n_node, tp, tn) {
             continue;
