@@ -201,7 +201,7 @@ impl Planner {
             if grasps.len() >= cfg.top_n {
                 break;
             }
-            let w = window_centre_xy(&cell, n_win, cfg);
+            let w = window_centre_xy(&cell, n_win, cfg.resolution_m, rolls[cell.roll]);
             if kept_windows
                 .iter()
                 .any(|q| (w.0 - q.0).hypot(w.1 - q.1) < d)
@@ -529,15 +529,14 @@ fn rank(evals: &[Vec<f64>], n_win: usize, cfg: &PlannerConfig) -> Vec<(GraspCell
     all
 }
 
-/// A window's centre in the roll-0 frame (every roll's grid is centred on the search centre).
-fn window_centre_xy(c: &GraspCell, n_win: usize, cfg: &PlannerConfig) -> (f64, f64) {
-    let res = cfg.resolution_m;
+/// A window's centre in the roll-0 frame (every roll's grid is centred on the search centre),
+/// for the window `c` of a roll `roll_rad` grid of `n_win` windows per side.
+fn window_centre_xy(c: &GraspCell, n_win: usize, resolution_m: f64, roll_rad: f64) -> (f64, f64) {
     let half = (WINDOW / 2) as f64;
     let n = n_win as f64 + WINDOW as f64 - 1.0;
-    let x = (c.top as f64 + half - n / 2.0) * res;
-    let y = (c.left as f64 + half - n / 2.0) * res;
-    let roll = cfg.rolls_rad()[c.roll];
-    let (co, si) = (roll.cos(), roll.sin());
+    let x = (c.top as f64 + half - n / 2.0) * resolution_m;
+    let y = (c.left as f64 + half - n / 2.0) * resolution_m;
+    let (co, si) = (roll_rad.cos(), roll_rad.sin());
     (co * x + si * y, -si * x + co * y)
 }
 
