@@ -155,7 +155,7 @@ impl EvalKernel {
 /// | `min_score` | 0 | finite | a grasp is returned only when its evaluation is above this |
 /// | `top_n` | 5 | >= 1 | grasps returned at most |
 /// | `nms_distance_m` | 0.02 | >= 0 | returned grasps' centres are at least this far apart |
-/// | `opening_m` | `None` = fitted | > 0 | fixed distance between the finger points (haf_grasping: 0.06); `None` puts each finger half a cell beyond the object along the closing line (at most 7 cells from the centre) |
+/// | `opening_m` | `None` = fitted | > 0 | fixed distance between the finger points (haf_grasping: 0.06); `None` puts each finger half a cell beyond the object along the closing line (within 7 cells of the centre; an object running past the window's edge gives no grasp) |
 /// | `object_min_height_m` | 0.01 | >= 0 | with a fitted opening: a cell belongs to the object when it is this much above the window's lowest cell |
 /// | `max_opening_m` | `None` = no limit | > 0 | with a fitted opening: wider grasps are not returned (the gripper's stroke) |
 /// | `finger_depth_m` | 0.01 | >= 0 | finger points sit this far below the highest cell near the centre |

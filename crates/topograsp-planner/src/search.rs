@@ -300,8 +300,9 @@ impl Planner {
 
     /// The grasp of the window at `cell` of roll grid `g` (`near`: the points of
     /// [`Planner::prepare`]). With a fitted opening, `None` when the closing line crosses no
-    /// object within a cell of the centre (the fingers would close on nothing) or the grasp
-    /// is wider than `max_opening_m`.
+    /// object within a cell of the centre (the fingers would close on nothing), when the
+    /// object runs past the window's edge along the closing line, or when the grasp is wider
+    /// than `max_opening_m`.
     fn grasp_at(
         &self,
         near: &[[f32; 3]],
@@ -379,8 +380,9 @@ impl Planner {
 /// `min_height_m` above the window's lowest cell. The object is the run of object rows
 /// through the row nearest the centre among `i - 1`, `i` (half a cell away), then `i - 2`,
 /// `i + 1` (a cell and a half): a thin rim one cell off the centre still counts. Each finger
-/// goes into the first row beyond the run, at most 7 rows from the centre (the window's edge).
-/// Also returns the window's lowest height.
+/// goes into the first row beyond the run, at most 7 rows from the centre (the window's edge);
+/// `None` too when the run reaches the window's edge on a side (the object is not bounded
+/// inside the window along the closing line). Also returns the window's lowest height.
 fn fitted_fingers(
     g: &HeightGrid,
     i: usize,
@@ -400,20 +402,10 @@ fn fitted_fingers(
             .any(|&b| (g.get(a, b) as f64) > base as f64 + min_height_m)
     };
     let start = [i - 1, i, i - 2, i + 1].into_iter().find(|&a| object(a))?;
-    let mut lo = i - half;
-    for a in (i - half..start).rev() {
-        if !object(a) {
-            lo = a;
-            break;
-        }
-    }
-    let mut hi = i + half - 1;
-    for a in start + 1..i + half {
-        if !object(a) {
-            hi = a;
-            break;
-        }
-    }
+    // The first free row on each side; none means the object runs past the window's edge, so
+    // its far side is unseen and a finger there would stand on it (issue 15).
+    let lo = (i - half..start).rev().find(|&a| !object(a))?;
+    let hi = (start + 1..i + half).find(|&a| !object(a))?;
     Some((lo, hi, base))
 }
 
@@ -617,11 +609,22 @@ mod tests {
         }
         wide.set(3, 7, 0.01);
         assert_eq!(fitted_fingers(&wide, 7, 7, 0.01), Some((3, 9, 0.0)));
-        // Object up to the window's edge on one side: that finger stops at the edge row.
-        for a in 0..4 {
+        // Object up to the window's first row, then beyond it (issue 15): not bounded, none.
+        wide.set(3, 7, 0.0);
+        for a in 1..4 {
             wide.set(a, 6, 0.04);
         }
         assert_eq!(fitted_fingers(&wide, 7, 7, 0.01), Some((0, 9, 0.0)));
+        wide.set(0, 6, 0.04);
+        assert_eq!(fitted_fingers(&wide, 7, 7, 0.01), None);
+        // The same on the far side.
+        let mut far_side = HeightGrid::zeros(14, 14, 0.01);
+        for a in 6..14 {
+            far_side.set(a, 7, 0.04);
+        }
+        assert_eq!(fitted_fingers(&far_side, 7, 7, 0.01), None);
+        far_side.set(13, 7, 0.0);
+        assert_eq!(fitted_fingers(&far_side, 7, 7, 0.01), Some((5, 13, 0.0)));
     }
 
     #[test]

@@ -266,3 +266,58 @@ fn a_tilted_table_with_the_approach_along_its_normal_gives_the_grasp_on_the_box(
     // The fingers are level with each other in the table's frame.
     assert!((back.finger_points[0][2] - back.finger_points[1][2]).abs() < 1e-9);
 }
+
+/// A table (z = 0, every 4 mm over +-0.3 m) with one box of `size` (x, y, height) at the
+/// origin, turned by `yaw_deg` about z.
+fn slab_scene(size: [f32; 3], yaw_deg: f32) -> Vec<[f32; 3]> {
+    let (s, c) = yaw_deg.to_radians().sin_cos();
+    let mut pts = Vec::new();
+    for a in -75..=75 {
+        for b in -75..=75 {
+            let (x, y) = (a as f32 * 0.004, b as f32 * 0.004);
+            let (u, v) = (c * x + s * y, -s * x + c * y);
+            let on = u.abs() <= size[0] / 2.0 && v.abs() <= size[1] / 2.0;
+            pts.push([x, y, if on { size[2] } else { 0.0 }]);
+        }
+    }
+    pts
+}
+
+#[test]
+fn issue15_an_object_past_the_window_edge_gives_no_clamped_finger() {
+    // A 40 x 10 cm slab, 8 cm high, turned by 60 degrees: along most closing lines it runs
+    // past the 14 cm window's edge. A finger clamped to the window's edge stood on it (two of
+    // the grasps returned with a 10 cm stroke did, before the fix).
+    let pts = slab_scene([0.40, 0.10, 0.08], 60.0);
+    let on_slab = |p: [f64; 3]| {
+        let (s, c) = 60f64.to_radians().sin_cos();
+        let (u, v) = (c * p[0] + s * p[1], -s * p[0] + c * p[1]);
+        u.abs() <= 0.20 + 1e-9 && v.abs() <= 0.05 + 1e-9
+    };
+    // Without a stroke limit every grasp returned has both fingers off the slab.
+    let cfg = PlannerConfig {
+        top_n: 20,
+        ..PlannerConfig::default()
+    };
+    let r = Planner::new(GraspModel::builtin().unwrap(), cfg)
+        .unwrap()
+        .plan(&pts)
+        .unwrap();
+    for g in &r.grasps {
+        for f in g.finger_points {
+            assert!(!on_slab(f), "finger {f:?} stands on the slab: {g:?}");
+        }
+    }
+    // With a 10 cm stroke nothing fits around the 10 cm slab (the fitted opening adds half a
+    // cell a side): no grasp at all.
+    let cfg = PlannerConfig {
+        top_n: 20,
+        max_opening_m: Some(0.10),
+        ..PlannerConfig::default()
+    };
+    let r = Planner::new(GraspModel::builtin().unwrap(), cfg)
+        .unwrap()
+        .plan(&pts)
+        .unwrap();
+    assert!(r.grasps.is_empty(), "{:?}", r.grasps);
+}

@@ -293,3 +293,27 @@ fn reader_warnings_name_the_file_once() {
         "{line}"
     );
 }
+
+#[test]
+fn issue15_a_scene_whose_only_object_is_too_wide_gives_no_grasp() {
+    // A 40 x 10 cm slab, 8 cm high, turned by 60 degrees, on a table sampled every 4 mm:
+    // across it the fitted opening is 11 cm, along it the slab runs past the window's edge.
+    let (s, c) = 60f32.to_radians().sin_cos();
+    let mut pts = Vec::new();
+    for a in -75..=75 {
+        for b in -75..=75 {
+            let (x, y) = (a as f32 * 0.004, b as f32 * 0.004);
+            let (u, v) = (c * x + s * y, -s * x + c * y);
+            let on = u.abs() <= 0.2 && v.abs() <= 0.05;
+            pts.push([x, y, if on { 0.08 } else { 0.0 }]);
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let pcd = write(dir.path(), "slab.pcd", &Cloud::from_points(pts));
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--center", "0,0,0"])
+        .args(["--max-opening", "10"])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("no grasp above the threshold"));
+}
