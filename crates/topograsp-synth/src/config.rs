@@ -248,61 +248,53 @@ impl Preset {
     }
 }
 
-fn bad(name: &'static str, message: String) -> SynthError {
+pub(crate) fn bad(name: &'static str, message: String) -> SynthError {
     SynthError::Config { name, message }
 }
 
-fn check_fraction(name: &'static str, v: f64) -> Result<()> {
+pub(crate) fn check_fraction(name: &'static str, v: f64) -> Result<()> {
     if !(0.0..=1.0).contains(&v) {
         return Err(bad(name, format!("{v} is not in 0..=1")));
     }
     Ok(())
 }
 
-fn check_positive(name: &'static str, v: f64) -> Result<()> {
+pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
         return Err(bad(name, format!("{v} must be a positive number")));
     }
     Ok(())
 }
 
-impl SynthConfig {
-    /// Checks every parameter's range; the error names the parameter.
+/// Checks a camera distance range (metres) and elevation range (radians); errors name
+/// `camera_distance_m` and `camera_elevation_rad`.
+pub(crate) fn check_camera(distance_m: [f64; 2], elevation_rad: [f64; 2]) -> Result<()> {
+    let [d0, d1] = distance_m;
+    if !(d0.is_finite() && d1.is_finite() && d0 >= 0.1 && d0 <= d1) {
+        return Err(bad(
+            "camera_distance_m",
+            format!("{d0}..{d1}: expected 0.1 <= min <= max (metres)"),
+        ));
+    }
+    let [e0, e1] = elevation_rad;
+    let e_max = 89f64.to_radians();
+    if !(e0 > 0.0 && e0 <= e1 && e1 <= e_max) {
+        return Err(bad(
+            "camera_elevation_rad",
+            format!(
+                "{:.3}..{:.3} degrees: expected 0 < min <= max <= 89 degrees",
+                e0.to_degrees(),
+                e1.to_degrees()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+impl SensorConfig {
+    /// Checks every field's range; the error names the field (`sensor.NAME`).
     pub fn validate(&self) -> Result<()> {
-        check_fraction("positive_fraction", self.positive_fraction)?;
-        check_fraction("heap_fraction", self.heap_fraction)?;
-        check_fraction("hard_fraction", self.hard_fraction)?;
-        if !(0.0..=10.0).contains(&self.clutter) {
-            return Err(bad("clutter", format!("{} is not in 0..=10", self.clutter)));
-        }
-        let shares = self.cause_shares.as_array();
-        if shares.iter().any(|s| !(s.is_finite() && *s >= 0.0)) || shares.iter().sum::<f64>() <= 0.0
-        {
-            return Err(bad(
-                "cause_shares",
-                format!("{shares:?}: shares must be >= 0 with a positive sum"),
-            ));
-        }
-        let [d0, d1] = self.camera_distance_m;
-        if !(d0.is_finite() && d1.is_finite() && d0 >= 0.1 && d0 <= d1) {
-            return Err(bad(
-                "camera_distance_m",
-                format!("{d0}..{d1}: expected 0.1 <= min <= max (metres)"),
-            ));
-        }
-        let [e0, e1] = self.camera_elevation_rad;
-        let e_max = 89f64.to_radians();
-        if !(e0 > 0.0 && e0 <= e1 && e1 <= e_max) {
-            return Err(bad(
-                "camera_elevation_rad",
-                format!(
-                    "{:.3}..{:.3} degrees: expected 0 < min <= max <= 89 degrees",
-                    e0.to_degrees(),
-                    e1.to_degrees()
-                ),
-            ));
-        }
-        let s = &self.sensor;
+        let s = self;
         if s.width_px == 0 || s.height_px == 0 {
             return Err(bad("sensor.width_px", "image size must be > 0".into()));
         }
@@ -333,6 +325,29 @@ impl SynthConfig {
             ));
         }
         check_fraction("sensor.missing_rate", s.missing_rate)?;
+        Ok(())
+    }
+}
+
+impl SynthConfig {
+    /// Checks every parameter's range; the error names the parameter.
+    pub fn validate(&self) -> Result<()> {
+        check_fraction("positive_fraction", self.positive_fraction)?;
+        check_fraction("heap_fraction", self.heap_fraction)?;
+        check_fraction("hard_fraction", self.hard_fraction)?;
+        if !(0.0..=10.0).contains(&self.clutter) {
+            return Err(bad("clutter", format!("{} is not in 0..=10", self.clutter)));
+        }
+        let shares = self.cause_shares.as_array();
+        if shares.iter().any(|s| !(s.is_finite() && *s >= 0.0)) || shares.iter().sum::<f64>() <= 0.0
+        {
+            return Err(bad(
+                "cause_shares",
+                format!("{shares:?}: shares must be >= 0 with a positive sum"),
+            ));
+        }
+        check_camera(self.camera_distance_m, self.camera_elevation_rad)?;
+        self.sensor.validate()?;
         let r = &self.rule;
         check_positive("rule.max_width_m", r.max_width_m)?;
         check_positive("rule.min_depth_m", r.min_depth_m)?;

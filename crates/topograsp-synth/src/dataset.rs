@@ -212,7 +212,7 @@ pub fn generate_split(
 /// syncing every one of thousands of scene files took three times as long as generating them.
 /// A reader never sees a half-written file; the manifest, written last with a sync, is what
 /// makes a split complete.
-fn write_scene_file(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+pub(crate) fn write_scene_file(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = tempfile::Builder::new()

@@ -39,7 +39,7 @@ pub struct GeneratedScene {
     pub render: RenderStats,
 }
 
-fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+pub(crate) fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * rng.random::<f64>()
 }
 
@@ -162,7 +162,7 @@ fn fits_height(kind: ObjectKind, w: f64, h: f64) -> bool {
     }
 }
 
-fn pick<T: Copy>(rng: &mut ChaCha8Rng, items: &[T]) -> T {
+pub(crate) fn pick<T: Copy>(rng: &mut ChaCha8Rng, items: &[T]) -> T {
     items[rng.random_range(0..items.len())]
 }
 
@@ -198,7 +198,7 @@ fn heap_base(rng: &mut ChaCha8Rng) -> SceneObject {
 }
 
 /// True when the footprint circle of `top` lies on the flat top of `base`.
-fn rests_on(top: &Shape, base: &Shape) -> bool {
+pub(crate) fn rests_on(top: &Shape, base: &Shape) -> bool {
     let (x, y) = top.footprint_centre();
     let r = top.footprint_radius();
     match *base {
@@ -222,7 +222,7 @@ fn rests_on(top: &Shape, base: &Shape) -> bool {
 
 /// True when the footprints of two objects overlap: bounding circles first, then a 2 mm
 /// lattice over the smaller one.
-fn touches(a: &Shape, b: &Shape) -> bool {
+pub(crate) fn touches(a: &Shape, b: &Shape) -> bool {
     let (ax, ay) = a.footprint_centre();
     let (bx, by) = b.footprint_centre();
     let (ra, rb) = (a.footprint_radius(), b.footprint_radius());

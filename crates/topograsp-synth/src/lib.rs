@@ -8,6 +8,8 @@
 //! * [`config`]: every parameter, with defaults, and the `thesis` and `small` presets.
 //! * [`sensor`]: the simulated Kinect (ray casting, shadows, noise, quantisation, dropouts).
 //! * [`generate`]: scenes drawn for a target verdict; [`dataset`]: the split folders on disk.
+//! * [`tables`]: whole 60 x 40 cm tables with 1-10 objects for the grasp-success benchmark
+//!   (the `bench` preset), unlabelled; [`table_set`]: their folder and manifest on disk.
 //!
 //! ```
 //! use topograsp_synth::{generate, Manifest, SynthConfig};
@@ -38,9 +40,13 @@ pub mod manifest;
 pub mod math;
 pub mod scene;
 pub mod sensor;
+pub mod table_set;
+pub mod tables;
 
 pub use config::{GraspRule, Preset, SensorConfig, SynthConfig};
 pub use dataset::{generate, SplitSummary, Summary};
 pub use error::{Result, SynthError};
 pub use label::Cause;
 pub use manifest::{Manifest, SceneRecord};
+pub use table_set::{generate_tables, TableManifest, TableRecord, TableSummary};
+pub use tables::{Layout, TableConfig};

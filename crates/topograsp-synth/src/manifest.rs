@@ -140,11 +140,21 @@ impl Manifest {
             }
             Err(source) => return Err(SynthError::Io { path: file, source }),
         };
-        let manifest: Manifest = serde_json::from_slice(&bytes).map_err(|e| SynthError::Json {
-            path: file.clone(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
+        let manifest: Manifest = serde_json::from_slice(&bytes).map_err(|e| {
+            if crate::table_set::kind_of(&bytes).as_deref() == Some(crate::table_set::TABLES_KIND) {
+                return SynthError::Manifest {
+                    path: file.clone(),
+                    message: "this is a table-scene manifest (`topograsp synth --preset bench`), \
+                              not a patch split: `topograsp bench grasps --scenes` reads it"
+                        .into(),
+                };
+            }
+            SynthError::Json {
+                path: file.clone(),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            }
         })?;
         manifest.check().map_err(|message| SynthError::Manifest {
             path: file.clone(),

@@ -517,6 +517,158 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// The shape moved by `d_m` (table frame, metres).
+    pub fn moved(&self, d_m: [f64; 3]) -> Shape {
+        let add = |p: [f64; 3]| [p[0] + d_m[0], p[1] + d_m[1], p[2] + d_m[2]];
+        let mut out = *self;
+        match &mut out {
+            Shape::Box { centre_m, .. }
+            | Shape::LyingCylinder { centre_m, .. }
+            | Shape::Sphere { centre_m, .. } => *centre_m = add(*centre_m),
+            Shape::Cylinder { base_m, .. } | Shape::Cup { base_m, .. } => *base_m = add(*base_m),
+        }
+        out
+    }
+
+    /// The shape turned by `angle_rad` about the vertical axis through the table origin
+    /// (counter-clockwise seen from above): its reference point turns, its yaw grows.
+    pub fn turned(&self, angle_rad: f64) -> Shape {
+        let turn = |p: [f64; 3]| {
+            let (x, y) = yaw(p[0], p[1], angle_rad);
+            [x, y, p[2]]
+        };
+        let mut out = *self;
+        match &mut out {
+            Shape::Box {
+                centre_m, yaw_rad, ..
+            }
+            | Shape::LyingCylinder {
+                centre_m, yaw_rad, ..
+            } => {
+                *centre_m = turn(*centre_m);
+                *yaw_rad += angle_rad;
+            }
+            Shape::Sphere { centre_m, .. } => *centre_m = turn(*centre_m),
+            Shape::Cylinder { base_m, .. } | Shape::Cup { base_m, .. } => *base_m = turn(*base_m),
+        }
+        out
+    }
+
+    /// The centre of mass of the solid of uniform density, table frame. Every primitive is
+    /// symmetric about its footprint centre, so x and y are [`Shape::footprint_centre`]'s; a
+    /// cup's height accounts for its open cavity.
+    pub fn centre_of_mass(&self) -> [f64; 3] {
+        let (x, y) = self.footprint_centre();
+        let z = match *self {
+            Shape::Box { centre_m, .. }
+            | Shape::LyingCylinder { centre_m, .. }
+            | Shape::Sphere { centre_m, .. } => centre_m[2],
+            Shape::Cylinder {
+                base_m, height_m, ..
+            } => base_m[2] + height_m / 2.0,
+            Shape::Cup {
+                base_m,
+                radius_m,
+                height_m,
+                wall_m,
+                bottom_m,
+            } => {
+                let r_in = (radius_m - wall_m).max(0.0);
+                let floor = bottom_m.min(height_m);
+                // solid outer cylinder minus the cavity above the floor (areas over pi)
+                let outer = radius_m * radius_m * height_m;
+                let cavity = r_in * r_in * (height_m - floor);
+                let moment = outer * height_m / 2.0 - cavity * (floor + height_m) / 2.0;
+                base_m[2] + moment / (outer - cavity)
+            }
+        };
+        [x, y, z]
+    }
+
+    /// Checks what a manifest could get wrong: finite numbers, positive sizes, a cup's wall
+    /// thinner than its radius and its bottom lower than its height, nothing below the table.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let finite = |name: &str, v: &[f64]| {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(format!("{name} {v:?}: expected finite numbers"))
+            }
+        };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} {v}: expected a positive size in metres"))
+            }
+        };
+        match *self {
+            Shape::Box {
+                centre_m,
+                size_m,
+                yaw_rad,
+            } => {
+                finite("centre_m", &centre_m)?;
+                finite("yaw_rad", &[yaw_rad])?;
+                for (k, v) in size_m.iter().enumerate() {
+                    positive(&format!("size_m[{k}]"), *v)?;
+                }
+            }
+            Shape::Cylinder {
+                base_m,
+                radius_m,
+                height_m,
+            } => {
+                finite("base_m", &base_m)?;
+                positive("radius_m", radius_m)?;
+                positive("height_m", height_m)?;
+            }
+            Shape::LyingCylinder {
+                centre_m,
+                radius_m,
+                length_m,
+                yaw_rad,
+            } => {
+                finite("centre_m", &centre_m)?;
+                finite("yaw_rad", &[yaw_rad])?;
+                positive("radius_m", radius_m)?;
+                positive("length_m", length_m)?;
+            }
+            Shape::Sphere { centre_m, radius_m } => {
+                finite("centre_m", &centre_m)?;
+                positive("radius_m", radius_m)?;
+            }
+            Shape::Cup {
+                base_m,
+                radius_m,
+                height_m,
+                wall_m,
+                bottom_m,
+            } => {
+                finite("base_m", &base_m)?;
+                positive("radius_m", radius_m)?;
+                positive("height_m", height_m)?;
+                positive("wall_m", wall_m)?;
+                positive("bottom_m", bottom_m)?;
+                if wall_m >= radius_m || bottom_m >= height_m {
+                    return Err(format!(
+                        "wall_m {wall_m} must be below radius_m {radius_m} and bottom_m \
+                         {bottom_m} below height_m {height_m}"
+                    ));
+                }
+            }
+        }
+        if self.bottom_m() < -1e-9 {
+            return Err(format!(
+                "its bottom is at z = {} m, below the table (z = 0)",
+                self.bottom_m()
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The x range of a yawed rectangle clipped to the band `|y| <= b` (Sutherland-Hodgman
 /// against the two lines `y = b` and `y = -b`).
 fn rect_x_extent_in_band(
@@ -674,6 +826,93 @@ mod tests {
         assert!(close(s.top_at(0.03, 0.0).unwrap(), 0.09));
         let h = s.intersect([0.0, 0.0, 1.0], [0.0, 0.0, -0.5]).unwrap();
         assert!(close(h.t, 1.8));
+    }
+
+    #[test]
+    fn moved_and_turned_shapes_keep_their_geometry() {
+        let b = Shape::Box {
+            centre_m: [0.1, 0.0, 0.05],
+            size_m: [0.06, 0.04, 0.1],
+            yaw_rad: 0.0,
+        };
+        let t = b
+            .turned(std::f64::consts::FRAC_PI_2)
+            .moved([0.0, 0.0, 0.01]);
+        match t {
+            Shape::Box {
+                centre_m, yaw_rad, ..
+            } => {
+                assert!(close(centre_m[0], 0.0) && close(centre_m[1], 0.1));
+                assert!(close(centre_m[2], 0.06));
+                assert!(close(yaw_rad, std::f64::consts::FRAC_PI_2));
+            }
+            other => panic!("{other:?}"),
+        }
+        // a point of the box's top turns with it
+        assert!(close(t.top_at(0.0 + 0.019, 0.1 + 0.029).unwrap(), 0.11));
+        assert!(t.top_at(0.029, 0.1).is_none());
+        assert_eq!(b.check(), Ok(()));
+    }
+
+    #[test]
+    fn centre_of_mass_of_a_cup_is_below_half_its_height() {
+        // outer r 4 cm, h 10 cm, wall 1 cm, bottom 1 cm: outer volume 16 * 10 = 160 (x pi
+        // cm^3) at 5 cm, cavity 9 * 9 = 81 at 5.5 cm: (800 - 445.5) / 79 cm
+        let c = Shape::Cup {
+            base_m: [0.01, 0.02, 0.0],
+            radius_m: 0.04,
+            height_m: 0.1,
+            wall_m: 0.01,
+            bottom_m: 0.01,
+        };
+        let com = c.centre_of_mass();
+        assert!(close(com[0], 0.01) && close(com[1], 0.02));
+        assert!(
+            (com[2] - (800.0 - 445.5) / 79.0 / 100.0).abs() < 1e-12,
+            "{com:?}"
+        );
+        let s = Shape::Sphere {
+            centre_m: [0.0, 0.0, 0.03],
+            radius_m: 0.03,
+        };
+        assert_eq!(s.centre_of_mass(), [0.0, 0.0, 0.03]);
+    }
+
+    #[test]
+    fn check_names_the_bad_value() {
+        let bad = Shape::Sphere {
+            centre_m: [0.0, f64::NAN, 0.03],
+            radius_m: 0.03,
+        };
+        assert!(bad
+            .check()
+            .unwrap_err()
+            .starts_with("centre_m [0.0, NaN, 0.03]"));
+        let bad = Shape::Cylinder {
+            base_m: [0.0; 3],
+            radius_m: -0.01,
+            height_m: 0.1,
+        };
+        assert_eq!(
+            bad.check().unwrap_err(),
+            "radius_m -0.01: expected a positive size in metres"
+        );
+        let cup = Shape::Cup {
+            base_m: [0.0; 3],
+            radius_m: 0.03,
+            height_m: 0.1,
+            wall_m: 0.03,
+            bottom_m: 0.01,
+        };
+        assert!(cup
+            .check()
+            .unwrap_err()
+            .contains("wall_m 0.03 must be below radius_m"));
+        let sunk = Shape::Sphere {
+            centre_m: [0.0, 0.0, 0.01],
+            radius_m: 0.03,
+        };
+        assert!(sunk.check().unwrap_err().contains("below the table"));
     }
 
     #[test]

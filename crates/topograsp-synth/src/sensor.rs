@@ -176,6 +176,18 @@ pub fn render<R: Rng>(
     half_m: f64,
     rng: &mut R,
 ) -> (Vec<[f32; 3]>, RenderStats) {
+    render_region(scene, table_from_camera, s, [half_m, half_m], rng)
+}
+
+/// [`render`] for the rectangle `|x| <= half_m[0]`, `|y| <= half_m[1]` around the table
+/// origin (a whole table rather than a square scene); the same random draws per kept hit.
+pub fn render_region<R: Rng>(
+    scene: &Scene,
+    table_from_camera: &RigidTransform,
+    s: &SensorConfig,
+    half_m: [f64; 2],
+    rng: &mut R,
+) -> (Vec<[f32; 3]>, RenderStats) {
     let camera_from_table = table_from_camera.inverse();
     let origin = table_from_camera.translation;
     let z_top = scene
@@ -186,8 +198,8 @@ pub fn render<R: Rng>(
     let region = pixel_box(
         &camera_from_table,
         s,
-        [-half_m, -half_m, 0.0],
-        [half_m, half_m, z_top],
+        [-half_m[0], -half_m[1], 0.0],
+        [half_m[0], half_m[1], z_top],
     );
     // per object: its pixel box and bounding sphere
     struct Candidate {
@@ -265,7 +277,7 @@ pub fn render<R: Rng>(
                 origin[1] + best_t * d[1],
                 origin[2] + best_t * d[2],
             ];
-            if p[0].abs() > half_m || p[1].abs() > half_m {
+            if p[0].abs() > half_m[0] || p[1].abs() > half_m[1] {
                 continue;
             }
             stats.hits_in_region += 1;

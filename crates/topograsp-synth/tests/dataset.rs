@@ -163,3 +163,30 @@ fn scene_streams_are_independent_of_order() {
     );
     assert_ne!(other.points_in_camera, alone.points_in_camera);
 }
+
+#[test]
+fn table_sets_are_byte_identical_with_one_or_two_threads() {
+    use topograsp_synth::table_set::generate_tables;
+    use topograsp_synth::TableConfig;
+    let cfg = TableConfig {
+        tables: 4,
+        seed: 9,
+        ..TableConfig::bench()
+    };
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    for (dir, threads) in [(a.path(), 1), (b.path(), 2)] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| generate_tables(&cfg, dir, &|| {}).unwrap());
+    }
+    let (fa, fb) = (files(a.path()), files(b.path()));
+    assert_eq!(fa.len(), 5, "4 tables and a manifest");
+    assert_eq!(fa, fb);
+    // a smaller second run into the same folder leaves no stale table behind
+    let fewer = TableConfig { tables: 2, ..cfg };
+    generate_tables(&fewer, a.path(), &|| {}).unwrap();
+    assert_eq!(files(a.path()).len(), 3);
+}
