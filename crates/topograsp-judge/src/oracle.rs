@@ -1,0 +1,57 @@
+//! Is anything on a table graspable at all? A search over simple grasps of every object,
+//! each judged by [`crate::judge`]: the benchmark's answer to "should a planner have found a
+//! grasp here?".
+//!
+//! For every object and every closing direction (0, 15, ..., 165 degrees) the grasp closes
+//! through the object's centre of mass across its footprint: the opening is the footprint's
+//! extent on that line within the fingers' band plus [`CLEARANCE_M`] a side (skipped when
+//! wider than the stroke), centred on that extent, with the fingertips 4, 3 or 2 cm below the
+//! object's top or just above its bottom (never below the table). The first success is
+//! returned. A table where none succeeds may still hold a grasp the search does not try,
+//! so "no grasp found" is a lower bound on what is graspable.
+
+use topograsp_synth::scene::Scene;
+
+use crate::gripper::Gripper;
+use crate::judge::{judge, ParallelGrasp, Verdict};
+use crate::Result;
+
+/// Gap between the object's extent and each finger in the oracle's grasps, metres.
+pub const CLEARANCE_M: f64 = 0.005;
+
+/// The oracle's first successful grasp and its verdict, or `None` when none of its grasps
+/// succeeds.
+pub fn find_grasp(scene: &Scene, gripper: &Gripper) -> Result<Option<(ParallelGrasp, Verdict)>> {
+    gripper.validate()?;
+    for o in &scene.objects {
+        let com = o.shape.centre_of_mass();
+        let (bottom, top) = (o.shape.bottom_m(), o.shape.top_m());
+        for r in 0..12 {
+            let roll = r as f64 * 15f64.to_radians();
+            // the object in a frame at its centre of mass, x along the closing direction
+            let local = o.shape.moved([-com[0], -com[1], 0.0]).turned(-roll);
+            let Some((lo, hi)) = local.x_extent_in_band(gripper.finger_width_m / 2.0) else {
+                continue;
+            };
+            let opening = hi - lo + 2.0 * CLEARANCE_M;
+            if opening > gripper.stroke_m {
+                continue;
+            }
+            let mid = (lo + hi) / 2.0;
+            let (s, c) = roll.sin_cos();
+            let centre = [com[0] + c * mid, com[1] + s * mid];
+            let heights = [top - 0.04, top - 0.03, top - 0.02, bottom + 0.002];
+            for z in heights {
+                if z < bottom || z < 0.0 {
+                    continue;
+                }
+                let g = ParallelGrasp::from_above(centre, roll, opening, z);
+                let v = judge(scene, gripper, &g)?;
+                if v.success() {
+                    return Ok(Some((g, v)));
+                }
+            }
+        }
+    }
+    Ok(None)
+}
