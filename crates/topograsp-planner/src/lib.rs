@@ -37,7 +37,7 @@ mod search;
 
 pub use config::{EvalKernel, Evaluation, PlannerConfig};
 pub use error::{PlannerError, Result};
-pub use model::{GraspModel, DEFAULT_MODEL_BYTES};
+pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};
 pub use search::{Grasp, GraspCell, GraspSearch, Planner};
 
 #[cfg(test)]

@@ -12,6 +12,10 @@ use crate::{PlannerError, Result};
 /// and how to rebuild it).
 pub const DEFAULT_MODEL_BYTES: &[u8] = include_bytes!("../models/default.tgm");
 
+/// The demo's linear SVM on HAF+SHAF (libsvm's SMO, the thesis's classifier), built into the
+/// crate for the benchmark's haf_grasping baseline (see docs/planner.md).
+pub const HAF_SHAF_SVM_MODEL_BYTES: &[u8] = include_bytes!("../models/svm-linear-haf-shaf.tgm");
+
 /// What scores a window: features, then scaling, then the classifier's decision function.
 #[derive(Debug, Clone)]
 pub struct GraspModel {
@@ -88,6 +92,17 @@ impl GraspModel {
         )?;
         let mut m = GraspModel::from_model_file(file, false)?;
         m.description = format!("built-in default: {}", m.description);
+        Ok(m)
+    }
+
+    /// The demo's linear SVM on HAF+SHAF ([`HAF_SHAF_SVM_MODEL_BYTES`]).
+    pub fn builtin_haf_shaf_svm() -> Result<Self> {
+        let file = ModelFile::from_bytes(
+            HAF_SHAF_SVM_MODEL_BYTES,
+            std::path::Path::new("<built-in HAF+SHAF linear SVM>"),
+        )?;
+        let mut m = GraspModel::from_model_file(file, false)?;
+        m.description = format!("built-in HAF+SHAF linear SVM: {}", m.description);
         Ok(m)
     }
 

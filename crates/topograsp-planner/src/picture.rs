@@ -34,7 +34,8 @@ pub const FRAME: [u8; 3] = [255, 255, 255];
 pub const OUTLINE: [u8; 3] = [0, 0, 0];
 
 impl Picture {
-    fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
+    /// Sets pixel (x, y); pixels outside the picture are ignored.
+    pub fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
         if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
             let k = ((y as u32 * self.width + x as u32) * 3) as usize;
             self.rgb[k..k + 3].copy_from_slice(&c);
@@ -47,7 +48,8 @@ impl Picture {
         [self.rgb[k], self.rgb[k + 1], self.rgb[k + 2]]
     }
 
-    fn dot(&mut self, x: f64, y: f64, r: i64, c: [u8; 3]) {
+    /// A square dot of half side `r` pixels at (x, y).
+    pub fn dot(&mut self, x: f64, y: f64, r: i64, c: [u8; 3]) {
         let (x, y) = (x.round() as i64, y.round() as i64);
         for dy in -r..=r {
             for dx in -r..=r {
@@ -57,7 +59,7 @@ impl Picture {
     }
 
     /// A line of half width `r` pixels.
-    fn line(&mut self, a: (f64, f64), b: (f64, f64), r: i64, c: [u8; 3]) {
+    pub fn line(&mut self, a: (f64, f64), b: (f64, f64), r: i64, c: [u8; 3]) {
         let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
         for k in 0..=steps {
             let t = k as f64 / steps as f64;

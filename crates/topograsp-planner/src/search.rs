@@ -226,6 +226,53 @@ impl Planner {
         })
     }
 
+    /// Every window the search would score (centre in the search rectangle, non-empty
+    /// neighbourhood), over all rolls, in search order (roll, row, column): what a random
+    /// baseline draws from. Errors as [`Planner::plan`].
+    pub fn candidate_windows(&self, points: &[[f32; 3]]) -> Result<Vec<GraspCell>> {
+        if points.is_empty() {
+            return Err(PlannerError::EmptyCloud);
+        }
+        let gcfg = self.grid_config();
+        let n = gcfg.rows;
+        let n_win = n + 1 - WINDOW;
+        let near = self.prepare(points);
+        let mut out = Vec::new();
+        let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
+        for (roll, &angle) in self.config.rolls_rad().iter().enumerate() {
+            build_grid_turned_into(&near, angle, &gcfg, &mut grid);
+            let keep = self.window_mask(&IntegralImage::new(&grid), angle, n);
+            for (k, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
+                out.push(GraspCell {
+                    roll,
+                    top: k / n_win,
+                    left: k % n_win,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    /// The grasp the search would return for the window `cell` with `score`: its fingers
+    /// fitted as for a searched window, or `None` when they cannot be (see [`Planner::plan`]).
+    pub fn grasp_at_window(
+        &self,
+        points: &[[f32; 3]],
+        cell: GraspCell,
+        score: f64,
+    ) -> Option<Grasp> {
+        let rolls = self.config.rolls_rad();
+        let roll = *rolls.get(cell.roll)?;
+        let gcfg = self.grid_config();
+        if cell.top + WINDOW > gcfg.rows || cell.left + WINDOW > gcfg.cols {
+            return None;
+        }
+        let near = self.prepare(points);
+        let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
+        build_grid_turned_into(&near, roll, &gcfg, &mut grid);
+        self.grasp_at(&near, &grid, cell, roll, score)
+    }
+
     /// Scores every window of one roll that passes the area and emptiness tests (`near`: the
     /// points of [`Planner::prepare`]).
     fn score_roll(&self, near: &[[f32; 3]], roll: f64, gcfg: &GridConfig) -> Result<RollScores> {

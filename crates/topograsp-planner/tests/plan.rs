@@ -321,3 +321,27 @@ fn issue15_an_object_past_the_window_edge_gives_no_clamped_finger() {
         .unwrap();
     assert!(r.grasps.is_empty(), "{:?}", r.grasps);
 }
+
+#[test]
+fn candidate_windows_and_their_grasps_match_the_search() {
+    // One 4 x 6 cm box: the search's best grasp is the grasp of its own window.
+    let pts = scene(0.0, 0.0, &[(0.02, -0.01, 0.02, 0.03, 0.06)]);
+    let p = planner([0.0, 0.0, 0.0]);
+    let r = p.plan(&pts).unwrap();
+    let best = &r.grasps[0];
+    let windows = p.candidate_windows(&pts).unwrap();
+    assert_eq!(windows.len(), r.windows_scored);
+    assert!(windows.contains(&best.cell));
+    let again = p.grasp_at_window(&pts, best.cell, best.score).unwrap();
+    assert_eq!(&again, best);
+    // a window off the grid is none
+    let off = topograsp_planner::GraspCell {
+        roll: 0,
+        top: 1000,
+        left: 0,
+    };
+    assert!(p.grasp_at_window(&pts, off, 0.0).is_none());
+    // the HAF+SHAF model is built in too
+    let haf = GraspModel::builtin_haf_shaf_svm().unwrap();
+    assert_eq!(haf.features().len(), 323);
+}
