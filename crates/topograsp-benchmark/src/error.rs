@@ -1,0 +1,31 @@
+//! The benchmark's errors.
+
+use std::path::PathBuf;
+
+/// What can go wrong in a benchmark run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// Reading or checking a table folder failed.
+    #[error(transparent)]
+    Synth(#[from] topograsp_synth::SynthError),
+    /// A table's cloud could not be read.
+    #[error("{}: {message}", path.display())]
+    Cloud {
+        /// The cloud file.
+        path: PathBuf,
+        /// The reader's message.
+        message: String,
+    },
+    /// A planner failed.
+    #[error(transparent)]
+    Planner(#[from] topograsp_planner::PlannerError),
+    /// The judge refused a grasp or the gripper.
+    #[error(transparent)]
+    Judge(#[from] topograsp_judge::JudgeError),
+    /// A run parameter is out of range.
+    #[error("bad benchmark parameter: {0}")]
+    Config(String),
+}
+
+/// `Result` with [`BenchError`].
+pub type Result<T, E = BenchError> = std::result::Result<T, E>;
