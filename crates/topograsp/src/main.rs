@@ -56,6 +56,9 @@ enum Command {
     Demo(cmd::run::DemoArgs),
     /// Find the best grasps in a scene's point cloud.
     Grasp(cmd::grasp::GraspArgs),
+    /// Benchmarks: `bench grasps`, the grasp-success benchmark on simulated tables.
+    #[command(subcommand)]
+    Bench(cmd::bench::BenchCommand),
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -75,6 +78,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(a) => cmd::run::run(a),
         Command::Demo(a) => cmd::run::demo(a),
         Command::Grasp(a) => cmd::grasp::grasp(a),
+        Command::Bench(c) => cmd::bench::bench(c),
     }
 }
 

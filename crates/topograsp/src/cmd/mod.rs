@@ -1,5 +1,6 @@
 //! One module per group of subcommands; each owns its argument structs and handlers.
 
+pub mod bench;
 pub mod common;
 pub mod eval;
 pub mod features;

@@ -4,7 +4,8 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use topograsp_synth::label::Cause;
-use topograsp_synth::{Preset, SynthConfig};
+use topograsp_synth::table_set::generate_tables;
+use topograsp_synth::{Layout, Preset, SynthConfig, TableConfig};
 
 use crate::cmd::common::{parse_floats, progress};
 
@@ -15,6 +16,87 @@ pub enum PresetArg {
     Thesis,
     /// 300 training + 100 test scenes, for quick runs and tests.
     Small,
+    /// 500 whole tables (60 x 40 cm, 1-10 objects) for `topograsp bench grasps`: unlabelled,
+    /// each object's exact geometry in the manifest.
+    Bench,
+}
+
+/// The parameters of table scenes (the `bench` preset), shared by `synth --preset bench` and
+/// `bench grasps`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TableArgs {
+    /// Bench preset: number of tables (default 500).
+    #[arg(long, value_name = "N")]
+    pub tables: Option<usize>,
+    /// Bench preset: object count range of a cluttered table, MIN,MAX (default 2,10; a
+    /// `single` table has one).
+    #[arg(long, value_name = "MIN,MAX")]
+    pub objects: Option<String>,
+    /// Bench preset: relative shares of the layouts, e.g. `single=1,heap=0` (layouts not named
+    /// keep their default share: single 0.3, spread 0.3, touching 0.2, heap 0.2).
+    #[arg(long, value_name = "LAYOUT=SHARE,...")]
+    pub layouts: Option<String>,
+    /// Bench preset: share of objects too wide for a 10 cm stroke in every direction, 0..1
+    /// (default 0.12).
+    #[arg(long, value_name = "F")]
+    pub too_wide_fraction: Option<f64>,
+    /// Bench preset: share of thin, flat objects (books, plates 0.5-2.5 cm high), 0..1
+    /// (default 0.12).
+    #[arg(long, value_name = "F")]
+    pub flat_fraction: Option<f64>,
+}
+
+impl TableArgs {
+    /// True when any option was given.
+    pub fn any(&self) -> bool {
+        self.tables.is_some()
+            || self.objects.is_some()
+            || self.layouts.is_some()
+            || self.too_wide_fraction.is_some()
+            || self.flat_fraction.is_some()
+    }
+
+    /// The bench preset's parameters with these options and `seed`.
+    pub fn config(&self, seed: u64) -> Result<TableConfig> {
+        let mut c = TableConfig::bench();
+        c.seed = seed;
+        if let Some(n) = self.tables {
+            c.tables = n;
+        }
+        if let Some(text) = &self.objects {
+            let [lo, hi] = parse_floats::<2>(text, "--objects")?;
+            if lo.fract() != 0.0 || hi.fract() != 0.0 || lo < 0.0 || hi < 0.0 {
+                bail!("--objects {text:?}: expected two whole numbers MIN,MAX");
+            }
+            c.objects = [lo as usize, hi as usize];
+        }
+        if let Some(text) = &self.layouts {
+            for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+                let Some((name, value)) = part.split_once('=') else {
+                    bail!("--layouts: {part:?} is not LAYOUT=SHARE");
+                };
+                let Some(l) = Layout::from_name(name.trim()) else {
+                    let names: Vec<&str> = Layout::ALL.iter().map(|l| l.as_str()).collect();
+                    bail!(
+                        "--layouts: unknown layout {:?}; expected one of {}",
+                        name.trim(),
+                        names.join(", ")
+                    );
+                };
+                let share = value.trim().parse::<f64>().with_context(|| {
+                    format!("--layouts: share {value:?} of {l} is not a number")
+                })?;
+                c.layout_shares.set(l, share);
+            }
+        }
+        if let Some(x) = self.too_wide_fraction {
+            c.too_wide_fraction = x;
+        }
+        if let Some(x) = self.flat_fraction {
+            c.flat_fraction = x;
+        }
+        Ok(c)
+    }
 }
 
 /// How the summary is printed.
@@ -35,6 +117,12 @@ pub enum SummaryFormat {
 /// most 10 cm wide along the closing axis (table x), fingers at least 4 cm deep. The same seed
 /// gives byte-identical files whatever the number of threads. `topograsp grids --dataset
 /// OUTPUT/train` reads the result directly.
+///
+/// `--preset bench` writes whole tables instead: OUTPUT/scenes/table_*.pcd and
+/// OUTPUT/manifest.json (per table: file, layout, camera pose, every object's exact geometry),
+/// for `topograsp bench grasps --scenes OUTPUT`. Its options are --tables, --objects,
+/// --layouts, --too-wide-fraction, --flat-fraction, --seed, --noise-scale, --missing-rate,
+/// --camera-distance (default 0.8,1.1) and --camera-elevation (default 50,80).
 #[derive(Debug, clap::Args)]
 pub struct SynthArgs {
     /// Starting parameters; the options below change them.
@@ -91,6 +179,9 @@ pub struct SynthArgs {
     /// Summary format on stdout.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,
+    /// Table scenes (--preset bench only).
+    #[command(flatten)]
+    pub table: TableArgs,
 }
 
 /// The generator's parameters from the arguments.
@@ -98,7 +189,14 @@ pub fn config_from(a: &SynthArgs) -> Result<SynthConfig> {
     let preset = match a.preset {
         PresetArg::Thesis => Preset::Thesis,
         PresetArg::Small => Preset::Small,
+        PresetArg::Bench => bail!("--preset bench makes table scenes, not patch scenes"),
     };
+    if a.table.any() {
+        bail!(
+            "--tables, --objects, --layouts, --too-wide-fraction and --flat-fraction are \
+             options of --preset bench"
+        );
+    }
     let mut c = preset.config();
     c.seed = a.seed;
     if let Some(n) = a.scenes {
@@ -170,7 +268,95 @@ pub fn config_from(a: &SynthArgs) -> Result<SynthConfig> {
     Ok(c)
 }
 
+/// The table generator's parameters from the arguments of `synth --preset bench`.
+pub fn table_config_from(a: &SynthArgs) -> Result<TableConfig> {
+    let patch_only = [
+        ("--scenes", a.scenes.is_some()),
+        ("--test-scenes", a.test_scenes.is_some()),
+        ("--positive-fraction", a.positive_fraction.is_some()),
+        ("--cause-shares", a.cause_shares.is_some()),
+        ("--clutter", a.clutter.is_some()),
+        ("--heap-fraction", a.heap_fraction.is_some()),
+        ("--hard-fraction", a.hard_fraction.is_some()),
+        ("--max-width-cm", a.max_width_cm.is_some()),
+        ("--min-depth-cm", a.min_depth_cm.is_some()),
+    ];
+    if let Some((name, _)) = patch_only.iter().find(|(_, given)| *given) {
+        bail!(
+            "{name} is an option of the patch presets (thesis, small); --preset bench takes \
+             --tables, --objects, --layouts, --too-wide-fraction, --flat-fraction"
+        );
+    }
+    let mut c = a.table.config(a.seed)?;
+    if let Some(x) = a.noise_scale {
+        c.sensor.noise_scale = x;
+    }
+    if let Some(x) = a.missing_rate {
+        c.sensor.missing_rate = x;
+    }
+    if let Some(text) = &a.camera_distance {
+        c.camera_distance_m = parse_floats::<2>(text, "--camera-distance")?;
+    }
+    if let Some(text) = &a.camera_elevation {
+        let [lo, hi] = parse_floats::<2>(text, "--camera-elevation")?;
+        c.camera_elevation_rad = [lo.to_radians(), hi.to_radians()];
+    }
+    c.validate()?;
+    Ok(c)
+}
+
+fn synth_tables(a: &SynthArgs) -> Result<ExitCode> {
+    let cfg = table_config_from(a)?;
+    if cfg.tables == 0 {
+        bail!("nothing to generate: --tables is 0");
+    }
+    let bar = progress(cfg.tables as u64, "tables");
+    let started = std::time::Instant::now();
+    let summary = generate_tables(&cfg, &a.output, &|| bar.inc(1))
+        .with_context(|| format!("cannot write the tables to {}", a.output.display()))?;
+    bar.finish_and_clear();
+    let secs = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{} tables in {secs:.1} s ({:.1} tables/s)",
+        cfg.tables,
+        cfg.tables as f64 / secs.max(1e-9)
+    );
+    match a.format {
+        SummaryFormat::Text => print!("{summary}"),
+        SummaryFormat::Json => {
+            let layouts: serde_json::Map<String, serde_json::Value> = summary
+                .by_layout
+                .iter()
+                .map(|(l, k)| (l.as_str().to_string(), (*k).into()))
+                .collect();
+            let kinds: serde_json::Map<String, serde_json::Value> = summary
+                .by_kind
+                .iter()
+                .map(|(kind, k)| {
+                    let name = serde_json::to_value(kind).unwrap_or_default();
+                    (name.as_str().unwrap_or("").to_string(), (*k).into())
+                })
+                .collect();
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&serde_json::json!({
+                    "seed": cfg.seed,
+                    "dir": summary.dir.display().to_string(),
+                    "tables": summary.tables,
+                    "layouts": layouts,
+                    "objects": kinds,
+                    "points": summary.points,
+                }))?
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn synth(a: SynthArgs) -> Result<ExitCode> {
+    if a.preset == PresetArg::Bench {
+        return synth_tables(&a);
+    }
     let cfg = config_from(&a)?;
     let total = (cfg.train_scenes + cfg.test_scenes) as u64;
     if total == 0 {

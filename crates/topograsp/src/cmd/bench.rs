@@ -1,0 +1,286 @@
+//! `topograsp bench ...`: benchmarks that print figures; `bench grasps` is the end-to-end
+//! grasp-success benchmark on simulated tables.
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use topograsp_benchmark::heuristic::HeuristicConfig;
+use topograsp_benchmark::methods::Method;
+use topograsp_benchmark::picture::{draw_failure, failure_sample};
+use topograsp_benchmark::run::{run, BenchConfig, TableSource};
+use topograsp_benchmark::summary::Summary;
+use topograsp_judge::Gripper;
+use topograsp_learn::model_file::ModelFile;
+use topograsp_planner::{GraspModel, PlannerConfig};
+
+use crate::cmd::common::{parse_floats, progress};
+use crate::cmd::synth::TableArgs;
+
+/// Benchmarks.
+#[derive(Debug, clap::Subcommand)]
+pub enum BenchCommand {
+    /// Does the grasp succeed? The planner and three baselines on simulated tables, every
+    /// grasp judged on the exact geometry.
+    Grasps(GraspsArgs),
+}
+
+/// Arguments of `topograsp bench grasps`.
+///
+/// Generates the `bench` preset's tables in memory (or reads a folder from `topograsp synth
+/// --preset bench`), moves each cloud into the table frame with its camera pose, and runs
+/// each method on it: `model` (the planner with --model, the built-in BCF forest by default,
+/// scores evaluation), `haf-votes` (haf_grasping's approach: the built-in HAF+SHAF linear SVM
+/// with vote counting, the same search), `heuristic` (the highest object blob closed across
+/// its narrowest extent) and `random` (a random non-empty window and roll). Every method
+/// searches the whole table, limits openings to the gripper's stroke and puts the fingertips
+/// --finger-depth below the local top.
+///
+/// The judge then decides each of the top-k grasps on the exact geometry: approach collision
+/// (fingers and palm coming down), closing (both fingers first touch the same object, no
+/// wider than the stroke, at least --min-depth of overlap), stability (closing forces inside
+/// the friction cones, centre of mass within --com-tolerance of the closing line). Rates are
+/// over the tables where the judge's oracle finds a grasp; tables without one count as
+/// "abstained" when a method returns nothing. See docs/benchmark.md.
+///
+/// Prints success@1 and success@k with 95 % Wilson intervals, per layout (single, spread,
+/// touching, heap), per object kind, the top-1 failure reasons, ungraspable tables and the
+/// planning time per table (median and 90th percentile, wall clock, release builds only make
+/// sense). Exit status 0, 1 when some table files could not be read (they are listed), 2 on
+/// an error.
+#[derive(Debug, clap::Args)]
+pub struct GraspsArgs {
+    /// A table folder from `topograsp synth --preset bench` (default: generate the tables in
+    /// memory with the options below).
+    #[arg(long, value_name = "DIR")]
+    pub scenes: Option<PathBuf>,
+    /// Seed of the generated tables (and of the random baseline and the picture sample).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Generated tables.
+    #[command(flatten)]
+    pub table: TableArgs,
+    /// The planner's model (a topograsp model file from `train`, `run` or `demo`). Default:
+    /// the built-in model (the demo's planner pick).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Grasps judged per method and table (success@k).
+    #[arg(long, default_value_t = 5, value_name = "K")]
+    pub top_k: usize,
+    /// The methods besides `model`: a comma list of haf-votes, heuristic, random, or `none`.
+    #[arg(
+        long,
+        default_value = "haf-votes,heuristic,random",
+        value_name = "LIST"
+    )]
+    pub baselines: String,
+    /// Fingertips this far below the local top of the object, cm (every method).
+    #[arg(long, default_value_t = 2.5, value_name = "CM")]
+    pub finger_depth: f64,
+    /// Gripper: widest opening between the fingers, cm.
+    #[arg(long, default_value_t = 10.0, value_name = "CM")]
+    pub stroke: f64,
+    /// Gripper: finger size THICKNESS,WIDTH,LENGTH in cm (along the closing axis, across it,
+    /// along the approach).
+    #[arg(long, default_value = "1,2,5", value_name = "T,W,L")]
+    pub finger: String,
+    /// Gripper: least overlap of the fingers with the object along the approach, cm.
+    #[arg(long, default_value_t = 1.5, value_name = "CM")]
+    pub min_depth: f64,
+    /// Gripper: Coulomb friction coefficient of the friction cones.
+    #[arg(long, default_value_t = 0.5, value_name = "MU")]
+    pub friction: f64,
+    /// Gripper: largest distance of the object's centre of mass from the closing line, across
+    /// it, cm.
+    #[arg(long, default_value_t = 1.0, value_name = "CM")]
+    pub com_tolerance: f64,
+    /// Output format.
+    #[arg(long, default_value = "text", value_parser = ["text", "json"])]
+    pub format: String,
+    /// Draw a sample of each method's failures into this folder
+    /// (METHOD-table_NNNNN-REASON.png: the table's height map, the true object outlines in
+    /// white, the top-1 grasp in red, the others in cyan).
+    #[arg(long, value_name = "DIR")]
+    pub pictures: Option<PathBuf>,
+    /// Failures drawn per method.
+    #[arg(long, default_value_t = 6, value_name = "N")]
+    pub pictures_per_method: usize,
+}
+
+fn gripper_from(a: &GraspsArgs) -> Result<Gripper> {
+    let [t, w, l] = parse_floats::<3>(&a.finger, "--finger")?;
+    let g = Gripper {
+        finger_thickness_m: t / 100.0,
+        finger_width_m: w / 100.0,
+        finger_length_m: l / 100.0,
+        palm_width_m: w / 100.0,
+        stroke_m: a.stroke / 100.0,
+        min_depth_m: a.min_depth / 100.0,
+        friction: a.friction,
+        com_tolerance_m: a.com_tolerance / 100.0,
+        ..Gripper::default()
+    };
+    g.validate().context("gripper options")?;
+    Ok(g)
+}
+
+fn load_model(path: &Option<PathBuf>) -> Result<GraspModel> {
+    let Some(path) = path else {
+        return GraspModel::builtin().context("the built-in default model");
+    };
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let file = ModelFile::from_bytes(&bytes, path)?;
+    GraspModel::from_model_file(file, false).with_context(|| format!("model {}", path.display()))
+}
+
+/// The first line of /proc/loadavg, if there is one.
+fn load_average() -> Option<String> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    Some(
+        text.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" "),
+    )
+}
+
+fn grasps(a: GraspsArgs) -> Result<ExitCode> {
+    let gripper = gripper_from(&a)?;
+    if a.top_k == 0 {
+        bail!("--top-k 0: expected at least 1");
+    }
+    if !(a.finger_depth.is_finite() && a.finger_depth >= 0.0) {
+        bail!(
+            "--finger-depth {}: expected centimetres >= 0",
+            a.finger_depth
+        );
+    }
+    let source = match &a.scenes {
+        Some(dir) => {
+            if a.table.any() {
+                bail!(
+                    "--scenes reads its tables as they are: drop --tables, --objects, \
+                     --layouts, --too-wide-fraction and --flat-fraction"
+                );
+            }
+            TableSource::folder(dir).with_context(|| format!("table folder {}", dir.display()))?
+        }
+        None => {
+            let cfg = a.table.config(a.seed)?;
+            cfg.validate()?;
+            TableSource::Generated(cfg)
+        }
+    };
+    if source.is_empty() {
+        bail!("no tables to benchmark");
+    }
+    let size = source.config().table_size_m;
+    let planner_cfg = PlannerConfig {
+        centre_m: [0.0; 3],
+        area_m: size,
+        max_opening_m: Some(gripper.stroke_m),
+        finger_depth_m: a.finger_depth / 100.0,
+        top_n: a.top_k,
+        ..PlannerConfig::default()
+    };
+    let mut methods = vec![Method::planner(
+        "model",
+        load_model(&a.model)?,
+        planner_cfg.clone(),
+    )?];
+    for name in a
+        .baselines
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
+        match name {
+            "none" => {}
+            "haf-votes" => methods.push(Method::haf_votes(&planner_cfg)?),
+            "heuristic" => methods.push(Method::heuristic(HeuristicConfig {
+                finger_depth_m: a.finger_depth / 100.0,
+                max_opening_m: gripper.stroke_m,
+                ..HeuristicConfig::default()
+            })),
+            "random" => methods.push(Method::random(&planner_cfg, a.seed)?),
+            other => bail!(
+                "--baselines: unknown method {other:?}; expected haf-votes, heuristic, random \
+                 or none"
+            ),
+        }
+    }
+    let cfg = BenchConfig {
+        top_k: a.top_k,
+        gripper,
+        ..BenchConfig::default()
+    };
+    let load_before = load_average();
+    let bar = progress(source.len() as u64, "tables");
+    let started = std::time::Instant::now();
+    let result = run(&methods, &source, &cfg, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let load_after = load_average();
+    let infos: Vec<_> = methods.iter().map(|m| m.info()).collect();
+    let summary = Summary::of(&result, &infos, cfg.top_k, cfg.gripper);
+    eprintln!(
+        "{} tables, {} methods in {:.1} s (load average before {}, after {})",
+        result.tables.len(),
+        methods.len(),
+        started.elapsed().as_secs_f64(),
+        load_before.as_deref().unwrap_or("?"),
+        load_after.as_deref().unwrap_or("?")
+    );
+    for (i, message) in &result.skipped {
+        eprintln!("skipped table {i}: {message}");
+    }
+    if let Some(dir) = &a.pictures {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let mut written = 0;
+        for (m, method) in methods.iter().enumerate() {
+            for k in failure_sample(&result, m, a.pictures_per_method, a.seed) {
+                let t = &result.tables[k];
+                let input = source.load(t.position)?;
+                let attempt = &t.attempts[m];
+                let pic = draw_failure(
+                    &input.points_in_table,
+                    &input.scene,
+                    &attempt.grasps,
+                    &gripper,
+                    size,
+                );
+                let reason = attempt.top1().map_or("no_grasp", |o| o.as_str());
+                let path = dir.join(format!("{}-table_{:05}-{reason}.png", method.name, t.index));
+                topograsp_io::write_bytes_atomic(&path, &pic.encode_png())
+                    .with_context(|| format!("writing {}", path.display()))?;
+                written += 1;
+            }
+        }
+        eprintln!("{written} failure pictures in {}", dir.display());
+    }
+    let mut out = std::io::stdout().lock();
+    if a.format == "json" {
+        let v = serde_json::json!({
+            "summary": summary,
+            "planner": planner_cfg,
+            "tables": source.config(),
+            "load_average": { "before": load_before, "after": load_after },
+        });
+        serde_json::to_writer_pretty(&mut out, &v)?;
+        writeln!(out)?;
+    } else {
+        write!(out, "{summary}")?;
+    }
+    out.flush()?;
+    Ok(if result.skipped.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// Runs a `bench` subcommand.
+pub fn bench(c: BenchCommand) -> Result<ExitCode> {
+    match c {
+        BenchCommand::Grasps(a) => grasps(a),
+    }
+}
