@@ -1,0 +1,195 @@
+//! `topograsp bench grasps` and `topograsp synth --preset bench` from the command line.
+
+use assert_cmd::Command;
+use predicates::str::contains;
+
+fn topograsp() -> Command {
+    Command::cargo_bin("topograsp").unwrap()
+}
+
+fn json(out: &std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{e}: {}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    })
+}
+
+#[test]
+fn tables_on_disk_give_the_verdicts_of_tables_in_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let tables = dir.path().join("tables");
+    let out = topograsp()
+        .args([
+            "synth", "--preset", "bench", "--tables", "3", "--seed", "4", "-o",
+        ])
+        .arg(&tables)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(stdout.starts_with("tables: 3 in "), "{stdout}");
+    assert!(tables.join("manifest.json").is_file());
+    assert!(tables.join("scenes/table_00002.pcd").is_file());
+    let run = |extra: &[&str]| {
+        let out = topograsp()
+            .args([
+                "bench",
+                "grasps",
+                "--baselines",
+                "heuristic",
+                "--format",
+                "json",
+            ])
+            .args(["--top-k", "2"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        json(&out)
+    };
+    let from_disk = run(&["--scenes", tables.to_str().unwrap()]);
+    let in_memory = run(&["--tables", "3", "--seed", "4"]);
+    let s = &from_disk["summary"];
+    assert_eq!(s["tables"], 3);
+    assert_eq!(s["top_k"], 2);
+    let methods = s["methods"].as_array().unwrap();
+    assert_eq!(methods.len(), 2);
+    assert_eq!(methods[0]["name"], "model");
+    assert_eq!(methods[1]["name"], "heuristic");
+    for m in methods {
+        let at_1 = &m["all"]["at_1"];
+        assert!(at_1["trials"].as_u64().unwrap() <= 3);
+        assert!(at_1["low"].as_f64().unwrap() <= at_1["rate"].as_f64().unwrap());
+        // every graspable table has exactly one top-1 outcome
+        let reasons: u64 = m["reasons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["tables"].as_u64().unwrap())
+            .sum();
+        assert_eq!(reasons, s["graspable"].as_u64().unwrap());
+    }
+    // the same tables and verdicts (times differ)
+    for k in 0..2 {
+        let (a, b) = (
+            &from_disk["summary"]["methods"][k],
+            &in_memory["summary"]["methods"][k],
+        );
+        assert_eq!(a["all"], b["all"]);
+        assert_eq!(a["reasons"], b["reasons"]);
+        assert_eq!(a["by_layout"], b["by_layout"]);
+    }
+    assert_eq!(from_disk["tables"]["seed"], 4);
+}
+
+#[test]
+fn text_report_pictures_and_a_broken_table_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let tables = dir.path().join("t");
+    topograsp()
+        .args([
+            "synth", "--preset", "bench", "--tables", "2", "--seed", "1", "-o",
+        ])
+        .arg(&tables)
+        .assert()
+        .success();
+    std::fs::write(tables.join("scenes/table_00001.pcd"), b"not a cloud").unwrap();
+    let pics = dir.path().join("pics");
+    let out = topograsp()
+        .args(["bench", "grasps", "--baselines", "random", "--top-k", "1"])
+        .args(["--pictures-per-method", "5", "--scenes"])
+        .arg(&tables)
+        .arg("--pictures")
+        .arg(&pics)
+        .assert()
+        .code(1)
+        .stderr(contains("skipped table 1:"))
+        .stderr(contains("table_00001.pcd"));
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(stdout.starts_with("grasp success on 1 tables"), "{stdout}");
+    assert!(stdout.contains("1 skipped"), "{stdout}");
+    assert!(stdout.contains("success@1 (95 % CI)"), "{stdout}");
+    assert!(stdout.contains("random"), "{stdout}");
+    // every picture is a PNG named after its method, table and reason
+    for e in std::fs::read_dir(&pics).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            name.starts_with("model-table_00000-") || name.starts_with("random-table_00000-"),
+            "{name}"
+        );
+        assert_eq!(&std::fs::read(&p).unwrap()[..4], b"\x89PNG");
+    }
+}
+
+#[test]
+fn bad_options_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    topograsp()
+        .args(["bench", "grasps", "--tables", "1", "--baselines", "oracle"])
+        .assert()
+        .code(2)
+        .stderr(contains("--baselines: unknown method \"oracle\""));
+    topograsp()
+        .args(["bench", "grasps", "--tables", "1", "--top-k", "0"])
+        .assert()
+        .code(2)
+        .stderr(contains("--top-k 0: expected at least 1"));
+    topograsp()
+        .args(["bench", "grasps", "--tables", "1", "--stroke", "0"])
+        .assert()
+        .code(2)
+        .stderr(contains("stroke_m"));
+    topograsp()
+        .args(["bench", "grasps", "--tables", "1", "--layouts", "pile=1"])
+        .assert()
+        .code(2)
+        .stderr(contains("unknown layout \"pile\""));
+    topograsp()
+        .args(["bench", "grasps", "--tables", "2", "--scenes"])
+        .arg(dir.path())
+        .assert()
+        .code(2)
+        .stderr(contains("drop --tables"));
+    // a patch split is not a table folder
+    let patches = dir.path().join("p");
+    topograsp()
+        .args([
+            "synth",
+            "--preset",
+            "small",
+            "--scenes",
+            "2",
+            "--test-scenes",
+            "0",
+            "-o",
+        ])
+        .arg(&patches)
+        .assert()
+        .success();
+    topograsp()
+        .args(["bench", "grasps", "--scenes"])
+        .arg(patches.join("train"))
+        .assert()
+        .code(2)
+        .stderr(contains("not a table-scene manifest"));
+    // patch options are refused with the bench preset, and the other way round
+    topograsp()
+        .args(["synth", "--preset", "bench", "--scenes", "3", "-o"])
+        .arg(dir.path().join("x"))
+        .assert()
+        .code(2)
+        .stderr(contains("--scenes is an option of the patch presets"));
+    topograsp()
+        .args(["synth", "--preset", "small", "--tables", "3", "-o"])
+        .arg(dir.path().join("y"))
+        .assert()
+        .code(2)
+        .stderr(contains("options of --preset bench"));
+}
