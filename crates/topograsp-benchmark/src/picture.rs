@@ -2,8 +2,9 @@
 //! true outlines of the objects (white, from the exact geometry) and the grasps (the top-1 in
 //! red, the others cyan): each finger's footprint and the closing line.
 //!
-//! Layout: x to the right, y up, 1 mm per pixel over the table (`table_size_m`), heights on
-//! the viridis ramp from the table (dark) to the highest point (yellow) in 4 mm cells.
+//! Layout: x to the right, y up, `px_per_m` pixels per metre over the table (`table_size_m`;
+//! [`PX_PER_M`] = 1 px per mm for the benchmark), heights on the viridis ramp from the table
+//! (dark) to the highest point (yellow) in 4 mm cells; grey where the camera saw nothing.
 
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -15,7 +16,7 @@ use topograsp_synth::scene::{Scene, Shape};
 
 use crate::run::BenchRun;
 
-/// Pixels per metre.
+/// Pixels per metre of the benchmark's pictures.
 pub const PX_PER_M: f64 = 1000.0;
 const CELL_M: f64 = 0.004;
 const OUTLINE: [u8; 3] = [255, 255, 255];
@@ -47,10 +48,11 @@ pub fn draw_failure(
     grasps: &[ParallelGrasp],
     gripper: &Gripper,
     table_size_m: [f64; 2],
+    px_per_m: f64,
 ) -> Picture {
     let (hx, hy) = (table_size_m[0] / 2.0, table_size_m[1] / 2.0);
-    let width = (table_size_m[0] * PX_PER_M).round().max(1.0) as u32;
-    let height = (table_size_m[1] * PX_PER_M).round().max(1.0) as u32;
+    let width = (table_size_m[0] * px_per_m).round().max(1.0) as u32;
+    let height = (table_size_m[1] * px_per_m).round().max(1.0) as u32;
     let mut pic = Picture {
         width,
         height,
@@ -78,7 +80,7 @@ pub fn draw_failure(
         .copied()
         .filter(|v| v.is_finite())
         .fold(0.01f32, f32::max);
-    let cell_px = CELL_M * PX_PER_M;
+    let cell_px = CELL_M * px_per_m;
     for r in 0..rows {
         for c in 0..cols {
             let v = cells[r * cols + c];
@@ -86,8 +88,8 @@ pub fn draw_failure(
                 continue;
             }
             let col = colour(v.max(0.0) / top);
-            for dy in 0..cell_px as i64 {
-                for dx in 0..cell_px as i64 {
+            for dy in 0..cell_px.ceil() as i64 {
+                for dx in 0..cell_px.ceil() as i64 {
                     pic.put(
                         (c as f64 * cell_px) as i64 + dx,
                         (r as f64 * cell_px) as i64 + dy,
@@ -97,7 +99,7 @@ pub fn draw_failure(
             }
         }
     }
-    let to_px = |x: f64, y: f64| ((x + hx) * PX_PER_M, (hy - y) * PX_PER_M);
+    let to_px = |x: f64, y: f64| ((x + hx) * px_per_m, (hy - y) * px_per_m);
     for o in &scene.objects {
         let ring = outline(&o.shape);
         for k in 0..ring.len() {

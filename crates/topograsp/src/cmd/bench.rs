@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use topograsp_benchmark::heuristic::HeuristicConfig;
 use topograsp_benchmark::methods::Method;
-use topograsp_benchmark::picture::{draw_failure, failure_sample};
+use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
 use topograsp_judge::Gripper;
@@ -247,6 +247,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
                     &attempt.grasps,
                     &gripper,
                     size,
+                    PX_PER_M,
                 );
                 let reason = attempt.top1().map_or("no_grasp", |o| o.as_str());
                 let path = dir.join(format!("{}-table_{:05}-{reason}.png", method.name, t.index));
