@@ -78,7 +78,7 @@ fn blobs(points: &[[f32; 3]], cfg: &HeuristicConfig) -> Vec<Blob> {
     let mut seen = vec![false; rows * cols];
     let mut out = Vec::new();
     for start in 0..rows * cols {
-        if seen[start] || !(h[start] > cfg.min_height_m) {
+        if seen[start] || h[start] <= cfg.min_height_m {
             continue;
         }
         seen[start] = true;
