@@ -193,3 +193,79 @@ fn bad_options_are_clear_errors() {
         .code(2)
         .stderr(contains("options of --preset bench"));
 }
+
+#[test]
+fn judge_a_grasp_on_a_table_from_the_command_line_or_a_grasp_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let tables = dir.path().join("t");
+    topograsp()
+        .args(["synth", "--preset", "bench", "--tables", "1", "-o"])
+        .arg(&tables)
+        .assert()
+        .success();
+    // replace the table's objects by one known box: 6 cm along x, 4 cm along y, 10 cm high
+    let path = tables.join("manifest.json");
+    let mut m: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    m["tables"][0]["objects"] = serde_json::json!([{
+        "kind": "box",
+        "shape": {"shape": "box", "centre_m": [0.0, 0.0, 0.05], "size_m": [0.06, 0.04, 0.1], "yaw_rad": 0.0}
+    }]);
+    std::fs::write(&path, serde_json::to_vec_pretty(&m).unwrap()).unwrap();
+    let judge = || {
+        let mut c = topograsp();
+        c.args(["bench", "judge", "--scenes"])
+            .arg(&tables)
+            .args(["--table", "0"]);
+        c
+    };
+    judge()
+        .args(["--fingers", "-0.04,0,0.06,0.04,0,0.06"])
+        .assert()
+        .success()
+        .stdout(contains(
+            "grasp 1: success; object 0 (box), width 6.00 cm, depth 4.00 cm",
+        ));
+    // a grasp file as `topograsp grasp --format json` writes it: the second grasp is too high
+    let grasps = dir.path().join("g.json");
+    std::fs::write(
+        &grasps,
+        r#"{"grasps": [
+            {"finger_points": [[-0.04, 0, 0.06], [0.04, 0, 0.06]], "approach": [0, 0, 1], "roll_deg": 0, "score": 1},
+            {"finger_points": [[0, -0.03, 0.09], [0, 0.03, 0.09]], "approach": [0, 0, 1], "roll_deg": 90, "score": 0.5}
+        ], "seconds": 0.01}"#,
+    )
+    .unwrap();
+    let out = judge()
+        .arg("--grasps")
+        .arg(&grasps)
+        .args(["--format", "json"])
+        .assert()
+        .code(1);
+    let v = json(out.get_output());
+    assert_eq!(v["judged"][0]["verdict"]["outcome"], "success");
+    assert_eq!(v["judged"][1]["verdict"]["outcome"], "shallow");
+    assert!((v["judged"][1]["verdict"]["depth_m"].as_f64().unwrap() - 0.01).abs() < 1e-9);
+    judge()
+        .args(["--fingers", "-0.04,0,0.03,0.04,0,0.03"])
+        .assert()
+        .code(1)
+        .stdout(contains("grasp 1: approach_collision by palm"));
+    topograsp()
+        .args([
+            "bench",
+            "judge",
+            "--table",
+            "7",
+            "--fingers",
+            "0,0,0,1,0,0",
+            "--scenes",
+        ])
+        .arg(&tables)
+        .assert()
+        .code(2)
+        .stderr(contains("no table with index 7 (1 tables)"));
+    judge()
+        .assert()
+        .code(2)
+        .stderr(contains("give the grasp: --fingers"));
+}

@@ -10,11 +10,11 @@ use topograsp_benchmark::methods::Method;
 use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
-use topograsp_judge::Gripper;
 use topograsp_learn::model_file::ModelFile;
 use topograsp_planner::{GraspModel, PlannerConfig};
 
-use crate::cmd::common::{parse_floats, progress};
+use crate::cmd::common::progress;
+use crate::cmd::judge::{judge_cmd, GripperArgs, JudgeArgs};
 use crate::cmd::synth::TableArgs;
 
 /// Benchmarks.
@@ -23,6 +23,9 @@ pub enum BenchCommand {
     /// Does the grasp succeed? The planner and three baselines on simulated tables, every
     /// grasp judged on the exact geometry.
     Grasps(GraspsArgs),
+    /// Judge given grasps on one table of a `synth --preset bench` folder, on its exact
+    /// geometry: success or the first failed rule.
+    Judge(JudgeArgs),
 }
 
 /// Arguments of `topograsp bench grasps`.
@@ -77,23 +80,9 @@ pub struct GraspsArgs {
     /// Fingertips this far below the local top of the object, cm (every method).
     #[arg(long, default_value_t = 2.5, value_name = "CM")]
     pub finger_depth: f64,
-    /// Gripper: widest opening between the fingers, cm.
-    #[arg(long, default_value_t = 10.0, value_name = "CM")]
-    pub stroke: f64,
-    /// Gripper: finger size THICKNESS,WIDTH,LENGTH in cm (along the closing axis, across it,
-    /// along the approach).
-    #[arg(long, default_value = "1,2,5", value_name = "T,W,L")]
-    pub finger: String,
-    /// Gripper: least overlap of the fingers with the object along the approach, cm.
-    #[arg(long, default_value_t = 1.5, value_name = "CM")]
-    pub min_depth: f64,
-    /// Gripper: Coulomb friction coefficient of the friction cones.
-    #[arg(long, default_value_t = 0.5, value_name = "MU")]
-    pub friction: f64,
-    /// Gripper: largest distance of the object's centre of mass from the closing line, across
-    /// it, cm.
-    #[arg(long, default_value_t = 1.0, value_name = "CM")]
-    pub com_tolerance: f64,
+    /// The judge's gripper.
+    #[command(flatten)]
+    pub gripper: GripperArgs,
     /// Output format.
     #[arg(long, default_value = "text", value_parser = ["text", "json"])]
     pub format: String,
@@ -105,23 +94,6 @@ pub struct GraspsArgs {
     /// Failures drawn per method.
     #[arg(long, default_value_t = 6, value_name = "N")]
     pub pictures_per_method: usize,
-}
-
-fn gripper_from(a: &GraspsArgs) -> Result<Gripper> {
-    let [t, w, l] = parse_floats::<3>(&a.finger, "--finger")?;
-    let g = Gripper {
-        finger_thickness_m: t / 100.0,
-        finger_width_m: w / 100.0,
-        finger_length_m: l / 100.0,
-        palm_width_m: w / 100.0,
-        stroke_m: a.stroke / 100.0,
-        min_depth_m: a.min_depth / 100.0,
-        friction: a.friction,
-        com_tolerance_m: a.com_tolerance / 100.0,
-        ..Gripper::default()
-    };
-    g.validate().context("gripper options")?;
-    Ok(g)
 }
 
 fn load_model(path: &Option<PathBuf>) -> Result<GraspModel> {
@@ -145,7 +117,7 @@ fn load_average() -> Option<String> {
 }
 
 fn grasps(a: GraspsArgs) -> Result<ExitCode> {
-    let gripper = gripper_from(&a)?;
+    let gripper = a.gripper.gripper()?;
     if a.top_k == 0 {
         bail!("--top-k 0: expected at least 1");
     }
@@ -283,5 +255,6 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
 pub fn bench(c: BenchCommand) -> Result<ExitCode> {
     match c {
         BenchCommand::Grasps(a) => grasps(a),
+        BenchCommand::Judge(a) => judge_cmd(a),
     }
 }
