@@ -22,35 +22,44 @@ use crate::cmd::synth::TableArgs;
 pub enum BenchCommand {
     /// Does the grasp succeed? The planner and three baselines on simulated tables, every
     /// grasp judged on the exact geometry.
+    ///
+    /// Generates the `bench` preset's tables in memory (or reads a folder from `topograsp synth
+    /// --preset bench`), moves each cloud into the table frame with its camera pose, and runs
+    /// each method on it: `model` (the planner with --model, the built-in BCF forest by default,
+    /// scores evaluation), `haf-votes` (haf_grasping's approach: the built-in HAF+SHAF linear SVM
+    /// with vote counting, the same search), `heuristic` (the highest object blob closed across
+    /// its narrowest extent) and `random` (a random non-empty window and roll). Every method
+    /// searches the whole table, limits openings to the gripper's stroke and puts the fingertips
+    /// --finger-depth below the local top.
+    ///
+    /// The judge then decides each of the top-k grasps on the exact geometry: approach collision
+    /// (fingers and palm coming down), closing (both fingers first touch the same object, no
+    /// wider than the stroke, at least --min-depth of overlap), stability (closing forces inside
+    /// the friction cones, centre of mass within --com-tolerance of the closing line). Rates are
+    /// over the tables where the judge's oracle finds a grasp; tables without one count as
+    /// "abstained" when a method returns nothing. See docs/benchmark.md.
+    ///
+    /// Prints success@1 and success@k with 95 % Wilson intervals, per layout (single, spread,
+    /// touching, heap), per object kind, the top-1 failure reasons, ungraspable tables and the
+    /// planning time per table (median and 90th percentile, wall clock, release builds only make
+    /// sense). Exit status 0, 1 when some table files could not be read (they are listed), 2 on
+    /// an error.
     Grasps(GraspsArgs),
     /// Judge given grasps on one table of a `synth --preset bench` folder, on its exact
     /// geometry: success or the first failed rule.
+    ///
+    /// Judges grasps on one table of a folder written by `topograsp synth --preset bench`, on its
+    /// exact geometry: the verdict (success or the first failed rule: approach_collision,
+    /// table_collision, on_table, on_nothing, two_objects, too_wide, shallow, not_antipodal,
+    /// off_centre) with what the judge measured (object, contacts, width, depth, centre-of-mass
+    /// offset). Grasps are in the table frame (metres): --fingers X1,Y1,Z1,X2,Y2,Z2 (the fingers'
+    /// inner faces on the closing line, at the fingertips' height), or --grasps FILE with the JSON
+    /// of `topograsp grasp --format json` run on the table's cloud in the table frame. Exit status
+    /// 0 when every grasp holds, 1 when one fails, 2 on an error.
     Judge(JudgeArgs),
 }
 
-/// Arguments of `topograsp bench grasps`.
-///
-/// Generates the `bench` preset's tables in memory (or reads a folder from `topograsp synth
-/// --preset bench`), moves each cloud into the table frame with its camera pose, and runs
-/// each method on it: `model` (the planner with --model, the built-in BCF forest by default,
-/// scores evaluation), `haf-votes` (haf_grasping's approach: the built-in HAF+SHAF linear SVM
-/// with vote counting, the same search), `heuristic` (the highest object blob closed across
-/// its narrowest extent) and `random` (a random non-empty window and roll). Every method
-/// searches the whole table, limits openings to the gripper's stroke and puts the fingertips
-/// --finger-depth below the local top.
-///
-/// The judge then decides each of the top-k grasps on the exact geometry: approach collision
-/// (fingers and palm coming down), closing (both fingers first touch the same object, no
-/// wider than the stroke, at least --min-depth of overlap), stability (closing forces inside
-/// the friction cones, centre of mass within --com-tolerance of the closing line). Rates are
-/// over the tables where the judge's oracle finds a grasp; tables without one count as
-/// "abstained" when a method returns nothing. See docs/benchmark.md.
-///
-/// Prints success@1 and success@k with 95 % Wilson intervals, per layout (single, spread,
-/// touching, heap), per object kind, the top-1 failure reasons, ungraspable tables and the
-/// planning time per table (median and 90th percentile, wall clock, release builds only make
-/// sense). Exit status 0, 1 when some table files could not be read (they are listed), 2 on
-/// an error.
+/// Arguments of `topograsp bench grasps` (its help is on [`BenchCommand::Grasps`]).
 #[derive(Debug, clap::Args)]
 pub struct GraspsArgs {
     /// A table folder from `topograsp synth --preset bench` (default: generate the tables in

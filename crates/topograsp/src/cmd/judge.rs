@@ -54,16 +54,7 @@ impl GripperArgs {
     }
 }
 
-/// Arguments of `topograsp bench judge`.
-///
-/// Judges grasps on one table of a folder written by `topograsp synth --preset bench`, on its
-/// exact geometry: the verdict (success or the first failed rule: approach_collision,
-/// table_collision, on_table, on_nothing, two_objects, too_wide, shallow, not_antipodal,
-/// off_centre) with what the judge measured (object, contacts, width, depth, centre-of-mass
-/// offset). Grasps are in the table frame (metres): --fingers X1,Y1,Z1,X2,Y2,Z2 (the fingers'
-/// inner faces on the closing line, at the fingertips' height), or --grasps FILE with the JSON
-/// of `topograsp grasp --format json` run on the table's cloud in the table frame. Exit status
-/// 0 when every grasp holds, 1 when one fails, 2 on an error.
+/// Arguments of `topograsp bench judge` (its help is on `BenchCommand::Judge`).
 #[derive(Debug, clap::Args)]
 pub struct JudgeArgs {
     /// The table folder (or its manifest.json).
