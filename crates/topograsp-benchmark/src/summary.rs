@@ -388,3 +388,136 @@ impl std::fmt::Display for Summary {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::Attempt;
+    use topograsp_judge::{ParallelGrasp, Verdict};
+
+    fn attempt(outcomes: &[Outcome], seconds: f64) -> Attempt {
+        let grasp = ParallelGrasp::from_above([0.0, 0.0], 0.0, 0.05, 0.02);
+        Attempt {
+            grasps: vec![grasp; outcomes.len()],
+            verdicts: outcomes
+                .iter()
+                .map(|&outcome| Verdict {
+                    outcome,
+                    object: Some(0),
+                    other_object: None,
+                    part: None,
+                    contacts: None,
+                    width_m: None,
+                    depth_m: None,
+                    com_offset_m: None,
+                })
+                .collect(),
+            seconds,
+        }
+    }
+
+    fn table(
+        index: u64,
+        layout: Layout,
+        kind: Option<ObjectKind>,
+        graspable: bool,
+        a: Attempt,
+    ) -> TableResult {
+        TableResult {
+            position: index as usize,
+            index,
+            layout,
+            objects: if kind.is_some() { 1 } else { 3 },
+            single_kind: kind,
+            graspable,
+            top1_kind: vec![kind],
+            attempts: vec![a],
+        }
+    }
+
+    #[test]
+    fn rates_reasons_and_times_of_a_hand_built_run() {
+        use Outcome::*;
+        let run = BenchRun {
+            tables: vec![
+                table(
+                    0,
+                    Layout::Single,
+                    Some(ObjectKind::Box),
+                    true,
+                    attempt(&[Success], 0.01),
+                ),
+                table(
+                    1,
+                    Layout::Single,
+                    Some(ObjectKind::Can),
+                    true,
+                    attempt(&[OffCentre, Success], 0.02),
+                ),
+                table(2, Layout::Spread, None, true, attempt(&[], 0.03)),
+                table(3, Layout::Heap, None, false, attempt(&[], 0.04)),
+                table(4, Layout::Touching, None, false, attempt(&[Success], 0.05)),
+            ],
+            skipped: vec![(5, "bad file".into())],
+        };
+        let info = MethodInfo {
+            name: "m".into(),
+            description: "d".into(),
+        };
+        let s = Summary::of(&run, &[info], 2, Gripper::default());
+        assert_eq!((s.tables, s.skipped, s.graspable), (5, 1, 3));
+        let m = &s.methods[0];
+        assert_eq!((m.all.at_1.successes, m.all.at_1.trials), (1, 3));
+        assert_eq!((m.all.at_k.successes, m.all.at_k.trials), (2, 3));
+        assert_eq!((m.singles.at_1.successes, m.singles.at_1.trials), (1, 2));
+        assert_eq!((m.singles.at_k.successes, m.singles.at_k.trials), (2, 2));
+        assert_eq!((m.clutter.at_1.successes, m.clutter.at_1.trials), (0, 1));
+        let kinds: Vec<(ObjectKind, usize, usize)> = m
+            .by_kind
+            .iter()
+            .map(|k| (k.kind, k.rates.at_1.successes, k.rates.at_1.trials))
+            .collect();
+        assert_eq!(kinds, [(ObjectKind::Box, 1, 1), (ObjectKind::Can, 0, 1)]);
+        let count = |name: &str| m.reasons.iter().find(|r| r.reason == name).unwrap().tables;
+        assert_eq!(
+            (count("success"), count("off_centre"), count("no_grasp")),
+            (1, 1, 1)
+        );
+        assert_eq!(m.reasons.len(), Outcome::ALL.len() + 1);
+        assert_eq!(
+            m.ungraspable,
+            Ungraspable {
+                tables: 2,
+                abstained: 1,
+                succeeded: 1
+            }
+        );
+        // 10, 20, 30, 40, 50 ms: median 30, p90 46 (linear between order statistics)
+        assert!((m.time.median_ms - 30.0).abs() < 1e-9);
+        assert!((m.time.p90_ms - 46.0).abs() < 1e-9);
+        assert!((m.time.max_ms - 50.0).abs() < 1e-9);
+        let layouts: Vec<(Layout, usize, usize)> = s
+            .layouts
+            .iter()
+            .map(|l| (l.layout, l.tables, l.graspable))
+            .collect();
+        assert_eq!(
+            layouts,
+            [
+                (Layout::Single, 2, 2),
+                (Layout::Spread, 1, 1),
+                (Layout::Touching, 1, 0),
+                (Layout::Heap, 1, 0)
+            ]
+        );
+        let text = s.to_string();
+        assert!(
+            text.starts_with(
+                "grasp success on 5 tables (3 with a grasp the oracle finds, 1 skipped); top-k = 2"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("m          33.3 % (6.1-79.2) of 3"), "{text}");
+        assert!(text.contains("abstained/held              1/1"), "{text}");
+    }
+}
