@@ -53,7 +53,27 @@ fn tables_on_disk_give_the_verdicts_of_tables_in_memory() {
         );
         json(&out)
     };
-    let from_disk = run(&["--scenes", tables.to_str().unwrap()]);
+    let details = dir.path().join("details.json");
+    let from_disk = run(&[
+        "--scenes",
+        tables.to_str().unwrap(),
+        "--details",
+        details.to_str().unwrap(),
+    ]);
+    let d: serde_json::Value = serde_json::from_slice(&std::fs::read(&details).unwrap()).unwrap();
+    assert_eq!(d["methods"][1]["name"], "heuristic");
+    let t = d["run"]["tables"].as_array().unwrap();
+    assert_eq!(t.len(), 3);
+    for (k, table) in t.iter().enumerate() {
+        assert_eq!(table["index"], k as u64);
+        let attempts = table["attempts"].as_array().unwrap();
+        assert_eq!(attempts.len(), 2);
+        for a in attempts {
+            let n = a["grasps"].as_array().unwrap().len();
+            assert!(n <= 2);
+            assert_eq!(a["verdicts"].as_array().unwrap().len(), n);
+        }
+    }
     let in_memory = run(&["--tables", "3", "--seed", "4"]);
     let s = &from_disk["summary"];
     assert_eq!(s["tables"], 3);

@@ -103,6 +103,11 @@ pub struct GraspsArgs {
     /// Failures drawn per method.
     #[arg(long, default_value_t = 6, value_name = "N")]
     pub pictures_per_method: usize,
+    /// Also write every table's results to this JSON file: per table its index, layout,
+    /// object count, whether the oracle finds a grasp, and per method (in the order of
+    /// `methods`) the grasps, their verdicts and the time; then the skipped tables.
+    #[arg(long, value_name = "FILE")]
+    pub details: Option<PathBuf>,
 }
 
 fn load_model(path: &Option<PathBuf>) -> Result<GraspModel> {
@@ -238,6 +243,14 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
             }
         }
         eprintln!("{written} failure pictures in {}", dir.display());
+    }
+    if let Some(path) = &a.details {
+        topograsp_io::write_atomic(path, |w| {
+            let v = serde_json::json!({ "methods": infos, "run": result });
+            serde_json::to_writer(&mut *w, &v).map_err(std::io::Error::other)?;
+            w.write_all(b"\n")
+        })
+        .with_context(|| format!("writing {}", path.display()))?;
     }
     let mut out = std::io::stdout().lock();
     if a.format == "json" {
