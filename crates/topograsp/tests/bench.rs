@@ -106,6 +106,12 @@ fn tables_on_disk_give_the_verdicts_of_tables_in_memory() {
         assert_eq!(a["by_layout"], b["by_layout"]);
     }
     assert_eq!(from_disk["tables"]["seed"], 4);
+    assert_eq!(from_disk["planner"]["evaluation"], "Scores");
+    assert_eq!(
+        from_disk["planner"]["area_m"],
+        serde_json::json!([0.6, 0.4])
+    );
+    assert_eq!(from_disk["planner"]["max_opening_m"], 0.1);
 }
 
 #[test]
@@ -161,6 +167,16 @@ fn bad_options_are_clear_errors() {
         .assert()
         .code(2)
         .stderr(contains("--top-k 0: expected at least 1"));
+    topograsp()
+        .args(["bench", "grasps", "--tables", "1", "--roll-step", "0"])
+        .assert()
+        .code(2)
+        .stderr(contains("--roll-step 0: expected degrees in (0, 180]"));
+    topograsp()
+        .args(["bench", "grasps", "--tables", "1", "--kernel", "0:0"])
+        .assert()
+        .code(2)
+        .stderr(contains("expected d_row:d_col:weight"));
     topograsp()
         .args(["bench", "grasps", "--tables", "1", "--stroke", "0"])
         .assert()

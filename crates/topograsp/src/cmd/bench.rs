@@ -11,7 +11,7 @@ use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
 use topograsp_learn::model_file::ModelFile;
-use topograsp_planner::{GraspModel, PlannerConfig};
+use topograsp_planner::{EvalKernel, Evaluation, GraspModel, PlannerConfig};
 
 use crate::cmd::common::progress;
 use crate::cmd::judge::{judge_cmd, GripperArgs, JudgeArgs};
@@ -76,6 +76,25 @@ pub struct GraspsArgs {
     /// the built-in model (the demo's planner pick).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
+    /// The model's evaluation: `scores` (the planner's default) or haf_grasping's `votes`.
+    #[arg(long, default_value = "scores", value_parser = ["scores", "votes"])]
+    pub evaluation: String,
+    /// The planner's neighbour weights: `haf`, `single`, or d_row:d_col:weight triples
+    /// (as `topograsp grasp --kernel`; every planner method).
+    #[arg(long, default_value = "haf", value_name = "KERNEL")]
+    pub kernel: String,
+    /// The planner's roll step, degrees (every planner method).
+    #[arg(long, default_value_t = 15.0, value_name = "DEG")]
+    pub roll_step: f64,
+    /// The model's threshold: grasps are returned only when their evaluation is above this
+    /// (decision units; the vote sum with --evaluation votes).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "T",
+        allow_hyphen_values = true
+    )]
+    pub threshold: f64,
     /// Grasps judged per method and table (success@k).
     #[arg(long, default_value_t = 5, value_name = "K")]
     pub top_k: usize,
@@ -161,18 +180,32 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
         bail!("no tables to benchmark");
     }
     let size = source.config().table_size_m;
+    if !(a.roll_step.is_finite() && a.roll_step > 0.0 && a.roll_step <= 180.0) {
+        bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
+    }
     let planner_cfg = PlannerConfig {
         centre_m: [0.0; 3],
         area_m: size,
         max_opening_m: Some(gripper.stroke_m),
         finger_depth_m: a.finger_depth / 100.0,
         top_n: a.top_k,
+        roll_step_rad: a.roll_step.to_radians(),
+        kernel: EvalKernel::parse(&a.kernel).context("--kernel")?,
         ..PlannerConfig::default()
+    };
+    let model_cfg = PlannerConfig {
+        evaluation: if a.evaluation == "votes" {
+            Evaluation::Votes
+        } else {
+            Evaluation::Scores
+        },
+        min_score: a.threshold,
+        ..planner_cfg.clone()
     };
     let mut methods = vec![Method::planner(
         "model",
         load_model(&a.model)?,
-        planner_cfg.clone(),
+        model_cfg.clone(),
     )?];
     for name in a
         .baselines
@@ -256,7 +289,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
     if a.format == "json" {
         let v = serde_json::json!({
             "summary": summary,
-            "planner": planner_cfg,
+            "planner": model_cfg,
             "tables": source.config(),
             "load_average": { "before": load_before, "after": load_after },
         });
