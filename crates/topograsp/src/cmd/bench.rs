@@ -44,7 +44,7 @@ pub enum BenchCommand {
     /// planning time per table (median and 90th percentile, wall clock, release builds only make
     /// sense). Exit status 0, 1 when some table files could not be read (they are listed), 2 on
     /// an error.
-    Grasps(GraspsArgs),
+    Grasps(Box<GraspsArgs>),
     /// Judge given grasps on one table of a `synth --preset bench` folder, on its exact
     /// geometry: success or the first failed rule.
     ///
@@ -309,7 +309,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
 /// Runs a `bench` subcommand.
 pub fn bench(c: BenchCommand) -> Result<ExitCode> {
     match c {
-        BenchCommand::Grasps(a) => grasps(a),
+        BenchCommand::Grasps(a) => grasps(*a),
         BenchCommand::Judge(a) => judge_cmd(a),
     }
 }
