@@ -10,7 +10,9 @@
 //!   ([`HeightGrid::heights_scaled`]);
 //! * [`dataset`]: labelled grid datasets on disk (`grids.npy` + `index.csv` + `meta.json`) and
 //!   the parallel batch that builds them from clouds;
-//! * [`picture`]: height maps as PNG pictures with a colour scale.
+//! * [`picture`]: height maps as PNG pictures with a colour scale;
+//! * [`haf`]: haf_grasping's own 56 x 56 grid and `f32` integral image, for
+//!   `--haf-grasping-compat`.
 //!
 //! ```
 //! use topograsp_grid::{build_grid, Flip, GridConfig, HeightGrid, IntegralImage};
@@ -32,6 +34,7 @@ pub mod config;
 pub mod dataset;
 mod error;
 pub mod flip;
+pub mod haf;
 pub mod integral;
 pub mod picture;
 
