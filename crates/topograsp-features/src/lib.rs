@@ -5,7 +5,9 @@
 //! `cf`, `dicf`, `bcf`, `all`) and definition files (Fischinger's `Features.txt` format or the
 //! project's TOML format) or folders of them. Extraction is compiled into a flat program of
 //! rectangle sums and ring reads ([`extract`]); [`files`] reads and writes feature files
-//! (svmlight, CSV, `.npy`) and [`generate`] builds HAF definitions by F-score selection.
+//! (svmlight, CSV, `.npy`) and [`generate`] builds HAF definitions by F-score selection;
+//! [`haf_float`] evaluates HAF and SHAF in haf_grasping's own `f32` arithmetic (the planner's
+//! `--haf-grasping-compat`).
 //!
 //! ```
 //! use topograsp_features::{parse_spec, SpecOptions};
@@ -35,6 +37,7 @@ pub mod extract;
 pub mod files;
 pub mod fischinger;
 pub mod generate;
+pub mod haf_float;
 pub mod set;
 pub mod tomldefs;
 
