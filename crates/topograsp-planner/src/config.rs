@@ -159,6 +159,17 @@ impl EvalKernel {
 /// | `object_min_height_m` | 0.01 | >= 0 | with a fitted opening: a cell belongs to the object when it is this much above the window's lowest cell |
 /// | `max_opening_m` | `None` = no limit | > 0 | with a fitted opening: wider grasps are not returned (the gripper's stroke) |
 /// | `finger_depth_m` | 0.01 | >= 0 | finger points sit this far below the highest cell near the centre |
+/// | `haf_grasping_quirks` | false | | haf_grasping's exact search (see below) |
+/// | `haf_show_only_best_grasp` | false | needs `haf_grasping_quirks` and [`Evaluation::Votes`] | haf_grasping's `show_only_best_grasp`: the roll loop stops after the first roll whose best value is at least [`HAF_GRASPVAL_TOP`] (119) |
+///
+/// With `haf_grasping_quirks` the search is haf_grasping's, in its own arithmetic (see
+/// docs/planner.md and `crate::compat`): its fixed 56 x 56 grid of 1 cm cells
+/// (`resolution_m` must be 0.01 and `grid_side` `None` or 56), `f32` transform and binning,
+/// `f32` integral image and feature sums, the features' text round trips, its search-area
+/// test (`area_m` in whole centimetres: haf_grasping's box is the area plus 14 cm), its roll
+/// angles (`roll_step_rad` in whole degrees; rolls `k * step` for `k < 190 / step`, as its
+/// `ROLL_MAX_DEGREE / ROLL_STEPS_DEGREE`), a fixed opening (`opening_m` must be set) and its
+/// finger-height window.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannerConfig {
     /// Search centre, input frame, metres.
@@ -199,9 +210,20 @@ pub struct PlannerConfig {
     pub max_opening_m: Option<f64>,
     /// Depth of the finger points below the local top, metres.
     pub finger_depth_m: f64,
-    /// haf_grasping's exact window range and emptiness square (see docs/planner.md).
+    /// haf_grasping's exact search, in its own arithmetic (see the table above).
     pub haf_grasping_quirks: bool,
+    /// With `haf_grasping_quirks`: haf_grasping's `show_only_best_grasp`, whose roll loop stops
+    /// once the best value so far is at least [`HAF_GRASPVAL_TOP`].
+    #[serde(default)]
+    pub haf_show_only_best_grasp: bool,
 }
+
+/// haf_grasping's `graspval_top`: with `show_only_best_grasp` its roll loop stops once the best
+/// vote sum so far is at least this (123 is the most the kernel gives).
+pub const HAF_GRASPVAL_TOP: f64 = 119.0;
+
+/// haf_grasping's `ROLL_MAX_DEGREE`: it tests rolls `k * step` for `k < 190 / step`.
+pub const HAF_ROLL_MAX_DEG: u32 = 190;
 
 impl Default for PlannerConfig {
     fn default() -> Self {
@@ -225,13 +247,15 @@ impl Default for PlannerConfig {
             max_opening_m: None,
             finger_depth_m: 0.01,
             haf_grasping_quirks: false,
+            haf_show_only_best_grasp: false,
         }
     }
 }
 
 impl PlannerConfig {
-    /// haf_grasping's settings: vote evaluation, 0.15 m lift, its window range and emptiness
-    /// square, only the best grasp.
+    /// haf_grasping's settings (its action server with `show_only_best_grasp` false): vote
+    /// evaluation, 0.15 m lift, a fixed 6 cm opening, and its exact search
+    /// (`haf_grasping_quirks`).
     pub fn haf_grasping() -> Self {
         Self {
             evaluation: Evaluation::Votes,
@@ -346,11 +370,93 @@ impl PlannerConfig {
                 self.finger_depth_m
             ));
         }
+        if self.haf_show_only_best_grasp
+            && !(self.haf_grasping_quirks && self.evaluation == Evaluation::Votes)
+        {
+            return bad(
+                "haf_show_only_best_grasp is haf_grasping's setting: it needs \
+                 haf_grasping_quirks and the votes evaluation"
+                    .into(),
+            );
+        }
+        if self.haf_grasping_quirks {
+            self.check_haf_grasping()?;
+        }
         Ok(())
     }
 
-    /// The rolls tested, radians: 0, step, 2 step, ... below pi (12 for 15 degrees).
+    /// What haf_grasping's exact search needs (see the table of [`PlannerConfig`]).
+    fn check_haf_grasping(&self) -> Result<()> {
+        let bad = |m: String| {
+            Err(PlannerError::Config(format!(
+                "haf_grasping compatibility: {m}"
+            )))
+        };
+        if (self.resolution_m - 0.01).abs() > 1e-12 {
+            return bad(format!(
+                "resolution_m = {}: haf_grasping's cells are fixed at 0.01 m",
+                self.resolution_m
+            ));
+        }
+        if self.grid_side.is_some_and(|n| n != 56) {
+            return bad(format!(
+                "grid_side = {:?}: haf_grasping's grid is fixed at 56 x 56 cells",
+                self.grid_side
+            ));
+        }
+        if self.haf_area_cm().is_none() {
+            return bad(format!(
+                "area_m = {:?}: haf_grasping takes the search area in whole centimetres",
+                self.area_m
+            ));
+        }
+        if self.haf_roll_step_deg().is_none() {
+            return bad(format!(
+                "roll_step_rad = {} ({} degrees): haf_grasping's roll step is a whole number of \
+                 degrees (1 to 180)",
+                self.roll_step_rad,
+                self.roll_step_rad.to_degrees()
+            ));
+        }
+        if self.opening_m.is_none() {
+            return bad(
+                "opening_m is not set: haf_grasping places the fingers at a fixed opening \
+                 (0.06 m)"
+                    .into(),
+            );
+        }
+        Ok(())
+    }
+
+    /// The search area in whole centimetres, as haf_grasping takes it (`None` when either
+    /// side is not a whole number of centimetres).
+    pub fn haf_area_cm(&self) -> Option<[u32; 2]> {
+        let cm = |a: f64| {
+            let c = (a * 100.0).round();
+            ((a * 100.0 - c).abs() < 1e-6 && c >= 1.0).then_some(c as u32)
+        };
+        Some([cm(self.area_m[0])?, cm(self.area_m[1])?])
+    }
+
+    /// The roll step in whole degrees, as haf_grasping's `ROLL_STEPS_DEGREE` (`None` when
+    /// it is not a whole number of degrees in 1..=180).
+    pub fn haf_roll_step_deg(&self) -> Option<u32> {
+        let d = self.roll_step_rad.to_degrees();
+        let r = d.round();
+        ((d - r).abs() < 1e-9 && (1.0..=180.0).contains(&r)).then_some(r as u32)
+    }
+
+    /// The rolls tested, radians: 0, step, 2 step, ... below pi (12 for 15 degrees). With
+    /// `haf_grasping_quirks`, haf_grasping's rolls: `k * step` for `k < 190 / step` (12 for 15
+    /// degrees, 19 up to 180 degrees for 10).
     pub fn rolls_rad(&self) -> Vec<f64> {
+        if self.haf_grasping_quirks {
+            if let Some(step) = self.haf_roll_step_deg() {
+                return (0..HAF_ROLL_MAX_DEG / step)
+                    .map(|k| ((k * step) as f64).to_radians())
+                    .collect();
+            }
+        }
         let n = ((std::f64::consts::PI / self.roll_step_rad) - 1e-9)
             .ceil()
             .max(1.0) as usize;
@@ -360,9 +466,13 @@ impl PlannerConfig {
     /// Cells per side of each roll's grid: `grid_side`, or the next even number at or above
     /// the diagonal of the area plus a 14-cell window (56 for the default 18 x 30 cm area,
     /// as haf_grasping's 32 x 44 cm "box" gives).
+    /// With `haf_grasping_quirks` it is haf_grasping's fixed 56.
     pub fn grid_side(&self) -> usize {
         if let Some(n) = self.grid_side {
             return n;
+        }
+        if self.haf_grasping_quirks {
+            return 56;
         }
         let cells = |a: f64| (a / self.resolution_m - 1e-9).ceil() + 14.0;
         let (x, y) = (cells(self.area_m[0]), cells(self.area_m[1]));

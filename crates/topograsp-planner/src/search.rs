@@ -22,6 +22,7 @@ use topograsp_features::WINDOW;
 use topograsp_grid::{build_grid_turned_into, GridConfig, HeightGrid, IntegralImage};
 use topograsp_learn::{MatRef, Model};
 
+use crate::compat::HafSearch;
 use crate::{Evaluation, GraspModel, PlannerConfig, PlannerError, Result};
 
 /// One grasp, in the input frame.
@@ -69,11 +70,11 @@ pub struct GraspSearch {
 }
 
 /// Per-roll answers: the decision value of every window (`NaN` = not scored).
-struct RollScores {
-    grid: HeightGrid,
-    n_win: usize,
-    scores: Vec<f64>,
-    scored: usize,
+pub(crate) struct RollScores {
+    pub(crate) grid: HeightGrid,
+    pub(crate) n_win: usize,
+    pub(crate) scores: Vec<f64>,
+    pub(crate) scored: usize,
 }
 
 /// The planner: a model and a configuration, checked once; [`Planner::plan`] is the one call.
@@ -82,13 +83,25 @@ struct RollScores {
 pub struct Planner {
     model: GraspModel,
     config: PlannerConfig,
+    /// haf_grasping's exact search, when `config.haf_grasping_quirks`.
+    compat: Option<HafSearch>,
 }
 
 impl Planner {
-    /// Checks the configuration.
+    /// Checks the configuration (and, for haf_grasping's exact search, that the model's
+    /// features are haf_grasping's kind).
     pub fn new(model: GraspModel, config: PlannerConfig) -> Result<Self> {
         config.validate()?;
-        Ok(Planner { model, config })
+        let compat = if config.haf_grasping_quirks {
+            Some(HafSearch::new(&model, &config)?)
+        } else {
+            None
+        };
+        Ok(Planner {
+            model,
+            config,
+            compat,
+        })
     }
 
     /// The configuration.
@@ -119,6 +132,9 @@ impl Planner {
     /// The height grid of roll `roll_rad` (for pictures and inspection): the grid the search
     /// scores at that roll.
     pub fn roll_grid(&self, points: &[[f32; 3]], roll_rad: f64) -> HeightGrid {
+        if let Some(c) = &self.compat {
+            return c.roll_grid(self, points, roll_rad as f32);
+        }
         let near = self.prepare(points);
         let mut g = HeightGrid::zeros(0, 0, self.config.resolution_m);
         build_grid_turned_into(&near, roll_rad, &self.grid_config(), &mut g);
@@ -131,7 +147,7 @@ impl Planner {
     /// the grasp frame's last rotation ([`GraspFrame::grasp_from_input`]). Transforming the
     /// cloud once instead of per roll, and dropping the far points (most of a table scene),
     /// make the per-roll grids several times cheaper.
-    fn prepare(&self, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    pub(crate) fn prepare(&self, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
         let t = self.frame(0.0).grasp_from_input();
         let half = self.config.grid_side() as f64 * self.config.resolution_m / 2.0;
         // A grid cell is strictly inside |x|, |y| < half; the margin only keeps points a
@@ -159,6 +175,9 @@ impl Planner {
         if !points.iter().any(|p| p.iter().all(|v| v.is_finite())) {
             return Err(PlannerError::NoFinitePoints { n: points.len() });
         }
+        if let Some(c) = &self.compat {
+            return c.plan(self, points);
+        }
         let cfg = &self.config;
         let rolls = cfg.rolls_rad();
         let gcfg = self.grid_config();
@@ -173,23 +192,32 @@ impl Planner {
             rs.push(r?);
         }
         let windows_scored = rs.iter().map(|r| r.scored).sum();
-        let lowest = rs
-            .iter()
-            .flat_map(|r| r.scores.iter().copied().filter(|v| !v.is_nan()))
-            .fold(f64::INFINITY, f64::min);
-        let missing = match cfg.evaluation {
-            Evaluation::Votes => -1.0,
-            Evaluation::Scores => {
-                if lowest.is_finite() {
-                    lowest.min(0.0)
-                } else {
-                    -1.0
-                }
-            }
-        };
+        let missing = missing_value(&rs, cfg);
         let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
+        let grasps = self.select(&rs, &evals, &rolls, |cell, score| {
+            self.grasp_at(&near, &rs[cell.roll].grid, cell, rolls[cell.roll], score)
+        });
+        Ok(GraspSearch {
+            grasps,
+            windows_scored,
+            rolls: rolls.len(),
+            grid_side: n,
+        })
+    }
+
+    /// The best position (haf_grasping's tie-break) and the next distinct ones: `evals` of
+    /// the rolls `rolls_rad` (their windows), `grasp` the grasp of a position (`None`: passed
+    /// over).
+    pub(crate) fn select(
+        &self,
+        rs: &[RollScores],
+        evals: &[Vec<f64>],
+        rolls_rad: &[f64],
+        mut grasp: impl FnMut(GraspCell, f64) -> Option<Grasp>,
+    ) -> Vec<Grasp> {
+        let cfg = &self.config;
         let n_win = rs.first().map_or(0, |r| r.n_win);
-        let ranked = rank(&evals, n_win, cfg);
+        let ranked = rank(evals, n_win, cfg);
         // Non-maximum suppression, best first: a candidate is kept when both its window centre
         // and its fitted grasp's centre are at least `nms_distance_m` from those of every grasp
         // kept (two windows a few cells apart along the closing line can fit the same fingers).
@@ -201,15 +229,14 @@ impl Planner {
             if grasps.len() >= cfg.top_n {
                 break;
             }
-            let w = window_centre_xy(&cell, n_win, cfg.resolution_m, rolls[cell.roll]);
+            let w = window_centre_xy(&cell, n_win, cfg.resolution_m, rolls_rad[cell.roll]);
             if kept_windows
                 .iter()
                 .any(|q| (w.0 - q.0).hypot(w.1 - q.1) < d)
             {
                 continue;
             }
-            let Some(g) = self.grasp_at(&near, &rs[cell.roll].grid, cell, rolls[cell.roll], score)
-            else {
+            let Some(g) = grasp(cell, score) else {
                 continue;
             };
             if grasps.iter().any(|o| dist3(o.center, g.center) < d) {
@@ -218,12 +245,7 @@ impl Planner {
             kept_windows.push(w);
             grasps.push(g);
         }
-        Ok(GraspSearch {
-            grasps,
-            windows_scored,
-            rolls: rolls.len(),
-            grid_side: n,
-        })
+        grasps
     }
 
     /// Every window the search would score (centre in the search rectangle, non-empty
@@ -315,16 +337,11 @@ impl Planner {
         let (c, s) = (roll.cos(), roll.sin());
         let (hx, hy) = (cfg.area_m[0] / 2.0 + 1e-9, cfg.area_m[1] / 2.0 + 1e-9);
         let r = cfg.empty_radius_cells;
-        // haf_grasping leaves out the last window row and column and sums an off-centre
-        // 9 x 9 square (rows i-5..=i+3 around the corner i).
-        let (last, lo_off, hi_off) = if cfg.haf_grasping_quirks {
-            (n_win - 1, r + 1, r)
-        } else {
-            (n_win, r, r)
-        };
+        // (haf_grasping's own window range and off-centre square are in crate::compat.)
+        let (lo_off, hi_off) = (r, r);
         let mut keep = vec![false; n_win * n_win];
-        for t in 0..last {
-            for l in 0..last {
+        for t in 0..n_win {
+            for l in 0..n_win {
                 let (i, j) = (t + half, l + half);
                 let x = (i as f64 - n as f64 / 2.0) * res;
                 let y = (j as f64 - n as f64 / 2.0) * res;
@@ -456,9 +473,28 @@ fn fitted_fingers(
     Some((lo, hi, base))
 }
 
+/// The value an unscored neighbour counts with: -1 for votes; for scores the lowest decision
+/// value of the search (at most 0), or -1 when nothing was scored.
+pub(crate) fn missing_value(rs: &[RollScores], cfg: &PlannerConfig) -> f64 {
+    match cfg.evaluation {
+        Evaluation::Votes => -1.0,
+        Evaluation::Scores => {
+            let lowest = rs
+                .iter()
+                .flat_map(|r| r.scores.iter().copied().filter(|v| !v.is_nan()))
+                .fold(f64::INFINITY, f64::min);
+            if lowest.is_finite() {
+                lowest.min(0.0)
+            } else {
+                -1.0
+            }
+        }
+    }
+}
+
 /// The evaluation grid of one roll (`NaN` where there is no candidate): positions whose own
 /// window says graspable, valued by the kernel over their neighbours.
-fn evaluate(r: &RollScores, cfg: &PlannerConfig, missing: f64) -> Vec<f64> {
+pub(crate) fn evaluate(r: &RollScores, cfg: &PlannerConfig, missing: f64) -> Vec<f64> {
     let nw = r.n_win as i64;
     let wsum = cfg.kernel.weight_sum();
     let value = |s: f64| -> f64 {

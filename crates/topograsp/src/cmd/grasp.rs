@@ -23,6 +23,13 @@ use crate::cmd::common::vec3;
 /// by the model, the scores are combined over neighbouring windows, and the best distinct
 /// positions are printed, best first. Exit status 0 when at least one grasp was found, 1 when
 /// none is above the threshold, 2 on an error.
+///
+/// Which haf_grasping setting each mode matches: the default mode is topograsp's own planner
+/// (it has no haf_grasping counterpart); --haf-grasping-compat gives the grasp of
+/// haf_grasping's action server with `show_only_best_grasp` false (every roll searched);
+/// adding --haf-show-only-best-grasp gives its answer with `show_only_best_grasp` true, the
+/// haf_grasping client's default (the roll loop stops once a roll reaches 119). See
+/// docs/planner.md.
 #[derive(Debug, clap::Args)]
 pub struct GraspArgs {
     /// The scene's point cloud (PCD or PLY), in a frame with z up and the table at z = 0
@@ -41,10 +48,21 @@ pub struct GraspArgs {
     /// For a libsvm --model: svm-scale's range file (e.g. range21062012_allfeatures).
     #[arg(long, value_name = "FILE")]
     pub range: Option<PathBuf>,
-    /// Reproduce haf_grasping: its feature rules, vote evaluation, 0.15 m lift, window range
-    /// and emptiness square; --model is then a libsvm model with --range and --features.
+    /// Reproduce haf_grasping's action server exactly, as with `show_only_best_grasp` false
+    /// (every roll searched): its 56 x 56 grid, float32 transform and binning, float
+    /// integral image, feature rules and 4-digit feature text, svm-scale's %g, vote
+    /// evaluation, 0.15 m lift, window test, 6 cm opening and finger height. --model is then
+    /// a libsvm model with --range and --features (e.g. Features.txt); --area in whole
+    /// centimetres, --roll-step in whole degrees. JSON output adds haf_grasping's own answer
+    /// (`eval` = votes - 20, `roll` in radians, `graspPoint1`, `graspPoint2`,
+    /// `averagedGraspPoint`).
     #[arg(long)]
     pub haf_grasping_compat: bool,
+    /// With --haf-grasping-compat: haf_grasping's `show_only_best_grasp` true (its client's
+    /// default): the roll loop stops after the first roll whose best vote sum is at least 119,
+    /// so a later, better roll is not searched.
+    #[arg(long, requires = "haf_grasping_compat")]
+    pub haf_show_only_best_grasp: bool,
     /// Search centre X,Y,Z in the cloud's frame, metres. Default: the middle of the cloud's
     /// x-y extent, at z = 0.
     #[arg(long, value_parser = vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
@@ -162,6 +180,23 @@ fn load_model(a: &GraspArgs) -> Result<GraspModel> {
     Ok(GraspModel::from_libsvm(features, scaler, model, desc)?)
 }
 
+/// The best grasp as haf_grasping's `GraspOutput` names it: `eval` is its vote sum - 20,
+/// `roll` radians (its `float32`), the points as found. `null` without a grasp (haf_grasping
+/// would then answer eval -20 at an arbitrary place).
+fn haf_answer(grasps: &[topograsp_planner::Grasp]) -> serde_json::Value {
+    let Some(g) = grasps.first() else {
+        return serde_json::Value::Null;
+    };
+    let roll = (g.roll_deg * topograsp_cloud::frames::HAF_PI / 180.0) as f32;
+    serde_json::json!({
+        "eval": g.score - 20.0,
+        "roll": roll,
+        "graspPoint1": g.finger_points[0],
+        "graspPoint2": g.finger_points[1],
+        "averagedGraspPoint": g.center,
+    })
+}
+
 pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
     let loaded = read_cloud(&a.cloud)?;
     for w in &loaded.warnings {
@@ -176,6 +211,7 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
         PlannerConfig::default()
     };
     cfg.area_m = parse_area(&a.area)?;
+    cfg.haf_show_only_best_grasp = a.haf_show_only_best_grasp;
     cfg.approach = a.approach;
     if !(a.roll_step.is_finite() && a.roll_step > 0.0 && a.roll_step <= 180.0) {
         bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
@@ -240,7 +276,10 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
     }
     let mut out = std::io::stdout().lock();
     if a.format == "json" {
-        let v = serde_json::json!({ "grasps": found.grasps, "seconds": seconds });
+        let mut v = serde_json::json!({ "grasps": found.grasps, "seconds": seconds });
+        if a.haf_grasping_compat {
+            v["haf_grasping"] = haf_answer(&found.grasps);
+        }
         serde_json::to_writer_pretty(&mut out, &v)?;
         writeln!(out)?;
     } else if found.grasps.is_empty() {

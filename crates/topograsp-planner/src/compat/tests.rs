@@ -1,0 +1,140 @@
+//! haf_grasping's roll loop, window test and finger height, by hand.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use super::*;
+use crate::config::HAF_GRASPVAL_TOP;
+
+/// A roll of 9 x 9 windows, all voting +1 except those listed (-1): the centre window (4, 4)
+/// is the only one with all 29 kernel neighbours inside, so it has the roll's best value.
+fn roll(no: &[(usize, usize)]) -> RollScores {
+    let n_win = 9;
+    let mut scores = vec![1.0; n_win * n_win];
+    for &(t, l) in no {
+        scores[t * n_win + l] = -0.5;
+    }
+    RollScores {
+        grid: HeightGrid::zeros(0, 0, 0.01),
+        n_win,
+        scores,
+        scored: n_win * n_win,
+    }
+}
+
+fn haf_cfg(show_only_best: bool) -> PlannerConfig {
+    PlannerConfig {
+        haf_show_only_best_grasp: show_only_best,
+        ..PlannerConfig::haf_grasping()
+    }
+}
+
+#[test]
+fn the_early_stop_stops_where_haf_grasping_stops() {
+    // The windows (2..=6, 4) have all 29 neighbours inside a 9 x 9 roll: with every window
+    // voting +1 their value is 123. One window voting -1 at (4, 4) takes 2 x 3 (the weight
+    // of (+-2, 0)) from the best of them, (2, 4) and (6, 4): 117; at (4, 3) it takes 2 x 2
+    // (the weight of (+-2, -1)): 119. Best values per roll: 117, 119, 123, 123.
+    let tops = [vec![(4, 4)], vec![(4, 3)], vec![], vec![]];
+    let calls = AtomicUsize::new(0);
+    let score = |k: usize| {
+        calls.fetch_add(1, Ordering::SeqCst);
+        Ok(roll(&tops[k]))
+    };
+    let best = |evals: &[Vec<f64>]| -> Vec<f64> { evals.iter().map(|e| best_value(e)).collect() };
+    // show_only_best_grasp false: all four rolls; the best is the first 123 (roll 2).
+    let (rs, evals) = roll_loop(4, 1, &haf_cfg(false), score).unwrap();
+    assert_eq!(rs.len(), 4);
+    assert_eq!(best(&evals), [117.0, 119.0, 123.0, 123.0]);
+    assert_eq!(calls.swap(0, Ordering::SeqCst), 4);
+    // true: haf_grasping checks "best so far >= 119" before each roll: after roll 1 it stops.
+    assert_eq!(HAF_GRASPVAL_TOP, 119.0);
+    for wave in [1, 2] {
+        let (rs, evals) = roll_loop(4, wave, &haf_cfg(true), score).unwrap();
+        assert_eq!(rs.len(), 2, "wave {wave}");
+        assert_eq!(best(&evals), [117.0, 119.0]);
+        // Nothing beyond the stop's wave is computed.
+        assert_eq!(calls.swap(0, Ordering::SeqCst), 2);
+    }
+    // A wave of 3 scores roll 2 as well, but the loop still ends at roll 1.
+    let (rs, _) = roll_loop(4, 3, &haf_cfg(true), score).unwrap();
+    assert_eq!(rs.len(), 2);
+    assert_eq!(calls.swap(0, Ordering::SeqCst), 3);
+    // A first roll at 123 stops at once; no roll reaching 119 searches them all.
+    let (rs, _) = roll_loop(4, 1, &haf_cfg(true), |_| Ok(roll(&[]))).unwrap();
+    assert_eq!(rs.len(), 1);
+    let (rs, _) = roll_loop(4, 2, &haf_cfg(true), |_| Ok(roll(&[(4, 4)]))).unwrap();
+    assert_eq!(rs.len(), 4);
+}
+
+#[test]
+fn the_grasp_height_takes_rows_r_minus_4_to_r_plus_4_and_columns_c_minus_4_to_c_plus_3() {
+    let (r, c) = (30usize, 25usize);
+    let base = || {
+        let mut g = HeightGrid::zeros(56, 56, 0.01);
+        g.cells.fill(0.15);
+        g
+    };
+    // (h as f64 - 0.01) as f32, as `float h; h -= 0.01;` gives.
+    let expect = |h: f32| (h as f64 - 0.01) as f32;
+    assert_eq!(haf_grasp_height(&base(), r, c, 0.01), expect(0.15));
+    for (a, b, counts) in [
+        (r + 4, c, true), // row r+4: in haf_grasping's window (topograsp's default stops at r+3)
+        (r - 4, c, true),
+        (r + 5, c, false),
+        (r - 5, c, false),
+        (r, c + 3, true),
+        (r, c - 4, true),
+        (r, c + 4, false),
+        (r, c - 5, false),
+        (r + 4, c - 4, true),
+    ] {
+        let mut g = base();
+        g.set(a, b, 0.31);
+        let want = if counts { expect(0.31) } else { expect(0.15) };
+        assert_eq!(haf_grasp_height(&g, r, c, 0.01), want, "cell ({a}, {b})");
+    }
+}
+
+#[test]
+fn the_window_test_is_haf_grasping_s_box_and_off_centre_square() {
+    // A flat grid of 0.15 (the lifted table): every window's square holds 81 x 0.15 > 0.03,
+    // so only the rectangle decides: rows 28 -/+ 9, columns 28 -/+ 15 at roll 0 (the box
+    // 32 x 44 minus 7 cm a side).
+    let mut g = HeightGrid::zeros(56, 56, 0.01);
+    g.cells.fill(0.15);
+    let ii = HafIntegralImage::new(&g);
+    let kept = |mask: &[bool]| -> Vec<(usize, usize)> {
+        (0..mask.len())
+            .filter(|&k| mask[k])
+            .map(|k| (k / 43 + 7, k % 43 + 7))
+            .collect()
+    };
+    let m0 = kept(&haf_window_mask(&ii, 0, 15, [9.0, 15.0], 4, 0.03));
+    assert_eq!(m0.len(), 19 * 31);
+    assert!(m0
+        .iter()
+        .all(|&(i, j)| (19..=37).contains(&i) && (13..=43).contains(&j)));
+    // Roll 6 (90 degrees): the rectangle turned, rows 28 -/+ 15, columns 28 -/+ 9; the float
+    // cosine (-4.4e-8) moves no cell across.
+    let m6 = kept(&haf_window_mask(&ii, 6, 15, [9.0, 15.0], 4, 0.03));
+    assert_eq!(m6.len(), 31 * 19);
+    assert!(m6
+        .iter()
+        .all(|&(i, j)| (13..=43).contains(&i) && (19..=37).contains(&j)));
+    // The emptiness square: one 5 cm cell at (30, 30) on an empty grid is seen by the cells
+    // (i, j) whose rows i-5..=i+3 and columns j-5..=j+3 hold it: i, j in 27..=35 (9 x 9, one
+    // cell off-centre), not the symmetric 8 x 8 around the window's centre.
+    let mut g = HeightGrid::zeros(56, 56, 0.01);
+    g.set(30, 30, 0.05);
+    let ii = HafIntegralImage::new(&g);
+    let m = kept(&haf_window_mask(&ii, 0, 15, [9.0, 15.0], 4, 0.03));
+    let want: Vec<(usize, usize)> = (27..=35)
+        .flat_map(|i| (27..=35).map(move |j| (i, j)))
+        .collect();
+    assert_eq!(m, want);
+    // 0.03 itself is not enough (strictly greater).
+    let mut g = HeightGrid::zeros(56, 56, 0.01);
+    g.set(30, 30, 0.03);
+    let ii = HafIntegralImage::new(&g);
+    assert!(kept(&haf_window_mask(&ii, 0, 15, [9.0, 15.0], 4, 0.03)).is_empty());
+}
