@@ -552,4 +552,77 @@ mod tests {
         .validate()
         .is_err());
     }
+    #[test]
+    fn haf_grasping_settings_are_checked() {
+        let haf = PlannerConfig::haf_grasping();
+        haf.validate().unwrap();
+        assert_eq!(haf.grid_side(), 56);
+        assert_eq!(haf.haf_area_cm(), Some([18, 30]));
+        assert_eq!(haf.haf_roll_step_deg(), Some(15));
+        assert_eq!(haf.rolls_rad().len(), 12);
+        // haf_grasping's roll count is 190 / step: for 10 degrees 19 rolls, 0..=180.
+        let ten = PlannerConfig {
+            roll_step_rad: 10f64.to_radians(),
+            ..haf.clone()
+        };
+        assert_eq!(ten.rolls_rad().len(), 19);
+        assert!((ten.rolls_rad()[18] - std::f64::consts::PI).abs() < 1e-12);
+        // Its grid is 56 x 56 whatever the area.
+        let big = PlannerConfig {
+            area_m: [0.4, 0.4],
+            ..haf.clone()
+        };
+        assert_eq!(big.grid_side(), 56);
+        let err = |c: PlannerConfig| c.validate().unwrap_err().to_string();
+        assert_eq!(
+            err(PlannerConfig {
+                area_m: [0.185, 0.3],
+                ..haf.clone()
+            }),
+            "bad planner configuration: haf_grasping compatibility: area_m = [0.185, 0.3]: \
+             haf_grasping takes the search \
+             area in whole centimetres"
+        );
+        assert!(err(PlannerConfig {
+            roll_step_rad: 7.5f64.to_radians(),
+            ..haf.clone()
+        })
+        .contains("whole number of degrees"));
+        assert!(err(PlannerConfig {
+            opening_m: None,
+            ..haf.clone()
+        })
+        .contains("fixed opening"));
+        assert!(err(PlannerConfig {
+            resolution_m: 0.005,
+            ..haf.clone()
+        })
+        .contains("fixed at 0.01 m"));
+        assert!(err(PlannerConfig {
+            grid_side: Some(64),
+            ..haf.clone()
+        })
+        .contains("fixed at 56 x 56"));
+        // show_only_best_grasp is haf_grasping's setting: only with its votes search.
+        let e = err(PlannerConfig {
+            haf_show_only_best_grasp: true,
+            ..PlannerConfig::default()
+        });
+        assert!(
+            e.contains("needs haf_grasping_quirks and the votes evaluation"),
+            "{e}"
+        );
+        assert!(err(PlannerConfig {
+            haf_show_only_best_grasp: true,
+            evaluation: Evaluation::Scores,
+            ..haf.clone()
+        })
+        .contains("votes"));
+        PlannerConfig {
+            haf_show_only_best_grasp: true,
+            ..haf
+        }
+        .validate()
+        .unwrap();
+    }
 }

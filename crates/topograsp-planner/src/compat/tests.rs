@@ -138,3 +138,126 @@ fn the_window_test_is_haf_grasping_s_box_and_off_centre_square() {
     let ii = HafIntegralImage::new(&g);
     assert!(kept(&haf_window_mask(&ii, 0, 15, [9.0, 15.0], 4, 0.03)).is_empty());
 }
+
+/// A planner in haf_grasping mode whose model (a linear SVM on the built-in HAF+SHAF read in
+/// compatibility mode) says yes everywhere.
+fn compat_planner(cfg: PlannerConfig) -> Planner {
+    use topograsp_features::{parse_spec, SpecOptions};
+    use topograsp_learn::learners::AnyModel;
+    use topograsp_learn::svm_linear::SvmLinearModel;
+    let opts = SpecOptions {
+        haf_grasping_compat: true,
+        ..SpecOptions::default()
+    };
+    let fs = parse_spec("haf,shaf", &opts).unwrap();
+    let svm = SvmLinearModel {
+        w: vec![0.0; fs.len()],
+        intercept: 1.0,
+        prob_ab: None,
+        passes: 0,
+        converged: true,
+    };
+    let model = GraspModel::new(fs, Scaler::None, AnyModel::SvmLinear(svm), "yes").unwrap();
+    Planner::new(model, cfg).unwrap()
+}
+
+#[test]
+fn in_compat_mode_the_border_point_x_minus_0_2_lands_in_haf_grasping_s_row_8() {
+    // A point at x = -0.2 (search centre 0, lift 0.15 m).
+    let pts = [[-0.2f32, 0.0, 0.05], [0.0, 0.0, 0.02]];
+    let cfg = PlannerConfig::haf_grasping();
+    let g = compat_planner(cfg.clone()).roll_grid(&pts, 0.0);
+    // -0.2f + 0.28f = 0.08f, times 100 = 8.0f: row 8; the centre point in row 28.
+    assert_eq!(g.get(8, 28), 0.05f32 + 0.15f32);
+    assert_eq!(g.get(28, 28), 0.02f32 + 0.15f32);
+    assert_eq!(g.get(7, 28), 0.0);
+    // topograsp's own f64 search puts it in row 7.
+    let own = Planner::new(
+        compat_planner(cfg.clone()).model().clone(),
+        PlannerConfig {
+            haf_grasping_quirks: false,
+            opening_m: None,
+            ..cfg
+        },
+    )
+    .unwrap();
+    let g = own.roll_grid(&pts, 0.0);
+    assert!((g.get(7, 28) - 0.2).abs() < 1e-6, "{}", g.get(7, 28));
+    assert_eq!(g.get(8, 28), 0.0);
+}
+
+#[test]
+fn a_compat_search_reports_haf_grasping_s_grasp_by_hand() {
+    // A 3 x 3 cm block of 4 cm on a table sampled every 5 mm, centred on the search centre
+    // (0.1, -0.2). The model says yes to every window, so every scored window votes +1 and
+    // the best value is 123 at the first roll; haf_grasping's tie-break takes the middle of
+    // the longest run of 123s in the first row that has one.
+    let mut pts = Vec::new();
+    for a in -60..=60 {
+        for b in -60..=60 {
+            let (x, y) = (0.1 + a as f32 * 0.005, -0.2 + b as f32 * 0.005);
+            let on = (a as i32).abs() <= 3 && (b as i32).abs() <= 3;
+            pts.push([x, y, if on { 0.04 } else { 0.0 }]);
+        }
+    }
+    let cfg = PlannerConfig {
+        centre_m: [0.1, -0.2, 0.0],
+        top_n: 1,
+        ..PlannerConfig::haf_grasping()
+    };
+    let p = compat_planner(cfg.clone());
+    let r = p.plan(&pts).unwrap();
+    let g = &r.grasps[0];
+    assert_eq!(g.score, 123.0);
+    assert_eq!(g.roll_deg, 0.0);
+    assert_eq!(r.grid_side, 56);
+    // Rows 19..=37 of cells are scored: the first row with a run of 123s is 21 (two rows of
+    // scored windows above it), whose run spans columns 17..=39 (4 columns in from the
+    // rectangle's 13..=43): 23 long, middle 39 - 23 / 2 = 28.
+    let (r_cell, c_cell) = (g.cell.top + 7, g.cell.left + 7);
+    assert_eq!((r_cell, c_cell), (21, 28));
+    // x = -(28 - 21) / 100 in f32, fingers 3 cm either side, in the input frame.
+    let x = -(7.0f32) / 100.0;
+    // The block (rows 26..=29) is outside the finger-height window (rows 17..=25): the
+    // lifted table's 0.15, minus 1 cm.
+    let z = (0.15f32 as f64 - 0.01) as f32;
+    let t = HafGraspTransform::new(cfg.centre_m, cfg.approach, 0.15, 0.0);
+    assert_eq!(
+        g.finger_points[0],
+        t.input_from_grasp([x - 0.03, 0.0, z]).map(f64::from)
+    );
+    assert_eq!(
+        g.finger_points[1],
+        t.input_from_grasp([x + 0.03, 0.0, z]).map(f64::from)
+    );
+    assert!((g.center[0] - (0.1 - 0.07)).abs() < 1e-6);
+    assert!((g.center[1] + 0.2).abs() < 1e-6);
+    assert!((g.center[2] + 0.01).abs() < 1e-6);
+    // With show_only_best_grasp the loop stops after roll 0 (123 >= 119): same grasp.
+    let best_only = compat_planner(PlannerConfig {
+        haf_show_only_best_grasp: true,
+        ..cfg
+    });
+    let r1 = best_only.plan(&pts).unwrap();
+    assert_eq!(r1.rolls, 1);
+    // Every window of roll 0's rectangle (19 x 31) is scored: the lifted table is never
+    // "empty".
+    assert_eq!(r1.windows_scored, 19 * 31);
+    assert_eq!(r1.grasps[0], *g);
+}
+
+#[test]
+fn a_model_haf_grasping_cannot_compute_is_refused() {
+    let e = Planner::new(
+        GraspModel::builtin().unwrap(),
+        PlannerConfig::haf_grasping(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(
+            "haf_grasping's arithmetic needs the features read in haf_grasping compatibility mode"
+        ),
+        "{e}"
+    );
+}
