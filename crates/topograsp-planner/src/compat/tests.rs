@@ -193,10 +193,10 @@ fn a_compat_search_reports_haf_grasping_s_grasp_by_hand() {
     // the best value is 123 at the first roll; haf_grasping's tie-break takes the middle of
     // the longest run of 123s in the first row that has one.
     let mut pts = Vec::new();
-    for a in -60..=60 {
-        for b in -60..=60 {
+    for a in -60i32..=60 {
+        for b in -60i32..=60 {
             let (x, y) = (0.1 + a as f32 * 0.005, -0.2 + b as f32 * 0.005);
-            let on = (a as i32).abs() <= 3 && (b as i32).abs() <= 3;
+            let on = a.abs() <= 3 && b.abs() <= 3;
             pts.push([x, y, if on { 0.04 } else { 0.0 }]);
         }
     }
