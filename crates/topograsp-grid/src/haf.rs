@@ -39,9 +39,10 @@ pub fn haf_half_extent_m() -> f32 {
 pub fn haf_cell(v: f32) -> Option<usize> {
     let r = haf_half_extent_m();
     if v > -r && v < r {
-        let t = (100.0f32 * (v - (-r))).floor();
-        // t >= 0 as v > -r; t <= 55 as no f32 below 0.28f reaches 0.56f when added to it (the
-        // sum rounds to even, 0.55999994). The clamp only keeps the index in bounds.
+        let t = 100.0f32 * (v - (-r));
+        // t > 0 as v > -r, so truncation is `floor`; t < 56 as no f32 below 0.28f reaches
+        // 0.56f when added to it (the sum rounds to even, 0.55999994). The clamp only keeps
+        // the index in bounds.
         Some((t as usize).min(HAF_GRID_SIDE - 1))
     } else {
         None
@@ -56,22 +57,60 @@ pub fn build_haf_grid_into(
     to_grasp: &HafGraspTransform,
     out: &mut HeightGrid,
 ) {
+    // The same body, compiled with AVX2 when the CPU has it (8 floats per instruction). No
+    // fused multiply-add is involved (Rust never fuses on its own), so both builds compute
+    // bit-identical grids.
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the only requirement of `build_avx2` is AVX2, checked just above.
+        unsafe { build_avx2(points, to_grasp, out) };
+        return;
+    }
+    build_body(points, to_grasp, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn build_avx2(points: &[[f32; 3]], to_grasp: &HafGraspTransform, out: &mut HeightGrid) {
+    build_body(points, to_grasp, out);
+}
+
+#[inline(always)]
+fn build_body(points: &[[f32; 3]], to_grasp: &HafGraspTransform, out: &mut HeightGrid) {
     let n = HAF_GRID_SIDE;
     out.rows = n;
     out.cols = n;
     out.resolution_m = 0.01;
     out.cells.clear();
     out.cells.resize(n * n, -1.0);
-    for p in points {
-        let q = to_grasp.apply(*p);
-        if let (Some(i), Some(j)) = (haf_cell(q[0]), haf_cell(q[1])) {
-            let c = &mut out.cells[i * n + j];
+    // Blocks of points: the transform and cell numbers as a straight loop the compiler
+    // vectorises (the same f32 operations as `haf_cell`), then the cells are updated; a point
+    // outside the grid goes to one extra "dump" cell at the end, removed afterwards.
+    const BLOCK: usize = 256;
+    let dump = (n * n) as u32;
+    out.cells.push(-1.0);
+    let r = haf_half_extent_m();
+    let mut ks = [0u32; BLOCK];
+    let mut zs = [0f32; BLOCK];
+    for chunk in points.chunks(BLOCK) {
+        for ((p, k), z) in chunk.iter().zip(ks.iter_mut()).zip(zs.iter_mut()) {
+            let q = to_grasp.apply(*p);
+            let inside = (q[0] > -r) & (q[0] < r) & (q[1] > -r) & (q[1] < r);
+            // As in `haf_cell`: positive inside, so truncation is floor.
+            let i = ((100.0f32 * (q[0] - (-r))) as u32).min(n as u32 - 1);
+            let j = ((100.0f32 * (q[1] - (-r))) as u32).min(n as u32 - 1);
+            *k = if inside { i * n as u32 + j } else { dump };
+            *z = q[2];
+        }
+        for (&k, &z) in ks.iter().zip(zs.iter()).take(chunk.len()) {
             // `if (height < pnt.z) height = pnt.z`: a NaN z never replaces a height.
-            if *c < q[2] {
-                *c = q[2];
+            let c = &mut out.cells[k as usize];
+            if *c < z {
+                *c = z;
             }
         }
     }
+    out.cells.truncate(n * n);
     for c in out.cells.iter_mut() {
         // `if (h < -0.99) h = 0`: the float promoted to double, compared with the double.
         if (*c as f64) < -0.99 {
@@ -188,5 +227,44 @@ mod tests {
         // It is not 40 x 0.15f: the rounding shows.
         assert_ne!(by_hand, (40.0 * 0.15f32 as f64) as f32);
         assert!((by_hand as f64 - 40.0 * 0.15f32 as f64).abs() < 1e-4);
+    }
+    #[test]
+    fn blockwise_binning_equals_the_point_by_point_rule() {
+        // Points on a 0.5 mm lattice (borders everywhere) and off it, over and beyond the
+        // grid, with a roll that is not a multiple of 90 degrees.
+        let roll = HafGraspTransform::roll_angle_rad(3, 15);
+        let t = HafGraspTransform::new([0.01, -0.02, 0.0], [0.0, 0.0, 1.0], 0.15, roll);
+        let mut pts = Vec::new();
+        let mut seed = 12345u64;
+        for a in -700..700 {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let z = (seed >> 40) as f32 / (1u64 << 24) as f32 * 0.2 - 0.05;
+            pts.push([a as f32 * 0.0005, (a % 37) as f32 * 0.0005, z]);
+            pts.push([
+                (seed >> 20) as u16 as f32 * 1e-5 - 0.3,
+                a as f32 * 0.0004,
+                z,
+            ]);
+        }
+        let mut g = HeightGrid::zeros(0, 0, 0.01);
+        build_haf_grid_into(&pts, &t, &mut g);
+        let mut want = vec![-1f32; 56 * 56];
+        for p in &pts {
+            let q = t.apply(*p);
+            if let (Some(i), Some(j)) = (haf_cell(q[0]), haf_cell(q[1])) {
+                if want[i * 56 + j] < q[2] {
+                    want[i * 56 + j] = q[2];
+                }
+            }
+        }
+        for w in want.iter_mut() {
+            if (*w as f64) < -0.99 {
+                *w = 0.0;
+            }
+        }
+        assert_eq!(g.cells, want);
+        assert!(g.cells.iter().filter(|&&v| v != 0.0).count() > 500);
     }
 }

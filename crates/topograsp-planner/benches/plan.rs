@@ -9,6 +9,11 @@
 //! right width (speed depends on the model's size, not on what it learnt; the forest gets
 //! the default 100 trees).
 //!
+//! `compat_vs_default` plans the same scene with the same model, haf_grasping's linear libsvm
+//! model on Features.txt with its range file (../shared/haf/compat/model_lin.model), in
+//! topograsp's default mode and in `--haf-grasping-compat` mode (both roll modes), around the
+//! search centre haf_grasping was given (issue 20: compat within 1.5x of default).
+//!
 //! Run: `cargo bench -p topograsp-planner --bench plan -- --warm-up-time 1 --measurement-time 3`
 
 use std::io::Write;
@@ -20,7 +25,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use topograsp_features::{parse_spec, SpecOptions};
 use topograsp_learn::learners::LearnerSpec;
+use topograsp_learn::libsvm_model::read_libsvm_model;
 use topograsp_learn::model_file::ModelFile;
+use topograsp_learn::scale::read_range_file;
 use topograsp_learn::{Dataset, Scaler};
 use topograsp_planner::{GraspModel, Planner, PlannerConfig};
 
@@ -140,6 +147,62 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    g.finish();
+    compat_vs_default(c, &cloud.points);
+}
+
+/// The libsvm model on Features.txt, its features read as haf_grasping (`compat`) or as
+/// topograsp reads them.
+fn libsvm_model(compat: bool) -> GraspModel {
+    let haf = shared().join("haf");
+    let opts = SpecOptions {
+        haf_grasping_compat: compat,
+        ..SpecOptions::default()
+    };
+    let fs = parse_spec(haf.join("Features.txt").to_str().unwrap(), &opts).unwrap();
+    let scaler = read_range_file(&haf.join("range21062012_allfeatures"))
+        .unwrap()
+        .padded_to(fs.len())
+        .unwrap();
+    let m = read_libsvm_model(&haf.join("compat/model_lin.model"), Some(fs.len())).unwrap();
+    GraspModel::from_libsvm(fs, scaler, m, "model_lin.model").unwrap()
+}
+
+fn compat_vs_default(c: &mut Criterion, points: &[[f32; 3]]) {
+    // haf_grasping's search centre for this scene (haf-results.json).
+    let centre_m = [0.134, 0.18, 0.0];
+    let default = Planner::new(
+        libsvm_model(false),
+        PlannerConfig {
+            centre_m,
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    let compat = |show_only_best: bool| {
+        Planner::new(
+            libsvm_model(true),
+            PlannerConfig {
+                centre_m,
+                haf_show_only_best_grasp: show_only_best,
+                ..PlannerConfig::haf_grasping()
+            },
+        )
+        .unwrap()
+    };
+    let mut g = c.benchmark_group("compat_vs_default_table2_model_lin");
+    g.sample_size(20);
+    for (name, p) in [
+        ("default", default),
+        ("haf_grasping_compat", compat(false)),
+        ("haf_grasping_compat_show_only_best", compat(true)),
+    ] {
+        let r = p.plan(points).unwrap();
+        let id = format!("{}rolls_{}windows", r.rolls, r.windows_scored);
+        g.bench_with_input(BenchmarkId::new(name, id), &p, |b, p| {
+            b.iter(|| p.plan(points).unwrap())
+        });
+    }
     g.finish();
 }
 

@@ -37,7 +37,7 @@
 
 mod text;
 
-pub use text::printf_g_value;
+use text::printf_g_round_in_place;
 
 use rayon::prelude::*;
 use topograsp_cloud::frames::HafGraspTransform;
@@ -45,11 +45,12 @@ use topograsp_features::haf_float::HafFloatProgram;
 use topograsp_features::WINDOW;
 use topograsp_grid::haf::{build_haf_grid_into, HafIntegralImage, HAF_GRID_SIDE};
 use topograsp_grid::HeightGrid;
+use topograsp_learn::learners::AnyModel;
 use topograsp_learn::{MatRef, Model, Scaler};
 
 use crate::config::{HAF_GRASPVAL_TOP, HAF_ROLL_MAX_DEG};
 use crate::search::{evaluate, missing_value, Grasp, GraspCell, GraspSearch, Planner, RollScores};
-use crate::{GraspModel, PlannerConfig, PlannerError, Result};
+use crate::{Evaluation, GraspModel, PlannerConfig, PlannerError, Result};
 
 /// What a haf_grasping search needs beyond the configuration: the compiled features and the
 /// settings in haf_grasping's units.
@@ -62,6 +63,10 @@ pub(crate) struct HafSearch {
     n_rolls: usize,
     /// The half sides of the search rectangle in cells, `(box / 2) - 7` as `f32`.
     half_cells: [f32; 2],
+    /// For a linear SVM with min-max scaling: how far the text round trips can move a
+    /// decision, so that rows they cannot change skip them (see [`HafSearch::decisions`]);
+    /// `None` in the test that checks this changes nothing.
+    text_bound: Option<TextBound>,
 }
 
 impl HafSearch {
@@ -83,6 +88,7 @@ impl HafSearch {
             step_deg,
             n_rolls: (HAF_ROLL_MAX_DEG / step_deg) as usize,
             half_cells,
+            text_bound: TextBound::new(model, model.features().len()),
         })
     }
 
@@ -146,22 +152,7 @@ impl HafSearch {
         let mut scores = vec![f64::NAN; n_win * n_win];
         if scored > 0 {
             let feats = self.program.extract_masked(&ii, &keep)?;
-            let nf = feats.n_features;
-            let model = planner.model();
-            // The feature file: `setprecision(4)`.
-            let mut data: Vec<f64> = feats
-                .data
-                .iter()
-                .map(|&f| printf_g_value(f as f64, 4))
-                .collect();
-            // svm-scale: its arithmetic, then `%g`.
-            model.scaler().transform_in_place(&mut data, nf);
-            if !matches!(model.scaler(), Scaler::None) {
-                for v in data.iter_mut() {
-                    *v = printf_g_value(*v, 6);
-                }
-            }
-            let d = model.model().decision_function(MatRef::new(&data, nf)?)?;
+            let d = self.decisions(planner, &feats.data, feats.n_features)?;
             for (&w, &s) in feats.windows.iter().zip(&d) {
                 scores[w] = if s.is_nan() { f64::NEG_INFINITY } else { s };
             }
@@ -172,6 +163,58 @@ impl HafSearch {
             scores,
             scored,
         })
+    }
+
+    /// The model's decisions for `f32` feature rows `data` (`nf` per row), after the text
+    /// round trips haf_grasping's files put them through: the feature file's 4 digits, then
+    /// svm-scale's arithmetic and its `%g`.
+    ///
+    /// With the votes evaluation only each decision's sign matters, and for a linear SVM with
+    /// min-max scaling the round trips can move a decision by at most a bound computed from
+    /// the weights (see [`TextBound`]); a row whose decision without them is farther from 0
+    /// than that keeps it, and only the others (a few percent) take the round trips. The
+    /// votes are the same as with every row rounded (a test checks it on the shared scenes).
+    fn decisions(&self, planner: &Planner, data: &[f32], nf: usize) -> Result<Vec<f64>> {
+        let model = planner.model();
+        let rounded = |rows: &[f32]| -> Result<Vec<f64>> {
+            // The feature file: `setprecision(4)`.
+            let mut x: Vec<f64> = rows.iter().map(|&f| f as f64).collect();
+            printf_g_round_in_place(&mut x, 4);
+            // svm-scale: its arithmetic, then `%g`.
+            model.scaler().transform_in_place(&mut x, nf);
+            if !matches!(model.scaler(), Scaler::None) {
+                printf_g_round_in_place(&mut x, 6);
+            }
+            Ok(model.model().decision_function(MatRef::new(&x, nf)?)?)
+        };
+        let shortcut = self
+            .text_bound
+            .as_ref()
+            .filter(|_| planner.config().evaluation == Evaluation::Votes);
+        let Some(bound) = shortcut else {
+            return rounded(data);
+        };
+        let mut x: Vec<f64> = data.iter().map(|&f| f as f64).collect();
+        model.scaler().transform_in_place(&mut x, nf);
+        let mut d = model.model().decision_function(MatRef::new(&x, nf)?)?;
+        let undecided: Vec<usize> = (0..d.len())
+            .filter(|&i| {
+                let row = i * nf..(i + 1) * nf;
+                // A NaN decision is not decided either.
+                let decided = d[i].abs() > bound.of(&data[row.clone()], &x[row]);
+                !decided
+            })
+            .collect();
+        if !undecided.is_empty() {
+            let rows: Vec<f32> = undecided
+                .iter()
+                .flat_map(|&i| data[i * nf..(i + 1) * nf].iter().copied())
+                .collect();
+            for (&i, v) in undecided.iter().zip(rounded(&rows)?) {
+                d[i] = v;
+            }
+        }
+        Ok(d)
     }
 
     /// haf_grasping's grasp of the window at `cell` (see the module docs, step 5).
@@ -201,6 +244,72 @@ impl HafSearch {
             score,
             cell,
         }
+    }
+}
+
+/// An upper bound on how far the text round trips can move the decision of a linear SVM on
+/// one row, `a . |f| + b . |x| + c`, with `f` the row's `f32` features and `x` their min-max
+/// scaled values without rounding.
+///
+/// Per feature: the 4-digit text moves `f` by at most 5e-4 |f| (half a unit of the 4th
+/// significant digit), which scaling multiplies by `s = |upper - lower| / (max - min)`; the
+/// 6-digit `%g` moves the scaled value by at most 5e-6 of it; the floating-point error of
+/// scaling is a few ulps of `|lower| + |upper| + |x| + s (|f| + |min|)`. Each is weighted by
+/// the feature's `|w|`, the constants are rounded up, and the decision's own summation error
+/// (both decisions, at most 1e-13 of the size of the sum for some hundred features) is
+/// added. A constant (skipped) feature scales to 0 with or without the text, and adds
+/// nothing.
+#[derive(Debug, Clone)]
+struct TextBound {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: f64,
+}
+
+impl TextBound {
+    /// The bound for `model` when it is a linear SVM with min-max scaling of `nf` features.
+    fn new(model: &GraspModel, nf: usize) -> Option<Self> {
+        let (
+            AnyModel::SvmLinear(m),
+            Scaler::MinMax {
+                lower,
+                upper,
+                mins,
+                maxs,
+            },
+        ) = (model.model(), model.scaler())
+        else {
+            return None;
+        };
+        if mins.len() < nf || maxs.len() < nf || m.w.len() != nf {
+            return None;
+        }
+        let (ends, span) = (lower.abs() + upper.abs(), (upper - lower).abs());
+        let (text4, text6, ulps) = (5.001e-4, 5.001e-6, 1e-12);
+        let (mut a, mut b) = (vec![0.0; nf], vec![0.0; nf]);
+        let mut c = ulps * (m.intercept.abs() + 1.0);
+        for k in 0..nf {
+            let (lo, hi) = (mins[k], maxs[k]);
+            if lo == hi {
+                continue;
+            }
+            let s = span / (hi - lo).abs();
+            let w = m.w[k].abs();
+            a[k] = 1.01 * w * s * text4 * (1.0 + text6) + ulps * w * s;
+            b[k] = 1.01 * w * text6 + ulps * w;
+            c += ulps * w * (ends + s * lo.abs());
+        }
+        Some(TextBound { a, b, c })
+    }
+
+    /// The bound for one row.
+    #[inline]
+    fn of(&self, f: &[f32], x: &[f64]) -> f64 {
+        let mut sum = self.c;
+        for k in 0..f.len() {
+            sum += self.a[k] * (f[k] as f64).abs() + self.b[k] * x[k].abs();
+        }
+        sum
     }
 }
 

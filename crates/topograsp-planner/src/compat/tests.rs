@@ -261,3 +261,72 @@ fn a_model_haf_grasping_cannot_compute_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn skipping_the_text_round_trips_of_decided_rows_changes_no_vote_on_the_shared_scenes() {
+    use topograsp_features::{parse_spec, SpecOptions};
+    use topograsp_learn::libsvm_model::read_libsvm_model;
+    use topograsp_learn::scale::read_range_file;
+    let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
+    if !haf.exists() {
+        eprintln!("skipping: ../shared not found");
+        return;
+    }
+    let opts = SpecOptions {
+        haf_grasping_compat: true,
+        ..SpecOptions::default()
+    };
+    let fs = parse_spec(haf.join("Features.txt").to_str().unwrap(), &opts).unwrap();
+    let scaler = read_range_file(&haf.join("range21062012_allfeatures"))
+        .unwrap()
+        .padded_to(fs.len())
+        .unwrap();
+    let m = read_libsvm_model(&haf.join("compat/model_lin.model"), Some(fs.len())).unwrap();
+    let model = GraspModel::from_libsvm(fs, scaler, m, "model_lin").unwrap();
+    let mut rounded_rows = 0;
+    let mut rows = 0;
+    for (file, centre) in [
+        ("pcd3.pcd", [-0.001, 0.021, 0.0]),
+        (
+            "table2_mult_obj_rcs_1428580941635676.pcd",
+            [0.134, 0.18, 0.0],
+        ),
+    ] {
+        let cloud = topograsp_cloud::read_cloud(&haf.join(file)).unwrap().cloud;
+        let p = Planner::new(
+            model.clone(),
+            PlannerConfig {
+                centre_m: centre,
+                ..PlannerConfig::haf_grasping()
+            },
+        )
+        .unwrap();
+        let fast = HafSearch::new(&model, p.config()).unwrap();
+        assert!(fast.text_bound.is_some());
+        let all = HafSearch {
+            text_bound: None,
+            ..fast.clone()
+        };
+        let near = near_points(&p, &cloud.points);
+        for k in 0..12 {
+            let (a, b) = (
+                fast.score_roll(&p, &near, k).unwrap(),
+                all.score_roll(&p, &near, k).unwrap(),
+            );
+            for (x, y) in a.scores.iter().zip(&b.scores) {
+                assert_eq!(x.is_nan(), y.is_nan());
+                if !x.is_nan() {
+                    rows += 1;
+                    assert_eq!(*x > 0.0, *y > 0.0, "{file} roll {k}: {x} vs {y}");
+                    rounded_rows += (x == y) as usize;
+                }
+            }
+        }
+    }
+    // Most rows kept their unrounded decision (it differs from the rounded one in the last
+    // bits): the shortcut did skip the round trips.
+    assert!(
+        rows > 5000 && rounded_rows < rows / 10,
+        "{rounded_rows} of {rows}"
+    );
+}

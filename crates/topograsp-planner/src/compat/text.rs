@@ -3,15 +3,15 @@
 //! It writes each feature value with `setprecision(4)` (C++ streams: `printf("%.4g")`), then
 //! `svm-scale` reads that with `strtod` and writes each scaled value with `printf("%g")`
 //! (6 significant digits), which `svm-predict` reads with `strtod` again. A value therefore
-//! reaches the model rounded twice. [`printf_g_value`] gives the value such a round trip
-//! yields, without building strings: glibc prints the exact binary value correctly rounded
+//! reaches the model rounded twice. [`printf_g_round_in_place`] gives the values such a round
+//! trip yields, without building strings: glibc prints the exact binary value correctly rounded
 //! to the digits (ties to even) and `strtod` reads the decimal back correctly rounded, so the
 //! result is `r * 10^k` rounded once, `r` the integer of the first digits.
 //!
-//! The fast path multiplies by an exact power of ten (an error below 2e-10 of the last
-//! digit); a value within 1e-6 of a rounding tie, or with an exponent beyond the exact powers
-//! of ten, takes Rust's own exact formatting (correctly rounded, ties to even as glibc's)
-//! and parse.
+//! The fast path scales by a power of ten (an error below 3e-7 of the last digit for up to
+//! 9 digits, 2e-10 for 6) and divides the rounded digits by an exact power of ten; a value within 1e-6 of
+//! a rounding tie, or with an exponent beyond the exact powers of ten, takes Rust's own exact
+//! formatting (correctly rounded, ties to even as glibc's) and parse.
 
 /// The powers of ten that are exact in `f64`.
 const POW10: [f64; 23] = [
@@ -19,55 +19,99 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// The value `strtod` reads from `printf("%.{digits}g", v)` (`digits` in 1..=15). Zeros
-/// (with their sign), infinities and NaN come back unchanged.
-#[inline]
+/// The value `strtod` reads from `printf("%.{digits}g", v)` (`digits` in 1..=9). Zeros
+/// (with their sign), infinities and NaN come back unchanged. (The planner rounds whole
+/// rows with [`printf_g_round_in_place`]; this one value at a time is what the tests check.)
+#[cfg(test)]
 pub fn printf_g_value(v: f64, digits: u32) -> f64 {
-    debug_assert!((1..=15).contains(&digits));
+    let (out, slow) = fast(v, digits);
+    if slow {
+        exact(v, digits)
+    } else {
+        out
+    }
+}
+
+/// [`printf_g_value`] of every value, in place: blocks of values go through the branch-free
+/// fast path (compiled with AVX2 when the CPU has it: no fused multiply-add is involved, so
+/// both builds give the same values), then the few that need it through the exact one.
+pub fn printf_g_round_in_place(values: &mut [f64], digits: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the only requirement of `round_avx2` is AVX2, checked just above.
+        unsafe { round_avx2(values, digits) };
+        return;
+    }
+    round_body(values, digits);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn round_avx2(values: &mut [f64], digits: u32) {
+    round_body(values, digits);
+}
+
+#[inline(always)]
+fn round_body(values: &mut [f64], digits: u32) {
+    const BLOCK: usize = 64;
+    let mut out = [0f64; BLOCK];
+    let mut slow = [false; BLOCK];
+    for chunk in values.chunks_mut(BLOCK) {
+        for ((v, o), s) in chunk.iter().zip(out.iter_mut()).zip(slow.iter_mut()) {
+            (*o, *s) = fast(*v, digits);
+        }
+        for (k, v) in chunk.iter_mut().enumerate() {
+            *v = if slow[k] { exact(*v, digits) } else { out[k] };
+        }
+    }
+}
+
+/// Powers of ten from 1e-22 to 1e22 (`SCALE[k]` = 10^(k - 22)), to scale a value into its
+/// digits; those below 1 are rounded, which moves the scaled value by at most 2e-16 of it.
+const SCALE: [f64; 45] = [
+    1e-22, 1e-21, 1e-20, 1e-19, 1e-18, 1e-17, 1e-16, 1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10,
+    1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7,
+    1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The fast path, without branches on the data: the value, and whether it must be redone
+/// exactly (zero, not finite, outside the exact powers of ten, or within 1e-6 of a rounding
+/// tie in its last digit; the last also covers the scaling error).
+#[inline(always)]
+fn fast(v: f64, digits: u32) -> (f64, bool) {
+    let a = v.abs();
+    // a is in [2^e, 2^(e+1)), so floor(log10 a) is `est` or `est + 1`, with
+    // est = floor(e log10 2) = (e * 1233) >> 12 for the exponents of f64.
+    let e = (a.to_bits() >> 52) as i32 - 1023;
+    let est = (e * 1233) >> 12;
+    let p0 = digits as i32 - 1 - est;
+    let in_range = (-21..=22).contains(&p0) && a > 0.0 && a < f64::INFINITY;
+    let p0 = p0.clamp(-21, 22);
+    // m = a 10^p in [10^(digits-1), 10^digits): the product with p0 is at least
+    // 10^(digits-1) up to the scaling error; when it reaches 10^digits the exponent was
+    // est + 1.
+    let m0 = a * SCALE[(p0 + 22) as usize];
+    let big = m0 >= POW10[digits as usize];
+    let p = p0 - big as i32;
+    let m = a * SCALE[(p + 22) as usize];
+    // Truncation is floor for 0 <= m < 2^31.
+    let whole = m as i32 as f64;
+    let frac = m - whole;
+    let near_tie = (frac - 0.5).abs() < 1e-6;
+    let r = whole + (frac > 0.5) as i32 as f64;
+    // r 10^-p rounded once, from exact powers of ten: what strtod reads.
+    let divided = r / POW10[p.clamp(0, 22) as usize];
+    let multiplied = r * POW10[(-p).clamp(0, 22) as usize];
+    let out = if p >= 0 { divided } else { multiplied };
+    (out.copysign(v), !in_range || near_tie)
+}
+
+/// The slow, exact path: Rust's correctly rounded formatting, parsed back (zeros, infinities
+/// and NaN unchanged).
+fn exact(v: f64, digits: u32) -> f64 {
     if v == 0.0 || !v.is_finite() {
         return v;
     }
-    let a = v.abs();
-    let exp2 = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-    // floor(exp2 * log10(2)), possibly one low; corrected below from the scaled value.
-    let mut e10 = (exp2 * 1233) >> 12;
-    let (lo, hi) = (POW10[digits as usize - 1], POW10[digits as usize]);
-    for _ in 0..3 {
-        let p = digits as i32 - 1 - e10;
-        if p.unsigned_abs() as usize >= POW10.len() {
-            break;
-        }
-        let m = if p >= 0 {
-            a * POW10[p as usize]
-        } else {
-            a / POW10[(-p) as usize]
-        };
-        if m >= hi {
-            e10 += 1;
-            continue;
-        }
-        if m < lo {
-            e10 -= 1;
-            continue;
-        }
-        let whole = m.floor();
-        let frac = m - whole;
-        if (frac - 0.5).abs() < 1e-6 {
-            break;
-        }
-        let r = if frac > 0.5 { whole + 1.0 } else { whole };
-        let out = if p >= 0 {
-            r / POW10[p as usize]
-        } else {
-            r * POW10[(-p) as usize]
-        };
-        return out.copysign(v);
-    }
-    exact(v, digits)
-}
-
-/// The slow, exact path: Rust's correctly rounded formatting, parsed back.
-fn exact(v: f64, digits: u32) -> f64 {
     let text = format!("{:.*e}", digits as usize - 1, v);
     text.parse()
         .expect("Rust's exponent formatting of a finite f64 parses")
