@@ -106,3 +106,22 @@ fn show_only_best_grasp_needs_compat_mode() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--haf-grasping-compat"), "{err}");
 }
+
+#[test]
+fn help_says_which_haf_grasping_setting_each_mode_matches() {
+    let out = Command::cargo_bin("topograsp")
+        .unwrap()
+        .args(["grasp", "--help"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for want in [
+        "--haf-show-only-best-grasp",
+        "haf_grasping's action server with show_only_best_grasp = false",
+        "show_only_best_grasp = true, the haf_grasping client's default",
+        "topograsp's own planner; no haf_grasping setting",
+    ] {
+        assert!(help.contains(want), "--help lacks {want:?}:\n{help}");
+    }
+}

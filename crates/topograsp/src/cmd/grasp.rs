@@ -16,21 +16,29 @@ use topograsp_planner::{EvalKernel, Evaluation, GraspModel, Planner, PlannerConf
 
 use crate::cmd::common::vec3;
 
+/// The modes and the haf_grasping settings they match (printed after the options).
+const MODES: &str = "Modes and the haf_grasping setting each matches:
+  (default)            topograsp's own planner; no haf_grasping setting (scores of the
+                       model, fitted opening, its own window test, f64 arithmetic).
+  --haf-grasping-compat
+                       haf_grasping's action server with show_only_best_grasp = false: every
+                       roll searched, the same grasp as haf_grasping (its float arithmetic,
+                       feature text, window test, 6 cm opening, finger height).
+  --haf-grasping-compat --haf-show-only-best-grasp
+                       show_only_best_grasp = true, the haf_grasping client's default: the
+                       roll loop stops after the first roll whose best vote sum is >= 119.
+See docs/planner.md.";
+
 /// Arguments of `topograsp grasp`.
 ///
 /// Searches the cloud for two-finger grasps: for every gripper roll the cloud becomes a height
 /// grid around the search centre, every 14 x 14 cm window with points near its centre is scored
 /// by the model, the scores are combined over neighbouring windows, and the best distinct
 /// positions are printed, best first. Exit status 0 when at least one grasp was found, 1 when
-/// none is above the threshold, 2 on an error.
-///
-/// Which haf_grasping setting each mode matches: the default mode is topograsp's own planner
-/// (it has no haf_grasping counterpart); --haf-grasping-compat gives the grasp of
-/// haf_grasping's action server with `show_only_best_grasp` false (every roll searched);
-/// adding --haf-show-only-best-grasp gives its answer with `show_only_best_grasp` true, the
-/// haf_grasping client's default (the roll loop stops once a roll reaches 119). See
-/// docs/planner.md.
+/// none is above the threshold, 2 on an error. Which haf_grasping setting each mode matches:
+/// [`MODES`].
 #[derive(Debug, clap::Args)]
+#[command(after_help = MODES)]
 pub struct GraspArgs {
     /// The scene's point cloud (PCD or PLY), in a frame with z up and the table at z = 0
     /// (e.g. the robot's).
@@ -68,13 +76,15 @@ pub struct GraspArgs {
     #[arg(long, value_parser = vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub center: Option<[f64; 3]>,
     /// Search area XxY in centimetres: grasp centres are searched in this rectangle around
-    /// the centre (haf_grasping's 32 x 44 cm "box" is 18x30 here: it subtracts a 7 cm border).
+    /// the centre (haf_grasping's 32 x 44 cm "box" is 18x30 here: it subtracts a 7 cm border;
+    /// whole centimetres with --haf-grasping-compat).
     #[arg(long, default_value = "18x30", value_name = "XxY")]
     pub area: String,
     /// Approach vector AX,AY,AZ (0,0,1 = straight down onto the table).
     #[arg(long, value_parser = vec3, default_value = "0,0,1", value_name = "AX,AY,AZ", allow_hyphen_values = true)]
     pub approach: [f64; 3],
-    /// Roll step in degrees: rolls 0, step, ... below 180 are searched.
+    /// Roll step in degrees: rolls 0, step, ... below 180 are searched (with
+    /// --haf-grasping-compat: whole degrees, haf_grasping's rolls k * step for k < 190 / step).
     #[arg(long, default_value_t = 15.0, value_name = "DEG")]
     pub roll_step: f64,
     /// Lift added to heights in the grasp frame, metres (default 0; 0.15 with
