@@ -8,7 +8,9 @@
 //! combined by a weighted kernel over neighbouring windows (haf_grasping's by default), and the
 //! best positions over all rolls become grasps (finger points, centre, approach, roll, opening,
 //! score). No file I/O, no global state; a [`Planner`] is `Send + Sync` and can be shared by
-//! threads. The search parallelises over rolls on rayon's pool.
+//! threads. The search parallelises over rolls on rayon's pool. With
+//! [`PlannerConfig::haf_grasping`] it is haf_grasping's own search, in its own arithmetic, and
+//! gives haf_grasping's grasp (see docs/planner.md).
 //!
 //! ```
 //! use topograsp_planner::{GraspModel, Planner, PlannerConfig};

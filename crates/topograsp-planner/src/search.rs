@@ -147,7 +147,7 @@ impl Planner {
     /// the grasp frame's last rotation ([`GraspFrame::grasp_from_input`]). Transforming the
     /// cloud once instead of per roll, and dropping the far points (most of a table scene),
     /// make the per-roll grids several times cheaper.
-    pub(crate) fn prepare(&self, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    fn prepare(&self, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
         let t = self.frame(0.0).grasp_from_input();
         let half = self.config.grid_side() as f64 * self.config.resolution_m / 2.0;
         // A grid cell is strictly inside |x|, |y| < half; the margin only keeps points a
