@@ -255,6 +255,9 @@ impl Planner {
         if points.is_empty() {
             return Err(PlannerError::EmptyCloud);
         }
+        if let Some(c) = &self.compat {
+            return Ok(c.candidate_windows(self, points));
+        }
         let gcfg = self.grid_config();
         let n = gcfg.rows;
         let n_win = n + 1 - WINDOW;
@@ -283,6 +286,9 @@ impl Planner {
         cell: GraspCell,
         score: f64,
     ) -> Option<Grasp> {
+        if let Some(c) = &self.compat {
+            return c.grasp_at_window(self, points, cell, score);
+        }
         let rolls = self.config.rolls_rad();
         let roll = *rolls.get(cell.roll)?;
         let gcfg = self.grid_config();

@@ -110,6 +110,64 @@ impl HafSearch {
         g
     }
 
+    /// Every window the search scores, over all rolls (every roll, whatever
+    /// `show_only_best_grasp`), in search order: [`Planner::candidate_windows`].
+    pub(crate) fn candidate_windows(
+        &self,
+        planner: &Planner,
+        points: &[[f32; 3]],
+    ) -> Vec<GraspCell> {
+        let cfg = planner.config();
+        let near = near_points(planner, points);
+        let n_win = HAF_GRID_SIDE + 1 - WINDOW;
+        let mut grid = HeightGrid::zeros(0, 0, 0.01);
+        let mut out = Vec::new();
+        for roll in 0..self.n_rolls {
+            let angle = HafGraspTransform::roll_angle_rad(roll, self.step_deg);
+            build_haf_grid_into(&near, &self.transform(planner, angle), &mut grid);
+            let keep = self.window_mask(&HafIntegralImage::new(&grid), roll, cfg);
+            for (k, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
+                out.push(GraspCell {
+                    roll,
+                    top: k / n_win,
+                    left: k % n_win,
+                });
+            }
+        }
+        out
+    }
+
+    /// The grasp of window `cell` with `score`, as the search reports it:
+    /// [`Planner::grasp_at_window`] (`None` for a roll or window outside the search).
+    pub(crate) fn grasp_at_window(
+        &self,
+        planner: &Planner,
+        points: &[[f32; 3]],
+        cell: GraspCell,
+        score: f64,
+    ) -> Option<Grasp> {
+        let n_win = HAF_GRID_SIDE + 1 - WINDOW;
+        if cell.roll >= self.n_rolls || cell.top >= n_win || cell.left >= n_win {
+            return None;
+        }
+        let near = near_points(planner, points);
+        let angle = HafGraspTransform::roll_angle_rad(cell.roll, self.step_deg);
+        let mut grid = HeightGrid::zeros(0, 0, 0.01);
+        build_haf_grid_into(&near, &self.transform(planner, angle), &mut grid);
+        Some(self.grasp_at(planner, &grid, cell, score))
+    }
+
+    fn window_mask(&self, ii: &HafIntegralImage, roll: usize, cfg: &PlannerConfig) -> Vec<bool> {
+        haf_window_mask(
+            ii,
+            roll,
+            self.step_deg,
+            self.half_cells,
+            cfg.empty_radius_cells,
+            cfg.empty_min_sum_m as f32,
+        )
+    }
+
     /// The search (see the module docs). `points` holds at least one finite point.
     pub(crate) fn plan(&self, planner: &Planner, points: &[[f32; 3]]) -> Result<GraspSearch> {
         let cfg = planner.config();
@@ -139,14 +197,7 @@ impl HafSearch {
         let mut grid = HeightGrid::zeros(0, 0, 0.01);
         build_haf_grid_into(near, &self.transform(planner, roll), &mut grid);
         let ii = HafIntegralImage::new(&grid);
-        let keep = haf_window_mask(
-            &ii,
-            k,
-            self.step_deg,
-            self.half_cells,
-            cfg.empty_radius_cells,
-            cfg.empty_min_sum_m as f32,
-        );
+        let keep = self.window_mask(&ii, k, cfg);
         let n_win = HAF_GRID_SIDE + 1 - WINDOW;
         let scored = keep.iter().filter(|&&k| k).count();
         let mut scores = vec![f64::NAN; n_win * n_win];

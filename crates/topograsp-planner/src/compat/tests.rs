@@ -238,6 +238,17 @@ fn a_compat_search_reports_haf_grasping_s_grasp_by_hand() {
         haf_show_only_best_grasp: true,
         ..cfg
     });
+    // The public per-window calls agree with the search in compat mode too.
+    let windows = p.candidate_windows(&pts).unwrap();
+    assert_eq!(windows.len(), r.windows_scored);
+    assert!(windows.contains(&g.cell));
+    assert_eq!(p.grasp_at_window(&pts, g.cell, g.score).as_ref(), Some(g));
+    let off = GraspCell {
+        roll: 12,
+        top: 0,
+        left: 0,
+    };
+    assert_eq!(p.grasp_at_window(&pts, off, 0.0), None);
     let r1 = best_only.plan(&pts).unwrap();
     assert_eq!(r1.rolls, 1);
     // Every window of roll 0's rectangle (19 x 31) is scored: the lifted table is never
