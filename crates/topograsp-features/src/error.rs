@@ -44,9 +44,9 @@ pub enum FeatureError {
     /// HAF generation cannot rank candidates on this data.
     #[error("HAF generation: {0}")]
     Generate(String),
-    /// A dataset could not be built (from `topograsp-learn`).
+    /// A dataset could not be built (`topograsp-data`'s error, passed through unchanged).
     #[error(transparent)]
-    Learn(#[from] topograsp_learn::LearnError),
+    Data(#[from] topograsp_data::DataError),
 }
 
 /// `Result` with [`FeatureError`].

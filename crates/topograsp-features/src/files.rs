@@ -22,7 +22,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use topograsp_learn::Dataset;
+use topograsp_data::Dataset;
 
 use crate::{FeatureError, Result};
 

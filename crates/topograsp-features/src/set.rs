@@ -5,9 +5,9 @@ use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
+use topograsp_data::Dataset;
 use topograsp_grid::dataset::GridDataset;
 use topograsp_grid::{HeightGrid, IntegralImage};
-use topograsp_learn::Dataset;
 
 use crate::defs::{check_name, circle_family, NamedFeature};
 use crate::extract::{Program, Scratch, CELLS};

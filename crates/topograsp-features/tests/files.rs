@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
+use topograsp_data::Dataset;
 use topograsp_features::files::{
     meta_path, read_feature_rows, read_features, write_features, write_unlabelled,
     write_unlabelled_features, Format,
 };
-use topograsp_learn::Dataset;
 
 fn sample() -> (Dataset, Vec<String>) {
     let values = [

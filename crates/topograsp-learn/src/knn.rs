@@ -708,6 +708,7 @@ impl KdTree {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::DataError;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -824,14 +825,14 @@ mod tests {
         let m = KnnParams::default().fit(&train).unwrap();
         assert!(matches!(
             m.predict(MatRef::new(&[0.0; 4], 2).unwrap()),
-            Err(LearnError::FeatureCount {
+            Err(LearnError::Data(DataError::FeatureCount {
                 expected: 3,
                 got: 2
-            })
+            }))
         ));
         assert!(matches!(
             m.predict(MatRef::new(&[0.0, f64::NAN, 0.0], 3).unwrap()),
-            Err(LearnError::NonFinite { .. })
+            Err(LearnError::Data(DataError::NonFinite { .. }))
         ));
         let e = KnnParams {
             k: 11,

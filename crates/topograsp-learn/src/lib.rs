@@ -1,8 +1,9 @@
 //! Learning for topograsp: datasets, scaling, classifiers, splits, metrics and significance tests.
 //!
-//! No geometry lives here: a [`Dataset`] is a dense row-major matrix of features with binary
-//! labels (+1 = the grasp succeeds, -1 = it fails) and a group id per row (an original scene and
-//! its flipped copies share one, so that splits can keep them together).
+//! No geometry lives here. The [`Dataset`] learners fit on (a dense row-major matrix of features
+//! with binary labels, +1 = the grasp succeeds, -1 = it fails, and a group id per row: an
+//! original scene and its flipped copies share one, so that splits keep them together) is
+//! `topograsp-data`'s, re-exported here.
 //!
 //! ```
 //! use topograsp_learn::{Dataset, MatRef};
@@ -14,7 +15,6 @@
 //! ```
 
 mod check;
-pub mod dataset;
 pub mod ensemble;
 pub mod error;
 mod flat;
@@ -37,8 +37,8 @@ pub mod svm_linear;
 pub mod svm_rbf;
 pub mod tree;
 
-pub use dataset::{Dataset, MatRef};
 pub use error::{LearnError, Result};
 pub use model::Model;
 pub use params::{Learner, ParamInfo, Params};
 pub use scale::Scaler;
+pub use topograsp_data::{DataError, Dataset, MatRef};

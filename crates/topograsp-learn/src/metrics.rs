@@ -32,7 +32,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{LearnError, Result};
+use crate::{DataError, LearnError, Result};
 
 /// Counts of a binary confusion matrix.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -89,10 +89,10 @@ fn is_pos(label: i8, row: usize) -> Result<bool> {
     match label {
         1 => Ok(true),
         -1 => Ok(false),
-        l => Err(LearnError::BadLabel {
+        l => Err(LearnError::Data(DataError::BadLabel {
             row,
             label: l as i64,
-        }),
+        })),
     }
 }
 
@@ -145,7 +145,7 @@ impl Metrics {
     /// when there are no instances.
     pub fn compute(truth: &[i8], predicted: &[i8], scores: &[f64]) -> Result<Metrics> {
         if truth.is_empty() {
-            return Err(LearnError::Empty);
+            return Err(LearnError::Data(DataError::Empty));
         }
         let c = Confusion::from_labels(truth, predicted)?;
         let (roc, auroc) = roc_curve(truth, scores)?;
@@ -422,7 +422,7 @@ mod tests {
         );
         assert!(matches!(
             Metrics::compute(&[], &[], &[]),
-            Err(LearnError::Empty)
+            Err(LearnError::Data(DataError::Empty))
         ));
     }
 

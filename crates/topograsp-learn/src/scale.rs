@@ -32,7 +32,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Dataset, LearnError, Result};
+use crate::{DataError, Dataset, LearnError, Result};
 
 /// A fitted per-feature scaling.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,9 +116,9 @@ impl ScaleMethod {
 
 fn check_fit_input(train: &Dataset) -> Result<()> {
     if train.n_rows() == 0 {
-        return Err(LearnError::Empty);
+        return Err(LearnError::Data(DataError::Empty));
     }
-    train.features().check_finite()
+    Ok(train.features().check_finite()?)
 }
 
 /// Fits min-max scaling onto `[lower, upper]` on the training data (per-feature min and max).
@@ -284,10 +284,10 @@ impl Scaler {
     /// Checks that the scaler fits data of `n_features` features.
     pub fn check_features(&self, n_features: usize) -> Result<()> {
         match self.n_features() {
-            Some(n) if n != n_features => Err(LearnError::FeatureCount {
+            Some(n) if n != n_features => Err(LearnError::Data(DataError::FeatureCount {
                 expected: n,
                 got: n_features,
-            }),
+            })),
             _ => Ok(()),
         }
     }
@@ -587,7 +587,10 @@ mod tests {
         assert_eq!(st.transform_value(1, 12.0), 2.0); // std 0: only centred
         assert!(fit_minmax(&d, 1.0, 1.0).is_err());
         let empty = Dataset::new(vec![], 2, vec![]).unwrap();
-        assert!(matches!(fit_standard(&empty), Err(LearnError::Empty)));
+        assert!(matches!(
+            fit_standard(&empty),
+            Err(LearnError::Data(DataError::Empty))
+        ));
         for (m, name) in ScaleMethod::ALL {
             assert_eq!(ScaleMethod::parse(name).unwrap(), m);
             assert_eq!(m.name(), name);

@@ -9,7 +9,7 @@ use topograsp_learn::sgd::{Penalty, SgdLoss, SgdParams};
 use topograsp_learn::svm::smo;
 use topograsp_learn::svm_linear::{LinearLoss, LinearSolver, SvmLinearParams};
 use topograsp_learn::svm_rbf::{Gamma, SvmRbfParams};
-use topograsp_learn::{Dataset, LearnError, Learner, MatRef, Model, Params};
+use topograsp_learn::{DataError, Dataset, LearnError, Learner, MatRef, Model, Params};
 
 fn data_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
@@ -435,20 +435,31 @@ fn check_errors<L: Learner>(p: &L) {
     let one = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 2, vec![1, 1]).unwrap();
     assert!(matches!(
         p.fit(&one),
-        Err(LearnError::OneClass { label: 1 })
+        Err(LearnError::Data(DataError::OneClass { label: 1 }))
     ));
     let nan = Dataset::new(vec![0.0, f64::NAN, 2.0, 3.0], 2, vec![1, -1]).unwrap();
     assert!(matches!(
         p.fit(&nan),
-        Err(LearnError::NonFinite { row: 0, col: 1, .. })
+        Err(LearnError::Data(DataError::NonFinite {
+            row: 0,
+            col: 1,
+            ..
+        }))
     ));
     let inf = Dataset::new(vec![0.0, 1.0, f64::INFINITY, 3.0], 2, vec![1, -1]).unwrap();
     assert!(matches!(
         p.fit(&inf),
-        Err(LearnError::NonFinite { row: 1, col: 0, .. })
+        Err(LearnError::Data(DataError::NonFinite {
+            row: 1,
+            col: 0,
+            ..
+        }))
     ));
     let empty = Dataset::new(vec![], 2, vec![]).unwrap();
-    assert!(matches!(p.fit(&empty), Err(LearnError::Empty)));
+    assert!(matches!(
+        p.fit(&empty),
+        Err(LearnError::Data(DataError::Empty))
+    ));
     let ok = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 2, vec![1, -1]).unwrap();
     let m = p.fit(&ok).unwrap();
     let e = m
@@ -463,7 +474,7 @@ fn check_errors<L: Learner>(p: &L) {
         .is_err());
     assert!(matches!(
         m.predict(MatRef::new(&[1.0, f64::NAN], 2).unwrap()),
-        Err(LearnError::NonFinite { .. })
+        Err(LearnError::Data(DataError::NonFinite { .. }))
     ));
 }
 

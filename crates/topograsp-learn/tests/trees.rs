@@ -6,7 +6,7 @@ use serde_json::Value;
 use std::path::PathBuf;
 use topograsp_learn::learners::{list_learners, AnyModel, LearnerSpec};
 use topograsp_learn::model_file::{ModelFile, FORMAT_VERSION};
-use topograsp_learn::{Dataset, LearnError, MatRef, Model, Scaler};
+use topograsp_learn::{DataError, Dataset, LearnError, MatRef, Model, Scaler};
 
 fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
@@ -326,24 +326,38 @@ fn every_learner_refuses_bad_data_with_an_error() {
     for spec in every_learner() {
         let n = spec.name();
         assert!(
-            matches!(spec.fit(&one_class), Err(LearnError::OneClass { label: 1 })),
+            matches!(
+                spec.fit(&one_class),
+                Err(LearnError::Data(DataError::OneClass { label: 1 }))
+            ),
             "{n}"
         );
         assert!(
             matches!(
                 spec.fit(&nan),
-                Err(LearnError::NonFinite { row: 0, col: 1, .. })
+                Err(LearnError::Data(DataError::NonFinite {
+                    row: 0,
+                    col: 1,
+                    ..
+                }))
             ),
             "{n}"
         );
         assert!(
             matches!(
                 spec.fit(&inf),
-                Err(LearnError::NonFinite { row: 1, col: 0, .. })
+                Err(LearnError::Data(DataError::NonFinite {
+                    row: 1,
+                    col: 0,
+                    ..
+                }))
             ),
             "{n}"
         );
-        assert!(matches!(spec.fit(&empty), Err(LearnError::Empty)), "{n}");
+        assert!(
+            matches!(spec.fit(&empty), Err(LearnError::Data(DataError::Empty))),
+            "{n}"
+        );
         let model = spec.fit(&train).unwrap();
         let wrong = MatRef::new(&[0.0; 9], 9).unwrap();
         let e = model.predict(wrong).unwrap_err();

@@ -26,6 +26,9 @@ pub enum PlannerError {
     /// The model failed to score.
     #[error(transparent)]
     Learn(#[from] topograsp_learn::LearnError),
+    /// A feature matrix had the wrong shape.
+    #[error(transparent)]
+    Data(#[from] topograsp_data::DataError),
 }
 
 /// The planner's result type.

@@ -1,6 +1,7 @@
-//! A labelled feature matrix and a borrowed view of a matrix.
+//! A labelled feature matrix and a borrowed view of a matrix: what features produce and
+//! learners consume.
 
-use crate::{LearnError, Result};
+use crate::{DataError, Result};
 
 /// A borrowed dense row-major matrix.
 #[derive(Debug, Clone, Copy)]
@@ -15,7 +16,7 @@ impl<'a> MatRef<'a> {
     /// A view of `data` with `n_cols` columns; `data.len()` must be a multiple of `n_cols`.
     pub fn new(data: &'a [f64], n_cols: usize) -> Result<Self> {
         if n_cols == 0 || !data.len().is_multiple_of(n_cols) {
-            return Err(LearnError::Shape(format!(
+            return Err(DataError::Shape(format!(
                 "{} values do not form rows of {n_cols} columns",
                 data.len()
             )));
@@ -43,7 +44,7 @@ impl<'a> MatRef<'a> {
     pub fn check_finite(&self) -> Result<()> {
         for (k, &v) in self.data.iter().enumerate() {
             if !v.is_finite() {
-                return Err(LearnError::NonFinite {
+                return Err(DataError::NonFinite {
                     row: k / self.n_cols,
                     col: k % self.n_cols,
                     value: v,
@@ -56,7 +57,7 @@ impl<'a> MatRef<'a> {
     /// Checks that the matrix has `expected` columns.
     pub fn check_cols(&self, expected: usize) -> Result<()> {
         if self.n_cols != expected {
-            return Err(LearnError::FeatureCount {
+            return Err(DataError::FeatureCount {
                 expected,
                 got: self.n_cols,
             });
@@ -82,12 +83,12 @@ impl Dataset {
     /// group and features are named `f1..fd`. Labels must be +1 or -1.
     pub fn new(x: Vec<f64>, n_features: usize, y: Vec<i8>) -> Result<Self> {
         if n_features == 0 {
-            return Err(LearnError::Shape(
+            return Err(DataError::Shape(
                 "a dataset needs at least one feature".into(),
             ));
         }
         if x.len() != y.len() * n_features {
-            return Err(LearnError::Shape(format!(
+            return Err(DataError::Shape(format!(
                 "{} values for {} rows of {n_features} features (expected {})",
                 x.len(),
                 y.len(),
@@ -96,7 +97,7 @@ impl Dataset {
         }
         for (row, &label) in y.iter().enumerate() {
             if label != 1 && label != -1 {
-                return Err(LearnError::BadLabel {
+                return Err(DataError::BadLabel {
                     row,
                     label: label as i64,
                 });
@@ -116,7 +117,7 @@ impl Dataset {
     /// Sets the group ids (one per row).
     pub fn with_groups(mut self, groups: Vec<u64>) -> Result<Self> {
         if groups.len() != self.y.len() {
-            return Err(LearnError::Shape(format!(
+            return Err(DataError::Shape(format!(
                 "{} group ids for {} rows",
                 groups.len(),
                 self.y.len()
@@ -129,7 +130,7 @@ impl Dataset {
     /// Sets the feature names (one per column).
     pub fn with_feature_names(mut self, names: Vec<String>) -> Result<Self> {
         if names.len() != self.n_features {
-            return Err(LearnError::Shape(format!(
+            return Err(DataError::Shape(format!(
                 "{} feature names for {} features",
                 names.len(),
                 self.n_features
@@ -190,12 +191,12 @@ impl Dataset {
     /// Checks what every learner needs before fitting: rows, finite values, both classes.
     pub fn check_trainable(&self) -> Result<()> {
         if self.y.is_empty() {
-            return Err(LearnError::Empty);
+            return Err(DataError::Empty);
         }
         self.features().check_finite()?;
         let first = self.y[0];
         if self.y.iter().all(|&l| l == first) {
-            return Err(LearnError::OneClass { label: first });
+            return Err(DataError::OneClass { label: first });
         }
         Ok(())
     }
@@ -209,7 +210,7 @@ mod tests {
     fn construction_errors_name_the_problem() {
         assert!(matches!(
             Dataset::new(vec![1.0; 3], 2, vec![1, -1]),
-            Err(LearnError::Shape(_))
+            Err(DataError::Shape(_))
         ));
         let e = Dataset::new(vec![1.0; 4], 2, vec![1, 0]).unwrap_err();
         assert_eq!(e.to_string(), "label of row 1 is 0 (expected +1 or -1)");
@@ -224,7 +225,7 @@ mod tests {
             "feature 1 of row 0 is NaN (features must be finite)"
         );
         let empty = Dataset::new(vec![], 2, vec![]).unwrap();
-        assert!(matches!(empty.check_trainable(), Err(LearnError::Empty)));
+        assert!(matches!(empty.check_trainable(), Err(DataError::Empty)));
     }
 
     #[test]
