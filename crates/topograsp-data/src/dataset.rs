@@ -74,6 +74,10 @@ pub struct Dataset {
     y: Vec<i8>,
     /// Group id per row: rows sharing an id (an original and its flips) stay on one side of a split.
     pub groups: Vec<u64>,
+    /// Chunk id per row (the thesis's 5 disjoint chunks of scenes, for leave-one-chunk-out),
+    /// when the data records one; `None` otherwise. Independent of `groups`: a chunk holds many
+    /// scenes.
+    pub chunks: Option<Vec<u8>>,
     /// Name of each feature (attribute); `f1`, `f2`, ... when unknown.
     pub feature_names: Vec<String>,
 }
@@ -110,6 +114,7 @@ impl Dataset {
             n_features,
             y,
             groups,
+            chunks: None,
             feature_names,
         })
     }
@@ -124,6 +129,21 @@ impl Dataset {
             )));
         }
         self.groups = groups;
+        Ok(self)
+    }
+
+    /// Sets the chunk ids (one per row), or none.
+    pub fn with_chunks(mut self, chunks: Option<Vec<u8>>) -> Result<Self> {
+        if let Some(c) = &chunks {
+            if c.len() != self.y.len() {
+                return Err(DataError::Shape(format!(
+                    "{} chunk ids for {} rows",
+                    c.len(),
+                    self.y.len()
+                )));
+            }
+        }
+        self.chunks = chunks;
         Ok(self)
     }
 
@@ -173,7 +193,8 @@ impl Dataset {
         &self.y
     }
 
-    /// The rows at `indices`, in that order, with their labels, groups and the same names.
+    /// The rows at `indices`, in that order, with their labels, groups, chunks and the same
+    /// names.
     pub fn subset(&self, indices: &[usize]) -> Dataset {
         let mut x = Vec::with_capacity(indices.len() * self.n_features);
         for &i in indices {
@@ -184,6 +205,10 @@ impl Dataset {
             n_features: self.n_features,
             y: indices.iter().map(|&i| self.y[i]).collect(),
             groups: indices.iter().map(|&i| self.groups[i]).collect(),
+            chunks: self
+                .chunks
+                .as_ref()
+                .map(|c| indices.iter().map(|&i| c[i]).collect()),
             feature_names: self.feature_names.clone(),
         }
     }
@@ -233,10 +258,17 @@ mod tests {
         let d = Dataset::new(vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0], 2, vec![1, -1, 1])
             .unwrap()
             .with_groups(vec![7, 8, 9])
+            .unwrap()
+            .with_chunks(Some(vec![1, 2, 3]))
             .unwrap();
         let s = d.subset(&[2, 0]);
         assert_eq!(s.features().data, &[4.0, 5.0, 0.0, 1.0]);
         assert_eq!(s.labels(), &[1, 1]);
         assert_eq!(s.groups, vec![9, 7]);
+        assert_eq!(s.chunks, Some(vec![3, 1]));
+        assert_eq!(
+            d.with_chunks(Some(vec![1])).unwrap_err().to_string(),
+            "1 chunk ids for 3 rows"
+        );
     }
 }

@@ -39,7 +39,7 @@
 //! Prediction: the base learners' decision values go through the final learner.
 
 use crate::learners::{AnyModel, LearnerSpec};
-use crate::params::{parse_choice, parse_u64, parse_usize, split_pair, unknown_param};
+use crate::params::{parse_choice, parse_u64, parse_usize, unknown_param};
 use crate::params::{ParamInfo, Params};
 use crate::{Dataset, LearnError, Learner, MatRef, Model, Result};
 use rand::seq::SliceRandom;
@@ -55,10 +55,7 @@ pub const DEFAULT_FINAL: &str = "logistic";
 /// Parses one member `NAME[:k=v,k=v]`.
 pub fn parse_member(text: &str) -> Result<LearnerSpec> {
     let text = text.trim();
-    let (name, rest) = match text.split_once(':') {
-        Some((n, r)) => (n.trim(), r.trim()),
-        None => (text, ""),
-    };
+    let name = text.split_once(':').map_or(text, |(n, _)| n).trim();
     if name.is_empty() {
         return Err(LearnError::Param(format!(
             "ensemble member {text:?} has no learner name (expected NAME or NAME:k=v,k=v)"
@@ -69,13 +66,7 @@ pub fn parse_member(text: &str) -> Result<LearnerSpec> {
             "ensemble member {text:?}: members cannot be vote or stack"
         )));
     }
-    let pairs = rest
-        .split(',')
-        .map(str::trim)
-        .filter(|p| !p.is_empty())
-        .map(split_pair)
-        .collect::<Result<Vec<_>>>()?;
-    LearnerSpec::parse(name, &pairs)
+    LearnerSpec::parse_text(text)
 }
 
 /// Parses `member;member;...` (at least one member).

@@ -141,6 +141,45 @@ registry! {
     Stack(StackParams, StackModel) = "stacking: a final learner on the members' out-of-fold decision values";
 }
 
+impl LearnerSpec {
+    /// A learner written as one text, `NAME` or `NAME:k=v,k=v` (the form of `compare
+    /// --learner` and of ensemble members).
+    pub fn parse_text(text: &str) -> Result<LearnerSpec> {
+        let text = text.trim();
+        let (name, rest) = match text.split_once(':') {
+            Some((n, r)) => (n.trim(), r.trim()),
+            None => (text, ""),
+        };
+        if name.is_empty() {
+            return Err(LearnError::Param(format!(
+                "learner {text:?} has no name (expected NAME or NAME:k=v,k=v)"
+            )));
+        }
+        let pairs = rest
+            .split(',')
+            .map(str::trim)
+            .filter(|p| !p.is_empty())
+            .map(crate::params::split_pair)
+            .collect::<Result<Vec<_>>>()?;
+        LearnerSpec::parse(name, &pairs)
+    }
+
+    /// [`LearnerSpec::parse`], with `seed` as the learner's `seed` parameter when the learner
+    /// takes one and `pairs` sets none: how `topograsp cv --seed` and an experiment file's
+    /// `seed` reach the learners, one rule for both.
+    pub fn parse_seeded(name: &str, pairs: &[(String, String)], seed: u64) -> Result<LearnerSpec> {
+        let takes_seed = list_learners()
+            .iter()
+            .any(|l| l.name == name && l.params.iter().any(|p| p.name == "seed"));
+        if takes_seed && !pairs.iter().any(|(k, _)| k == "seed") {
+            let mut with_seed = pairs.to_vec();
+            with_seed.push(("seed".into(), seed.to_string()));
+            return LearnerSpec::parse(name, &with_seed);
+        }
+        LearnerSpec::parse(name, pairs)
+    }
+}
+
 impl Model for AnyModel {
     fn n_features(&self) -> usize {
         self.inner().n_features()
@@ -164,39 +203,11 @@ pub fn learner_names() -> Vec<&'static str> {
     list_learners().into_iter().map(|l| l.name).collect()
 }
 
-/// Edit distance (insert, delete, substitute), for did-you-mean hints.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// The closest of `candidates` to `name` when it is close enough to be a typo.
-pub fn did_you_mean<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str> {
-    let lower = name.to_ascii_lowercase().replace('_', "-");
-    candidates
-        .iter()
-        .map(|c| (edit_distance(&lower, c), *c))
-        .filter(|&(d, c)| d <= 2.max(c.len() / 3) && d < c.len())
-        .min()
-        .map(|(_, c)| c)
-}
-
 fn unknown_learner(name: &str) -> LearnError {
     let names = learner_names();
-    let hint = did_you_mean(name, &names)
-        .map(|c| format!("; did you mean {c}?"))
-        .unwrap_or_default();
     LearnError::Param(format!(
-        "unknown learner {name:?}{hint} (learners: {})",
+        "unknown learner {name:?}{} (learners: {})",
+        crate::suggestion(name, &names),
         names.join(", ")
     ))
 }
@@ -250,6 +261,16 @@ mod tests {
             e,
             "learner tree: parameter criterion = \"mse\" is not valid (expected gini | entropy)"
         );
+    }
+
+    #[test]
+    fn parse_seeded_gives_the_seed_to_learners_that_take_one() {
+        let forest = LearnerSpec::parse_seeded("forest", &[], 9).unwrap();
+        assert!(forest.values().contains(&("seed".into(), "9".into())));
+        let own = LearnerSpec::parse_seeded("forest", &pairs(&[("seed", "2")]), 9).unwrap();
+        assert!(own.values().contains(&("seed".into(), "2".into())));
+        let knn = LearnerSpec::parse_seeded("knn", &[], 9).unwrap();
+        assert_eq!(knn, LearnerSpec::parse("knn", &[]).unwrap());
     }
 
     #[test]

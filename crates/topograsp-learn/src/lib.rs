@@ -27,6 +27,7 @@ pub mod metrics;
 pub mod model;
 pub mod model_file;
 pub mod params;
+pub mod protocol;
 pub mod scale;
 pub mod sgd;
 pub(crate) mod simd;
@@ -41,4 +42,12 @@ pub use error::{LearnError, Result};
 pub use model::Model;
 pub use params::{Learner, ParamInfo, Params};
 pub use scale::Scaler;
-pub use topograsp_data::{DataError, Dataset, MatRef};
+pub use topograsp_data::{did_you_mean, DataError, Dataset, MatRef};
+
+/// `"; did you mean NAME?"` when `word` is near one of `candidates` ([`did_you_mean`]), else
+/// `""`: the hint learn's error messages end a name with.
+pub(crate) fn suggestion(word: &str, candidates: &[&str]) -> String {
+    did_you_mean(word, candidates)
+        .map(|c| format!("; did you mean {c}?"))
+        .unwrap_or_default()
+}

@@ -17,7 +17,8 @@
 //!   the truth holds one class only, where scikit-learn raises an error;
 //! * across cross-validation folds, [`Summary`] gives the mean and the **population**
 //!   standard deviation (divisor k, NumPy's default `np.std`, which is what users of
-//!   scikit-learn's `cross_val_score` report).
+//!   scikit-learn's `cross_val_score` report); [`crate::protocol::FoldSummary`] applies it to
+//!   every metric.
 //!
 //! ```
 //! use topograsp_learn::metrics::Metrics;
@@ -247,48 +248,6 @@ impl Summary {
     }
 }
 
-/// Mean and population standard deviation of each metric over cross-validation folds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CvSummary {
-    /// Number of folds.
-    pub folds: usize,
-    /// Precision over folds.
-    pub precision: Summary,
-    /// Recall over folds.
-    pub recall: Summary,
-    /// F1 over folds.
-    pub f1: Summary,
-    /// Accuracy over folds.
-    pub accuracy: Summary,
-    /// AUROC over the folds where it is defined (`None` if in none).
-    pub auroc: Option<Summary>,
-    /// The sum of the folds' confusion matrices, `[[TN, FP], [FN, TP]]`.
-    pub confusion_matrix: [[u64; 2]; 2],
-}
-
-impl CvSummary {
-    /// Summarises per-fold metrics; errors when `folds` is empty.
-    pub fn of(folds: &[Metrics]) -> Result<CvSummary> {
-        let get = |f: fn(&Metrics) -> f64| {
-            Summary::of(&folds.iter().map(f).collect::<Vec<_>>())
-                .ok_or_else(|| LearnError::Invalid("no folds to summarise".into()))
-        };
-        let aurocs: Vec<f64> = folds.iter().filter_map(|m| m.auroc).collect();
-        let pooled = folds
-            .iter()
-            .fold(Confusion::default(), |acc, m| acc.add(&m.confusion()));
-        Ok(CvSummary {
-            folds: folds.len(),
-            precision: get(|m| m.precision)?,
-            recall: get(|m| m.recall)?,
-            f1: get(|m| m.f1)?,
-            accuracy: get(|m| m.accuracy)?,
-            auroc: Summary::of(&aurocs),
-            confusion_matrix: pooled.matrix(),
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -424,36 +383,6 @@ mod tests {
             Metrics::compute(&[], &[], &[]),
             Err(LearnError::Data(DataError::Empty))
         ));
-    }
-
-    #[test]
-    fn cv_summary_uses_population_std() {
-        let a = Metrics::compute(&[1, -1], &[1, -1], &[1.0, 0.0]).unwrap();
-        let b = Metrics::compute(&[1, -1], &[1, 1], &[1.0, 0.0]).unwrap();
-        let s = CvSummary::of(&[a, b]).unwrap();
-        assert_eq!(
-            s.accuracy,
-            Summary {
-                mean: 0.75,
-                std: 0.25
-            }
-        );
-        assert_eq!(
-            s.precision,
-            Summary {
-                mean: 0.75,
-                std: 0.25
-            }
-        );
-        assert_eq!(
-            s.auroc,
-            Some(Summary {
-                mean: 1.0,
-                std: 0.0
-            })
-        );
-        assert_eq!(s.confusion_matrix, [[1, 1], [0, 2]]);
-        assert!(CvSummary::of(&[]).is_err());
     }
 
     fn brute_force_auc(truth: &[i8], scores: &[f64]) -> Option<f64> {

@@ -59,16 +59,23 @@ pub enum Scaler {
     },
 }
 
-/// How to fit a scaler: the `--scale` choices of `topograsp train`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// How to fit a scaler: the one list of scalings, for the CLI's `--scale` (whose clap value
+/// type is derived from [`ScaleMethod::ALL`]) and experiment files' `scale` alike. Serialises as
+/// its name (`minmax`, `minmax-sym`, `standard`, `none`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ScaleMethod {
     /// Min-max onto `[0, 1]` (the thesis; the default).
+    #[default]
+    #[serde(rename = "minmax")]
     MinMax,
     /// Min-max onto `[-1, 1]` (libsvm's `svm-scale` default, haf_grasping).
+    #[serde(rename = "minmax-sym")]
     MinMaxSym,
     /// Standardisation to mean 0, population standard deviation 1.
+    #[serde(rename = "standard")]
     Standard,
     /// No scaling.
+    #[serde(rename = "none")]
     None,
 }
 
@@ -81,6 +88,23 @@ impl ScaleMethod {
         (ScaleMethod::None, "none"),
     ];
 
+    /// The names of [`ScaleMethod::ALL`], in order.
+    pub const NAMES: [&'static str; 4] = ["minmax", "minmax-sym", "standard", "none"];
+
+    /// One line on what the method does (for `--help` and docs).
+    pub fn help(self) -> &'static str {
+        match self {
+            ScaleMethod::MinMax => "min-max to [0, 1], fitted on the training rows (the thesis)",
+            ScaleMethod::MinMaxSym => {
+                "min-max to [-1, 1], fitted on the training rows (libsvm's svm-scale, haf_grasping)"
+            }
+            ScaleMethod::Standard => {
+                "mean 0, population standard deviation 1, fitted on the training rows"
+            }
+            ScaleMethod::None => "no scaling",
+        }
+    }
+
     /// Parses a CLI name (`minmax`, `minmax-sym`, `standard`, `none`).
     pub fn parse(name: &str) -> Result<Self> {
         Self::ALL
@@ -89,7 +113,9 @@ impl ScaleMethod {
             .map(|(m, _)| *m)
             .ok_or_else(|| {
                 LearnError::Invalid(format!(
-                    "unknown scaling {name:?}; expected one of minmax, minmax-sym, standard, none"
+                    "unknown scaling {name:?}{}; expected one of {}",
+                    crate::suggestion(name, &Self::NAMES),
+                    Self::NAMES.join(", ")
                 ))
             })
     }

@@ -12,6 +12,8 @@
 //! * [`leave_one_chunk_out`]: one fold per chunk (the thesis's 5 disjoint chunks), tested on
 //!   that chunk and trained on the others.
 //!
+//! Front ends pick among these through [`crate::protocol::Protocol`].
+//!
 //! ```
 //! use topograsp_learn::split;
 //! let labels = [1, 1, -1, -1, 1, -1, 1, -1];
@@ -54,7 +56,7 @@ impl Split {
     }
 }
 
-fn check_portion(p: f64) -> Result<()> {
+pub(crate) fn check_portion(p: f64) -> Result<()> {
     if !(p > 0.0 && p < 1.0) {
         return Err(LearnError::Invalid(format!(
             "the test portion must lie strictly between 0 and 1, got {p}"
@@ -70,7 +72,7 @@ pub fn folds_for_portion(p: f64) -> Result<usize> {
     let k = (1.0 / p).floor() as usize;
     if k < 2 {
         return Err(LearnError::Invalid(format!(
-            "a test portion of {p} gives floor(1 / {p}) = {k} fold; cross-validation needs a portion of at most 0.5"
+            "a test portion of {p} gives k = floor(1/p) = {k} fold; k-fold cross-validation needs a portion of at most 0.5"
         )));
     }
     Ok(k)
@@ -133,7 +135,7 @@ pub fn kfold(labels: &[i8], k: usize, seed: u64) -> Result<Vec<Split>> {
         .collect())
 }
 
-fn check_k(k: usize, n: usize, what: &str) -> Result<()> {
+pub(crate) fn check_k(k: usize, n: usize, what: &str) -> Result<()> {
     if k < 2 {
         return Err(LearnError::Invalid(format!(
             "k-fold cross-validation needs at least 2 folds, got {k}"

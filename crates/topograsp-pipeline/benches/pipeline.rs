@@ -63,6 +63,7 @@ fn report(c: &mut Criterion) {
                 },
                 roc,
                 folds: None,
+                per_fold: vec![],
                 build_seconds: 1.0,
                 predict_seconds: 0.1,
                 predict_per_instance_seconds: 0.1 / 2240.0,

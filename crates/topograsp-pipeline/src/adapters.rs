@@ -9,7 +9,7 @@ pub use topograsp_grid::dataset::GridDataset;
 use topograsp_grid::dataset::SceneItem;
 use topograsp_learn::Dataset;
 
-use crate::config::{Protocol, ScaleMethod, Source};
+use crate::config::{ScaleMethod, Source};
 
 /// Versions of the layers whose output the cache keys depend on (a new release of a layer
 /// may change its numbers, so artifacts made by another version are not reused).
@@ -193,25 +193,20 @@ pub fn extract(
 }
 
 /// The effective parameter values of a learner (validated), the experiment's seed included
-/// where the learner takes one.
+/// where the learner takes one ([`LearnerSpec::parse_seeded`], as `topograsp cv --seed`).
+///
+/// [`LearnerSpec::parse_seeded`]: topograsp_learn::learners::LearnerSpec::parse_seeded
 pub fn learner_values(
     name: &str,
     params: &[(String, String)],
     seed: u64,
 ) -> Result<Vec<(String, String)>, String> {
-    use topograsp_learn::learners::{list_learners, LearnerSpec};
-    let mut pairs = params.to_vec();
-    let takes_seed = list_learners()
-        .iter()
-        .any(|l| l.name == name && l.params.iter().any(|p| p.name == "seed"));
-    if takes_seed && !pairs.iter().any(|(k, _)| k == "seed") {
-        pairs.push(("seed".into(), seed.to_string()));
-    }
-    let spec = LearnerSpec::parse(name, &pairs).map_err(|e| e.to_string())?;
-    Ok(spec.values())
+    topograsp_learn::learners::LearnerSpec::parse_seeded(name, params, seed)
+        .map(|s| s.values())
+        .map_err(|e| e.to_string())
 }
 
-/// Fits scaler + learner on `train`.
+/// Fits scaler + learner on `train` ([`topograsp_learn::protocol::fit_scaled`], as `cv`).
 pub fn fit(
     name: &str,
     params: &[(String, String)],
@@ -219,33 +214,17 @@ pub fn fit(
     feature_spec: &str,
     train: &Dataset,
 ) -> Result<Model, String> {
-    let scaler = match scale {
-        ScaleMethod::Minmax => {
-            topograsp_learn::scale::fit_minmax(train, 0.0, 1.0).map_err(|e| e.to_string())?
-        }
-        ScaleMethod::MinmaxSym => {
-            topograsp_learn::scale::fit_minmax(train, -1.0, 1.0).map_err(|e| e.to_string())?
-        }
-        ScaleMethod::Standard => {
-            topograsp_learn::scale::fit_standard(train).map_err(|e| e.to_string())?
-        }
-        ScaleMethod::None => topograsp_learn::Scaler::None,
-    };
-    let mut scaled = train.clone();
-    let d = scaled.n_features();
-    scaler.transform_in_place(scaled.features_mut(), d);
+    use topograsp_learn::protocol::{fit_scaled, Scaling};
     let spec =
         topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(|e| e.to_string())?;
-    let t = std::time::Instant::now();
-    let model = spec.fit(&scaled).map_err(|e| e.to_string())?;
-    let build_seconds = t.elapsed().as_secs_f64();
+    let t = fit_scaled(&spec, &Scaling::Fit(scale), train).map_err(|e| e.to_string())?;
     Ok(Model::new(
         &spec,
-        model,
-        scaler,
+        t.model,
+        t.scaler,
         feature_spec,
         train,
-        build_seconds,
+        t.build_seconds,
     ))
 }
 
@@ -261,12 +240,8 @@ pub fn model_load(path: &Path) -> Result<Model, String> {
 
 /// Decision scores of `m` on `test` (scaled with the model's scaler).
 pub fn scores(m: &Model, test: &Dataset) -> Result<Vec<f64>, String> {
-    use topograsp_learn::Model as _;
-    let mut x = test.clone();
-    let d = x.n_features();
-    m.scaler.transform_in_place(x.features_mut(), d);
-    m.model
-        .decision_function(x.features())
+    topograsp_learn::protocol::score_scaled(&m.model, &m.scaler, test)
+        .map(|(s, _)| s)
         .map_err(|e| e.to_string())
 }
 
@@ -275,51 +250,13 @@ pub fn metrics(
     truth: &[i8],
     pred: &[i8],
     scores: &[f64],
-) -> Result<(crate::results::Scores, Vec<[f64; 2]>), String> {
-    let m = topograsp_learn::metrics::Metrics::compute(truth, pred, scores)
-        .map_err(|e| e.to_string())?;
-    Ok((
-        crate::results::Scores {
-            precision: m.precision,
-            recall: m.recall,
-            f1: m.f1,
-            accuracy: m.accuracy,
-            auroc: m.auroc,
-            confusion_matrix: m.confusion_matrix,
-        },
-        m.roc,
-    ))
+) -> Result<topograsp_learn::metrics::Metrics, String> {
+    topograsp_learn::metrics::Metrics::compute(truth, pred, scores).map_err(|e| e.to_string())
 }
 
 /// McNemar's exact two-sided p-value from the discordant counts.
 pub fn mcnemar(b: u64, c: u64) -> f64 {
     topograsp_learn::stats::mcnemar_from_counts(b, c).p_value
-}
-
-/// The splits of a protocol: (train rows, test rows) per fold.
-pub fn split(
-    p: &Protocol,
-    labels: &[i8],
-    groups: &[u64],
-    chunks: Option<&[u8]>,
-    seed: u64,
-) -> Result<Vec<(Vec<usize>, Vec<usize>)>, String> {
-    use topograsp_learn::split;
-    let s = match p {
-        Protocol::Separate { .. } => return Err("a separate test set has no split".into()),
-        Protocol::Holdout { p } => {
-            vec![split::holdout(labels, *p, seed).map_err(|e| e.to_string())?]
-        }
-        Protocol::Kfold { k } => split::kfold(labels, *k, seed).map_err(|e| e.to_string())?,
-        Protocol::GroupedKfold { k } => {
-            split::grouped_kfold(labels, groups, *k, seed).map_err(|e| e.to_string())?
-        }
-        Protocol::LeaveOneChunkOut => {
-            let chunks = chunks.ok_or("leave-one-chunk-out needs each row's chunk")?;
-            split::leave_one_chunk_out(chunks).map_err(|e| e.to_string())?
-        }
-    };
-    Ok(s.into_iter().map(|s| (s.train, s.test)).collect())
 }
 
 /// Each grid's chunk, from the manifest of the synth folder `dir` the grids' `sources` (one

@@ -14,20 +14,11 @@ use crate::error::{PipelineError, Result};
 /// The commented example experiment (`topograsp init` writes it; `docs/experiment.md` shows it).
 pub const EXAMPLE: &str = include_str!("example.toml");
 
+pub use topograsp_learn::protocol::Protocol;
+pub use topograsp_learn::scale::ScaleMethod;
+
 /// Built-in feature-set names (of `topograsp-features`).
 pub const BUILTIN_FEATURE_SETS: &[&str] = &["haf", "shaf", "cf", "dicf", "bcf", "all"];
-
-/// The protocols, as written in the file.
-pub const PROTOCOLS: &[&str] = &[
-    "separate",
-    "holdout",
-    "kfold",
-    "grouped-kfold",
-    "leave-one-chunk-out",
-];
-
-/// The scalings, as written in the file.
-pub const SCALES: &[&str] = &["minmax", "minmax-sym", "standard", "none"];
 
 /// Synth presets known to the file checker.
 pub const PRESETS: &[&str] = &["thesis", "small"];
@@ -199,72 +190,6 @@ pub enum Source {
     },
 }
 
-/// How the results are measured.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum Protocol {
-    /// Train on the data, test on a separate test set.
-    Separate {
-        /// The test scenes.
-        test: Source,
-    },
-    /// Stratified hold-out with test portion `p`.
-    Holdout {
-        /// Test portion in (0, 1).
-        p: f64,
-    },
-    /// Stratified k-fold with `k = floor(1 / p)`.
-    Kfold {
-        /// Number of folds.
-        k: usize,
-    },
-    /// k-fold in which a scene and its flipped copies stay on one side.
-    GroupedKfold {
-        /// Number of folds.
-        k: usize,
-    },
-    /// One fold per chunk of the data (the thesis's 5 disjoint chunks): each chunk is the test
-    /// set once and the model trains on the others. Each row's chunk comes from the synth
-    /// manifest or a grid dataset's group ids (the engine finds them).
-    LeaveOneChunkOut,
-}
-
-impl Protocol {
-    /// The separate test set, for protocol `separate`.
-    pub fn separate_test(&self) -> Option<&Source> {
-        match self {
-            Protocol::Separate { test } => Some(test),
-            _ => None,
-        }
-    }
-}
-
-/// Feature scaling fitted on the training data of each model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ScaleMethod {
-    /// Min-max to [0, 1] (the thesis).
-    Minmax,
-    /// Min-max to [-1, 1] (libsvm / haf_grasping).
-    MinmaxSym,
-    /// `(x - mean) / std`.
-    Standard,
-    /// No scaling.
-    None,
-}
-
-impl ScaleMethod {
-    /// The name as written in the file.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ScaleMethod::Minmax => "minmax",
-            ScaleMethod::MinmaxSym => "minmax-sym",
-            ScaleMethod::Standard => "standard",
-            ScaleMethod::None => "none",
-        }
-    }
-}
-
 /// One feature set of the matrix: a display name (`HAF-SHAF`) and a spec (`haf,shaf`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FeatureSetEntry {
@@ -298,6 +223,9 @@ pub struct Experiment {
     pub data: Source,
     /// How results are measured.
     pub protocol: Protocol,
+    /// The separate test set of protocol `separate` (`None` for the others, which split
+    /// `data`).
+    pub test: Option<Source>,
     /// Grid rows.
     pub grid_rows: usize,
     /// Grid columns.
@@ -318,16 +246,7 @@ pub struct Experiment {
     pub scale: ScaleMethod,
 }
 
-/// The nearest of `candidates` to `word`, if near enough to be a likely misspelling.
-pub fn did_you_mean<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
-    let w = word.to_ascii_lowercase();
-    candidates
-        .iter()
-        .map(|c| (strsim::damerau_levenshtein(&w, &c.to_ascii_lowercase()), *c))
-        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c)
-}
+pub use topograsp_learn::did_you_mean;
 
 fn suggestion(word: &str, candidates: &[&str]) -> String {
     match did_you_mean(word, candidates) {
@@ -506,6 +425,11 @@ fn param_text(v: &toml::Value) -> Option<String> {
 }
 
 impl Experiment {
+    /// The separate test set, for protocol `separate`.
+    pub fn separate_test(&self) -> Option<&Source> {
+        self.test.as_ref()
+    }
+
     /// Reads and checks the experiment file at `path`.
     pub fn read(path: &Path) -> Result<Experiment> {
         let text = std::fs::read_to_string(path).map_err(|e| PipelineError::io(path, e))?;
@@ -548,28 +472,17 @@ impl Experiment {
         }
         let test = raw.test.unwrap_or_default();
         let protocol_name = match &test.protocol {
-            Some(p) => ck.choice("test.protocol", p, PROTOCOLS)?,
+            Some(p) => ck.choice("test.protocol", p, Protocol::NAMES)?,
             None => "separate",
         };
-        let portion = |default: Option<f64>| -> Result<f64> {
-            match test.test_portion.or(default) {
-                None => Err(ck.err(
-                    "test.protocol",
-                    format!("protocol {protocol_name:?} needs `test.test_portion` (a number in (0, 1))"),
-                )),
-                Some(p) if p > 0.0 && p < 1.0 => Ok(p),
-                Some(p) => Err(ck.err(
-                    "test.test_portion",
-                    format!("bad value {p} for key `test.test_portion`; expected a number in (0, 1), e.g. 0.5"),
-                )),
-            }
-        };
-        let protocol = match protocol_name {
+        let (protocol, test_set) = match protocol_name {
             "separate" => {
                 if test.test_portion.is_some() {
                     return Err(ck.err(
                         "test.test_portion",
-                        "key `test.test_portion` is only for protocols holdout, kfold and grouped-kfold".into(),
+                        "key `test.test_portion` is only for protocols holdout, grouped-holdout, \
+                         kfold and grouped-kfold"
+                            .into(),
                     ));
                 }
                 let has_own = test.dataset.is_some()
@@ -601,7 +514,7 @@ impl Experiment {
                             .into(),
                     ));
                 };
-                Protocol::Separate { test: t }
+                (Protocol::Separate, Some(t))
             }
             other => {
                 if test.dataset.is_some()
@@ -616,21 +529,30 @@ impl Experiment {
                     ));
                 }
                 if other == "leave-one-chunk-out" {
-                    leave_one_chunk_out(ck, &test, &data)?
+                    (leave_one_chunk_out(ck, &test, &data)?, None)
                 } else {
-                    let p = portion(Some(0.5))?;
-                    split_protocol(ck, other, p)?
+                    let p = Protocol::from_name(other, test.test_portion).map_err(|e| {
+                        let at = if test.test_portion.is_some() {
+                            "test.test_portion"
+                        } else {
+                            "test.protocol"
+                        };
+                        ck.err(
+                            at,
+                            format!(
+                                "bad value {} for key `test.test_portion` of protocol {other:?}: {e}",
+                                test.test_portion.unwrap_or(0.5)
+                            ),
+                        )
+                    })?;
+                    (p, None)
                 }
             }
         };
         let scale = match &raw.scale {
-            Some(s) => match ck.choice("scale", s, SCALES)? {
-                "minmax" => ScaleMethod::Minmax,
-                "minmax-sym" => ScaleMethod::MinmaxSym,
-                "standard" => ScaleMethod::Standard,
-                _ => ScaleMethod::None,
-            },
-            None => ScaleMethod::Minmax,
+            Some(s) => ScaleMethod::parse(ck.choice("scale", s, &ScaleMethod::NAMES)?)
+                .expect("a name of ScaleMethod::NAMES"),
+            None => ScaleMethod::default(),
         };
         let grid = raw.grid.unwrap_or(RawGrid {
             rows: None,
@@ -755,6 +677,7 @@ impl Experiment {
             seed,
             data,
             protocol,
+            test: test_set,
             grid_rows,
             grid_cols,
             grid_resolution_m,
@@ -766,25 +689,6 @@ impl Experiment {
             scale,
         })
     }
-}
-
-/// Protocol `holdout`, `kfold` or `grouped-kfold` with test portion `p`.
-fn split_protocol(ck: &Checker<'_>, name: &str, p: f64) -> Result<Protocol> {
-    if name == "holdout" {
-        return Ok(Protocol::Holdout { p });
-    }
-    let k = (1.0 / p).floor() as usize;
-    if k < 2 {
-        return Err(ck.err(
-            "test.test_portion",
-            format!("test_portion {p} gives k = floor(1/p) = {k} folds; k-fold needs p <= 0.5"),
-        ));
-    }
-    Ok(if name == "kfold" {
-        Protocol::Kfold { k }
-    } else {
-        Protocol::GroupedKfold { k }
-    })
 }
 
 /// Protocol `leave-one-chunk-out`: no test portion, and data whose scenes have chunks.
@@ -954,7 +858,7 @@ params = { k = 3 }
     fn example_parses_to_the_thesis_matrix() {
         let e = parse(EXAMPLE).unwrap();
         assert_eq!(e.output, PathBuf::from("/tmp/topograsp-out"));
-        assert!(e.protocol.separate_test().is_some());
+        assert!(e.separate_test().is_some());
         let names: Vec<_> = e.feature_sets.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names, ["HAF", "HAF-SHAF", "CF", "DICF", "BCF", "All"]);
         let learners: Vec<_> = e.learners.iter().map(|l| l.name.as_str()).collect();
@@ -973,18 +877,17 @@ params = { k = 3 }
             (e.grid_rows, e.grid_cols, e.grid_resolution_m),
             (14, 14, 0.01)
         );
-        assert_eq!(e.scale, ScaleMethod::Minmax);
+        assert_eq!(e.scale, ScaleMethod::MinMax);
+        assert_eq!(e.protocol, Protocol::Separate);
         assert_eq!(
-            e.protocol,
-            Protocol::Separate {
-                test: Source::Synth {
-                    preset: "small".into(),
-                    seed: 3,
-                    scenes: None,
-                    test_scenes: None,
-                    part: "test".into()
-                }
-            }
+            e.test,
+            Some(Source::Synth {
+                preset: "small".into(),
+                seed: 3,
+                scenes: None,
+                test_scenes: None,
+                part: "test".into()
+            })
         );
         assert_eq!(e.feature_sets[0].name, "HAF-SHAF");
         assert_eq!(e.feature_sets[0].spec, "haf,shaf");
@@ -1015,7 +918,7 @@ params = { k = 3 }
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"kfodl\"\n");
         let e = parse(&text).unwrap_err().to_string();
         assert!(
-            e.contains("bad value \"kfodl\" for key `test.protocol`; did you mean `kfold`?; expected one of separate, holdout, kfold, grouped-kfold, leave-one-chunk-out"),
+            e.contains("bad value \"kfodl\" for key `test.protocol`; did you mean `kfold`?; expected one of separate, holdout, grouped-holdout, kfold, grouped-kfold, leave-one-chunk-out"),
             "{e}"
         );
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"holdout\"\ntest_portion = 1.5\n");
@@ -1053,6 +956,12 @@ params = { k = 3 }
             .contains("k = floor(1/p) = 1"));
         let text = format!("{MINIMAL}\n[test]\nprotocol = \"holdout\"\n");
         assert_eq!(parse(&text).unwrap().protocol, Protocol::Holdout { p: 0.5 });
+        let text =
+            format!("{MINIMAL}\n[test]\nprotocol = \"grouped-holdout\"\ntest_portion = 0.25\n");
+        assert_eq!(
+            parse(&text).unwrap().protocol,
+            Protocol::GroupedHoldout { p: 0.25 }
+        );
     }
 
     #[test]

@@ -15,12 +15,14 @@ use topograsp_learn::Dataset;
 
 use crate::adapters::{self, GridDataset};
 use crate::cache::{hash_file, Cache, Key, KeyBuilder, Lookup};
-use crate::config::{Experiment, Protocol, Source};
+use crate::config::{Experiment, Source};
 use crate::error::{PipelineError, Result};
 use crate::results::{
-    CacheEvent, CacheStatus, DataSize, FoldSummary, McNemarRow, McNemarTable, PlannerPick, Results,
-    RunResult, Scores, PLANNER_MODEL_FILE,
+    CacheEvent, CacheStatus, DataSize, McNemarRow, McNemarTable, PlannerPick, Results, RunResult,
+    Scores, PLANNER_MODEL_FILE,
 };
+use topograsp_learn::protocol::{FoldSummary, Protocol, SplitRows};
+use topograsp_learn::split::Split;
 
 /// Format versions of each stage's artifacts: bump one to invalidate that stage's cache.
 const CLOUDS_FORMAT: u32 = 1;
@@ -313,7 +315,7 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
             });
         }
     }
-    let roles: Vec<&str> = match exp.protocol.separate_test() {
+    let roles: Vec<&str> = match exp.separate_test() {
         Some(_) => vec!["train", "test"],
         None => vec!["train"],
     };
@@ -327,7 +329,7 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
                 .map(|r| {
                     (
                         *r,
-                        match (exp.protocol.separate_test(), *r) {
+                        match (exp.separate_test(), *r) {
                             (Some(test), "test") => test,
                             _ => &exp.data,
                         },
@@ -856,11 +858,7 @@ fn read_features(cache: &Cache, key: &Key, item: &str) -> Result<Dataset> {
 
 /// One fold: training rows and test rows. For a separate test set: all training rows and
 /// all test rows (indices into the test matrix).
-#[derive(Debug, Clone, Serialize)]
-struct Fold {
-    train: Vec<usize>,
-    test: Vec<usize>,
-}
+type Fold = Split;
 
 fn folds_of(
     exp: &Experiment,
@@ -869,7 +867,7 @@ fn folds_of(
 ) -> Result<Vec<Fold>> {
     let n = train.labels.len();
     let folds = match &exp.protocol {
-        Protocol::Separate { .. } => vec![Fold {
+        Protocol::Separate => vec![Fold {
             train: (0..n).collect(),
             test: (0..test.map_or(0, |t| t.labels.len())).collect(),
         }],
@@ -878,11 +876,13 @@ fn folds_of(
                 Protocol::LeaveOneChunkOut => Some(chunks_of(exp, train)?),
                 _ => None,
             };
-            adapters::split(p, &train.labels, &train.groups, chunks.as_deref(), exp.seed)
+            let rows = SplitRows {
+                labels: &train.labels,
+                groups: &train.groups,
+                chunks: chunks.as_deref(),
+            };
+            p.splits(&rows, exp.seed)
                 .map_err(|e| PipelineError::stage("models", "split", e))?
-                .into_iter()
-                .map(|(train, test)| Fold { train, test })
-                .collect()
         }
     };
     Ok(folds)
@@ -947,16 +947,6 @@ fn chunks_from_groups(groups: &[u64], sources: &[String]) -> std::result::Result
     Ok(groups.iter().map(|&g| g as u8).collect())
 }
 
-fn protocol_text(p: &Protocol) -> String {
-    match p {
-        Protocol::Separate { .. } => "separate".into(),
-        Protocol::Holdout { p } => format!("holdout p={p}"),
-        Protocol::Kfold { k } => format!("kfold k={k}"),
-        Protocol::GroupedKfold { k } => format!("grouped-kfold k={k}"),
-        Protocol::LeaveOneChunkOut => "leave-one-chunk-out".into(),
-    }
-}
-
 /// Stage 4: one model per (feature set, learner, fold).
 fn models_stage(
     ctx: &mut Ctx<'_>,
@@ -983,7 +973,7 @@ fn models_stage(
                 .json("fold", &f)
                 .text("learner", &l.name)
                 .json("params", &r.params)
-                .text("scale", exp.scale.as_str())
+                .text("scale", exp.scale.name())
                 .json("seed", &exp.seed)
                 .text("learn", adapters::LEARN_VERSION)
                 .finish();
@@ -1041,7 +1031,7 @@ fn results_stage(
     let exp = ctx.exp;
     let set = &exp.feature_sets[r.set];
     let l = &exp.learners[r.learner];
-    let separate = exp.protocol.separate_test().is_some();
+    let separate = exp.separate_test().is_some();
     let test_role = if separate { "test" } else { "train" };
     let tk = &feat_keys[&format!("{test_role}/{}", set.name)];
     let mut kb = KeyBuilder::new("results", RESULTS_FORMAT)
@@ -1095,7 +1085,7 @@ fn results_stage(
                 predict_seconds += t.elapsed().as_secs_f64();
                 let truth = test.labels();
                 let pred: Vec<i8> = s.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect();
-                let (fs, _) = adapters::metrics(truth, &pred, &s)
+                let fs = adapters::metrics(truth, &pred, &s)
                     .map_err(|e| PipelineError::stage("results", r.id.clone(), e))?;
                 per_fold.push(fs);
                 for (i, &row) in fold.test.iter().enumerate() {
@@ -1108,10 +1098,22 @@ fn results_stage(
             let truth: Vec<i8> = rows.iter().map(|&i| test_all.labels()[i]).collect();
             let s: Vec<f64> = rows.iter().map(|&i| scores[i]).collect();
             let pred: Vec<i8> = s.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect();
-            let (scores_all, roc) = adapters::metrics(&truth, &pred, &s)
+            let pooled = adapters::metrics(&truth, &pred, &s)
                 .map_err(|e| PipelineError::stage("results", r.id.clone(), e))?;
+            let scores_all = Scores::of(&pooled);
+            let roc = pooled.roc;
             let correct: Vec<bool> = truth.iter().zip(&pred).map(|(a, b)| a == b).collect();
-            let fold_summary = (folds.len() > 1).then(|| summarise(per_fold));
+            let fold_summary = match folds.len() {
+                1 => None,
+                _ => Some(
+                    FoldSummary::of(&per_fold)
+                        .map_err(|e| PipelineError::stage("results", r.id.clone(), e))?,
+                ),
+            };
+            let per_fold: Vec<Scores> = match fold_summary {
+                Some(_) => per_fold.iter().map(Scores::of).collect(),
+                None => Vec::new(),
+            };
             let n_test = rows.len();
             let run = RunResult {
                 id: r.id.clone(),
@@ -1121,13 +1123,14 @@ fn results_stage(
                 learner: l.name.clone(),
                 label: l.label.clone(),
                 params: r.params.clone(),
-                scale: exp.scale.as_str().into(),
-                protocol: protocol_text(&exp.protocol),
+                scale: exp.scale.name().into(),
+                protocol: exp.protocol.describe(),
                 n_train,
                 n_test,
                 scores: scores_all,
                 roc: thin_roc(roc),
                 folds: fold_summary,
+                per_fold,
                 build_seconds,
                 predict_seconds,
                 predict_per_instance_seconds: if n_test > 0 {
@@ -1164,41 +1167,6 @@ fn thin_roc(roc: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
         out.push(p);
     }
     out
-}
-
-fn summarise(per_fold: Vec<Scores>) -> FoldSummary {
-    let vals = |s: &Scores| {
-        [
-            Some(s.precision),
-            Some(s.recall),
-            Some(s.f1),
-            Some(s.accuracy),
-            s.auroc,
-        ]
-    };
-    let mut mean = [None; 5];
-    let mut std = [None; 5];
-    for m in 0..5 {
-        let xs: Vec<f64> = per_fold.iter().filter_map(|s| vals(s)[m]).collect();
-        if xs.is_empty() {
-            continue;
-        }
-        let n = xs.len() as f64;
-        let mu = xs.iter().sum::<f64>() / n;
-        let var = if xs.len() > 1 {
-            xs.iter().map(|x| (x - mu) * (x - mu)).sum::<f64>() / (n - 1.0)
-        } else {
-            0.0
-        };
-        mean[m] = Some(mu);
-        std[m] = Some(var.sqrt());
-    }
-    FoldSummary {
-        folds: per_fold.len(),
-        per_fold,
-        mean,
-        std,
-    }
 }
 
 /// The best run: highest accuracy, then F1, then AUROC, then first.
@@ -1428,28 +1396,5 @@ mod tests {
         assert_eq!(thin_roc(roc), vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]]);
         let roc = vec![[0.0, 0.0], [0.25, 0.5], [1.0, 1.0]];
         assert_eq!(thin_roc(roc.clone()), roc);
-    }
-
-    #[test]
-    fn fold_summary_mean_and_sample_std() {
-        let s = |a: f64| Scores {
-            precision: a,
-            recall: a,
-            f1: a,
-            accuracy: a,
-            auroc: Some(a),
-            confusion_matrix: [[0, 0], [0, 0]],
-        };
-        let f = summarise(vec![s(0.5), s(0.7), s(0.9)]);
-        assert!((f.mean[3].unwrap() - 0.7).abs() < 1e-12);
-        assert!((f.std[3].unwrap() - 0.2).abs() < 1e-12);
-        assert_eq!(f.folds, 3);
-        let mut one_class = s(0.5);
-        one_class.auroc = None;
-        let f = summarise(vec![one_class, s(0.7)]);
-        assert_eq!(f.mean[4], Some(0.7));
-        assert_eq!(f.std[4], Some(0.0));
-        assert_eq!(f.mean[3], Some(0.6));
-        assert_eq!(f.folds, 2);
     }
 }

@@ -9,6 +9,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use topograsp_learn::metrics::Metrics;
+pub use topograsp_learn::protocol::FoldSummary;
+
 use crate::error::{PipelineError, Result};
 
 /// Metrics of one model on one test set (or of pooled out-of-fold predictions).
@@ -29,17 +32,18 @@ pub struct Scores {
     pub confusion_matrix: [[u64; 2]; 2],
 }
 
-/// Mean and standard deviation over cross-validation folds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FoldSummary {
-    /// Number of folds.
-    pub folds: usize,
-    /// Metrics of each fold.
-    pub per_fold: Vec<Scores>,
-    /// Mean of precision, recall, f1, accuracy, auroc over the folds where each is defined.
-    pub mean: [Option<f64>; 5],
-    /// Sample standard deviation of the same (0 for one fold).
-    pub std: [Option<f64>; 5],
+impl Scores {
+    /// The scores part of every metric of one test.
+    pub fn of(m: &Metrics) -> Scores {
+        Scores {
+            precision: m.precision,
+            recall: m.recall,
+            f1: m.f1,
+            accuracy: m.accuracy,
+            auroc: m.auroc,
+            confusion_matrix: m.confusion_matrix,
+        }
+    }
 }
 
 /// One (feature set, learner) run.
@@ -71,8 +75,12 @@ pub struct RunResult {
     pub scores: Scores,
     /// ROC curve points `[fpr, tpr]`, from (0, 0) to (1, 1).
     pub roc: Vec<[f64; 2]>,
-    /// Per-fold metrics for k-fold protocols.
+    /// Mean and population standard deviation of each metric over the folds (`None` for
+    /// protocols of one fold): `topograsp cv`'s summary.
     pub folds: Option<FoldSummary>,
+    /// Each fold's metrics, in fold order (empty for protocols of one fold).
+    #[serde(default)]
+    pub per_fold: Vec<Scores>,
     /// Training time, summed over folds.
     pub build_seconds: f64,
     /// Prediction time of all test instances.
@@ -556,6 +564,7 @@ pub(crate) mod tests {
             },
             roc: vec![[0.0, 0.0], [0.25, 0.5], [1.0, 1.0]],
             folds: None,
+            per_fold: vec![],
             build_seconds: 0.5,
             predict_seconds: 0.25,
             predict_per_instance_seconds: 0.25 / 40.0,

@@ -330,7 +330,7 @@ fn tested_rows(v: &Value) -> u64 {
 fn every_protocol_runs_from_the_cli() {
     let f = files();
     let v = cv_json(&f, &["--folds", "4", "--seed", "3"]);
-    assert_eq!(v["protocol"], "stratified 4-fold");
+    assert_eq!(v["protocol"], "kfold k=4");
     assert_eq!(v["folds"].as_array().unwrap().len(), 4);
     assert_eq!(tested_rows(&v), 40);
     assert_eq!(v["summary"]["folds"], 4);
@@ -363,7 +363,7 @@ fn every_protocol_runs_from_the_cli() {
     assert_eq!(untimed(&again), untimed(&v));
     // Test portion 0.3: floor(1 / 0.3) = 3 folds, as the thesis.
     let v = cv_json(&f, &["--test-portion", "0.3"]);
-    assert_eq!(v["protocol"], "stratified 3-fold");
+    assert_eq!(v["protocol"], "kfold k=3");
     assert_eq!(tested_rows(&v), 40);
     // Hold-out with the thesis's portion 0.5.
     let v = cv_json(&f, &["--test-portion", "0.5", "--holdout"]);
@@ -371,7 +371,7 @@ fn every_protocol_runs_from_the_cli() {
     assert_eq!(tested_rows(&v), 20);
     // Grouped (every row its own group without a sidecar).
     let v = cv_json(&f, &["--folds", "5", "--grouped"]);
-    assert_eq!(v["protocol"], "grouped 5-fold");
+    assert_eq!(v["protocol"], "grouped-kfold k=5");
     assert_eq!(tested_rows(&v), 40);
     // Leave-one-chunk-out from a file of chunk ids 1..5.
     let chunks = f.dir.path().join("chunks.txt");
@@ -485,7 +485,7 @@ fn cv_errors_are_clear() {
     ])
     .assert()
     .code(2)
-    .stderr(predicate::str::contains("floor(1 / 0.7) = 1 fold"));
+    .stderr(predicate::str::contains("floor(1/p) = 1 fold"));
     tg().args(["cv", "--features", p(&f.train), "--learner", "knn"])
         .assert()
         .code(2);

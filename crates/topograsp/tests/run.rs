@@ -555,7 +555,7 @@ name = "knn"
         );
         // fold f tests chunk f + 1: its grids and its positives
         assert_eq!(r["folds"]["folds"], 5);
-        let per_fold = r["folds"]["per_fold"].as_array().unwrap();
+        let per_fold = r["per_fold"].as_array().unwrap();
         assert_eq!(per_fold.len(), 5);
         for (f, s) in per_fold.iter().enumerate() {
             let m = &s["confusion_matrix"];
@@ -607,7 +607,7 @@ name = "knn"
     };
     run(&grids_exp("chunks", &chunk_grids), "pcd");
     let g = results(&dir.path().join("chunks-out"));
-    let per_fold = g["runs"][0]["folds"]["per_fold"].as_array().unwrap();
+    let per_fold = g["runs"][0]["per_fold"].as_array().unwrap();
     let sizes: Vec<(u64, u64)> = per_fold
         .iter()
         .map(|s| {

@@ -3,7 +3,8 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use topograsp_learn::learners::{did_you_mean, learner_names, list_learners, LearnerInfo};
+use topograsp_learn::did_you_mean;
+use topograsp_learn::learners::{learner_names, list_learners, LearnerInfo};
 
 /// Output format of `topograsp learners`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

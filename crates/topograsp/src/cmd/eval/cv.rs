@@ -1,0 +1,150 @@
+//! `topograsp cv`: one learner under one protocol of [`topograsp_learn::protocol`] on a feature
+//! file, the folds and their summary as `topograsp run` computes them.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use topograsp_features::files::FeatureFile;
+use topograsp_learn::learners::LearnerSpec;
+use topograsp_learn::protocol::{self, FoldResult, FoldSummary, Protocol, SplitRows};
+
+use super::args::{CvArgs, OutFormat};
+use super::render::{cv_json, cv_text, write_stdout};
+use super::train::{load_features, parse_pairs};
+use crate::cmd::common::progress;
+
+/// The protocol the options name.
+pub(super) fn protocol_of(a: &CvArgs) -> Result<Protocol> {
+    if a.chunks.is_some() {
+        return Ok(Protocol::LeaveOneChunkOut);
+    }
+    let grouped = if a.grouped { "grouped-" } else { "" };
+    Ok(match (a.folds, a.test_portion) {
+        (Some(k), _) if a.grouped => Protocol::GroupedKfold { k },
+        (Some(k), _) => Protocol::Kfold { k },
+        (None, Some(p)) if a.holdout => Protocol::from_name(&format!("{grouped}holdout"), Some(p))?,
+        (None, Some(p)) => Protocol::from_name(&format!("{grouped}kfold"), Some(p))?,
+        (None, None) => bail!("give --folds K, --test-portion P or --chunks FILE"),
+    })
+}
+
+/// Chunk id per row from `--chunks FILE`.
+fn read_chunks(path: Option<&Path>, file: &FeatureFile) -> Result<Vec<u8>> {
+    let n = file.dataset.n_rows();
+    let Some(path) = path else {
+        let groups = &file.dataset.groups;
+        let mut distinct: Vec<u64> = groups.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() > 20 || distinct.last().is_some_and(|&g| g > 255) {
+            bail!(
+                "--chunks without a file uses the group ids as chunks, but the feature file has {} \
+                 distinct group ids (up to {}): they are not chunk ids; give --chunks FILE",
+                distinct.len(),
+                distinct.last().copied().unwrap_or(0)
+            );
+        }
+        return Ok(groups.iter().map(|&g| g as u8).collect());
+    };
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+        || path.is_dir();
+    if is_json {
+        let manifest = topograsp_synth::manifest::Manifest::read(path)
+            .with_context(|| format!("reading synth manifest {}", path.display()))?;
+        let by_file: BTreeMap<String, u8> = manifest
+            .scenes
+            .iter()
+            .map(|s| (s.file.replace('\\', "/"), s.chunk))
+            .collect();
+        let mut out = Vec::with_capacity(n);
+        for (row, src) in file.sources.iter().enumerate() {
+            let src = src.replace('\\', "/");
+            let hit = by_file
+                .iter()
+                .find(|(f, _)| src == **f || src.ends_with(&format!("/{f}")));
+            match hit {
+                Some((_, &c)) => out.push(c),
+                None => bail!(
+                    "row {} of the feature file has source {src:?}, which names no scene of {}",
+                    row + 1,
+                    path.display()
+                ),
+            }
+        }
+        return Ok(out);
+    }
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading chunk file {}", path.display()))?;
+    let mut out = Vec::with_capacity(n);
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let c: u8 = t.parse().with_context(|| {
+            format!(
+                "{}:{}: {t:?} is not a chunk id (expected an integer 0..=255)",
+                path.display(),
+                i + 1
+            )
+        })?;
+        out.push(c);
+    }
+    if out.len() != n {
+        bail!(
+            "{} holds {} chunk ids but the feature file has {n} rows",
+            path.display(),
+            out.len()
+        );
+    }
+    Ok(out)
+}
+
+/// `cv`: hold-out, grouped hold-out, k-fold, grouped k-fold or leave-one-chunk-out.
+pub fn cv(a: CvArgs) -> Result<ExitCode> {
+    let spec = LearnerSpec::parse_seeded(&a.learner, &parse_pairs(&a.params)?, a.seed)?;
+    let file = load_features(&a.features)?;
+    let protocol = protocol_of(&a)?;
+    let mut data = file.dataset.clone();
+    if let Some(path) = &a.chunks {
+        data.chunks = Some(read_chunks(path.as_deref(), &file)?);
+    }
+    let splits = protocol.splits(&SplitRows::of(&data), a.seed)?;
+    let scaling = a.scale.scaling(data.n_features())?;
+    let pb = progress(splits.len() as u64, "folds");
+    let mut folds: Vec<FoldResult> = Vec::with_capacity(splits.len());
+    for (i, s) in splits.iter().enumerate() {
+        let (fold, _) = protocol::evaluate_split(&spec, &scaling, &data, s, i + 1)
+            .with_context(|| format!("fold {} of {}", i + 1, protocol.describe()))?;
+        folds.push(fold);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let summary = FoldSummary::of(folds.iter().map(|f| &f.metrics))?;
+    let text = match a.format {
+        OutFormat::Json => cv_json(
+            &a,
+            &spec,
+            &protocol,
+            scaling.name(),
+            &data,
+            &folds,
+            &summary,
+        ),
+        OutFormat::Text => cv_text(
+            &a,
+            &spec,
+            &protocol,
+            scaling.name(),
+            &data,
+            &folds,
+            &summary,
+        ),
+    };
+    write_stdout(&text)?;
+    Ok(ExitCode::SUCCESS)
+}
