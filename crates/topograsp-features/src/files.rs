@@ -1,6 +1,11 @@
 //! Feature files: svmlight/libsvm text, CSV and `.npy`, each with a JSON sidecar
-//! `<file>.meta.json` that keeps the attribute names, labels, group ids and sources, so that
-//! later splits keep groups together.
+//! `<file>.meta.json` that keeps the attribute names, labels, group ids, chunk ids and sources,
+//! so that later splits keep groups together and leave-one-chunk-out finds the chunks.
+//!
+//! The sidecar is version 2: `chunks` (one id per row, or `null` when the rows have none) is
+//! new. A version 1 sidecar still reads, without chunks; its `groups` are read as groups (but
+//! rows extracted from a version 1 grid dataset made by `grids --dataset` carry the synth chunk
+//! there: extract them again from a rebuilt dataset to get scene groups and chunks).
 //!
 //! * **svmlight** (`label index:value ...`): as libsvm and scikit-learn's `load_svmlight_file`
 //!   read it: label `+1` (grasp succeeds) or `-1` (fails), 1-based increasing indices, zeros
@@ -89,6 +94,8 @@ pub struct FeatureRows {
     pub feature_names: Vec<String>,
     /// Group id of each row (the row number when there is no sidecar).
     pub groups: Vec<u64>,
+    /// Chunk id of each row, when the sidecar records chunks.
+    pub chunks: Option<Vec<u8>>,
     /// Where each row came from (empty strings when unknown).
     pub sources: Vec<String>,
     /// The 1-based line of each row in a text file; empty for `.npy`.
@@ -151,6 +158,7 @@ impl FeatureRows {
         }
         let ds = Dataset::new(self.x, self.n_features, self.labels)?
             .with_groups(self.groups)?
+            .with_chunks(self.chunks)?
             .with_feature_names(self.feature_names)?;
         Ok(FeatureFile {
             dataset: ds,
@@ -164,7 +172,7 @@ impl FeatureRows {
 pub struct Meta {
     /// Always `"topograsp-feature-meta"`.
     pub format: String,
-    /// Sidecar version (1).
+    /// Sidecar version ([`META_VERSION`]; version 1 still reads, without chunks).
     pub version: u32,
     /// Number of rows of the feature file.
     pub n_rows: usize,
@@ -174,11 +182,17 @@ pub struct Meta {
     pub labels: Vec<i8>,
     /// Group id of each row.
     pub groups: Vec<u64>,
+    /// Chunk id of each row, or `None` when the rows have none (and in version 1).
+    #[serde(default)]
+    pub chunks: Option<Vec<u8>>,
     /// Source of each row.
     pub sources: Vec<String>,
 }
 
 const META_FORMAT: &str = "topograsp-feature-meta";
+
+/// The sidecar version written (2: `chunks`); version 1 reads as rows without chunks.
+pub const META_VERSION: u32 = 2;
 
 /// The sidecar path of a feature file: `<file>.meta.json`.
 pub fn meta_path(path: &Path) -> PathBuf {
@@ -220,6 +234,7 @@ pub fn write_features(path: &Path, ds: &Dataset, sources: &[String], format: For
         &ds.feature_names,
         ds.labels().to_vec(),
         ds.groups.clone(),
+        ds.chunks.clone(),
         sources,
     )
 }
@@ -230,16 +245,18 @@ fn write_meta(
     names: &[String],
     labels: Vec<i8>,
     groups: Vec<u64>,
+    chunks: Option<Vec<u8>>,
     sources: &[String],
 ) -> Result<()> {
     let n = labels.len();
     let meta = Meta {
         format: META_FORMAT.into(),
-        version: 1,
+        version: META_VERSION,
         n_rows: n,
         feature_names: names.to_vec(),
         labels,
         groups,
+        chunks,
         sources: if sources.is_empty() {
             vec![String::new(); n]
         } else {
@@ -335,7 +352,14 @@ pub fn write_unlabelled_features(
             sources.len()
         )));
     }
-    write_meta(path, names, vec![0; n], (0..n as u64).collect(), sources)
+    write_meta(
+        path,
+        names,
+        vec![0; n],
+        (0..n as u64).collect(),
+        None,
+        sources,
+    )
 }
 
 /// Writes unlabelled rows as text (svmlight with label `0`, or CSV with a header of names) to `w`.
@@ -407,11 +431,11 @@ fn read_meta(path: &Path) -> Result<Option<Meta>> {
         )
     })?;
     let place = mp.display().to_string();
-    if meta.format != META_FORMAT || meta.version != 1 {
+    if meta.format != META_FORMAT || !(1..=META_VERSION).contains(&meta.version) {
         return Err(FeatureError::file(
             place,
             format!(
-                "format {:?} version {} (expected {META_FORMAT:?} version 1)",
+                "format {:?} version {} (expected {META_FORMAT:?} version 1 to {META_VERSION})",
                 meta.format, meta.version
             ),
         ));
@@ -428,13 +452,18 @@ fn read_meta(path: &Path) -> Result<Option<Meta>> {
     if meta.labels.len() != meta.n_rows
         || meta.groups.len() != meta.n_rows
         || meta.sources.len() != meta.n_rows
+        || meta.chunks.as_ref().is_some_and(|c| c.len() != meta.n_rows)
     {
         return Err(FeatureError::file(
             place,
             format!(
-                "{} labels, {} groups and {} sources for n_rows = {} (expected one of each per row)",
+                "{} labels, {} groups, {} chunks and {} sources for n_rows = {} (expected one of \
+                 each per row; chunks may be null)",
                 meta.labels.len(),
                 meta.groups.len(),
+                meta.chunks
+                    .as_ref()
+                    .map_or("no".to_string(), |c| c.len().to_string()),
                 meta.sources.len(),
                 meta.n_rows
             ),
@@ -549,6 +578,7 @@ fn read_rows(path: &Path) -> Result<(FeatureRows, bool)> {
         ));
     }
     let mut groups: Vec<u64> = (0..n as u64).collect();
+    let mut chunks = None;
     let mut sources = vec![String::new(); n];
     if let Some(m) = meta {
         let mp = meta_path(path).display().to_string();
@@ -581,6 +611,7 @@ fn read_rows(path: &Path) -> Result<(FeatureRows, bool)> {
         }
         names = Some(m.feature_names);
         groups = m.groups;
+        chunks = m.chunks;
         sources = m.sources;
     }
     let feature_names =
@@ -593,6 +624,7 @@ fn read_rows(path: &Path) -> Result<(FeatureRows, bool)> {
             labels,
             feature_names,
             groups,
+            chunks,
             sources,
             lines,
             no_labels,

@@ -333,12 +333,13 @@ impl FeatureSet {
     }
 
     /// Features of the centred window of every grid of a labelled grid dataset, with its labels,
-    /// groups and these attribute names (parallel over grids). Pair it with `ds.sources` when
+    /// groups, chunks and these attribute names (parallel over grids). Pair it with `ds.sources` when
     /// writing a feature file.
     pub fn extract_dataset(&self, ds: &GridDataset) -> Result<Dataset> {
         let x = self.extract_grids(ds.rows, ds.cols, &ds.grids)?;
         let d = Dataset::new(x, self.len(), ds.labels.clone())?
             .with_groups(ds.groups.clone())?
+            .with_chunks(ds.chunks.clone())?
             .with_feature_names(self.names.clone())?;
         Ok(d)
     }

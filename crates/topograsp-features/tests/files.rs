@@ -332,3 +332,54 @@ fn a_sidecar_label_other_than_plus_minus_one_or_zero_is_refused() {
         )
     );
 }
+
+#[test]
+fn chunks_round_trip_in_the_sidecar_beside_groups() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ds, sources) = sample();
+    let ds = ds.with_chunks(Some(vec![1, 1, 2, 5])).unwrap();
+    for ext in ["svm", "csv", "npy"] {
+        let p = dir.path().join(format!("f.{ext}"));
+        write_features(&p, &ds, &sources, Format::from_path(&p)).unwrap();
+        let back = read_features(&p).unwrap();
+        assert_eq!(back.dataset.chunks, Some(vec![1, 1, 2, 5]), "{ext}");
+        assert_eq!(back.dataset.groups, ds.groups, "{ext}");
+        let side = std::fs::read_to_string(meta_path(&p)).unwrap();
+        assert!(side.contains("\"version\":2"), "{side}");
+        assert!(side.contains("\"chunks\":[1,1,2,5]"), "{side}");
+    }
+    // rows without chunks write `null`
+    let (plain, _) = sample();
+    let p = dir.path().join("plain.svm");
+    write_features(&p, &plain, &[], Format::Svmlight).unwrap();
+    assert!(std::fs::read_to_string(meta_path(&p))
+        .unwrap()
+        .contains("\"chunks\":null"));
+    assert_eq!(read_features(&p).unwrap().dataset.chunks, None);
+    // a chunk list of the wrong length names the sidecar
+    let text = std::fs::read_to_string(meta_path(&dir.path().join("f.svm")))
+        .unwrap()
+        .replace("\"chunks\":[1,1,2,5]", "\"chunks\":[1]");
+    std::fs::write(meta_path(&dir.path().join("f.svm")), text).unwrap();
+    let e = read_features(&dir.path().join("f.svm"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("4 labels, 4 groups, 1 chunks and 4 sources for n_rows = 4"),
+        "{e}"
+    );
+}
+
+/// A feature file and sidecar as version 1 wrote them (`features extract --grids` of a grid
+/// dataset made by `grids --dataset`, committed as the old code wrote it): it still reads,
+/// with the stored ids as groups and no chunks.
+#[test]
+fn a_version_1_sidecar_still_reads_without_chunks() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/f-v1.svm");
+    let f = read_features(&p).unwrap();
+    assert_eq!(f.dataset.n_rows(), 48);
+    assert_eq!(f.dataset.n_features(), 7);
+    assert_eq!(f.dataset.chunks, None);
+    assert_eq!(&f.dataset.groups[..5], &[1, 1, 1, 1, 2]);
+    assert_eq!(f.dataset.feature_names[0], "cf_r0");
+}

@@ -52,6 +52,7 @@ fn main() {
             path,
             label: if k % 3 == 0 { 1 } else { -1 },
             group: k as u64,
+            chunk: None,
             table_from_camera: camera,
         });
     }

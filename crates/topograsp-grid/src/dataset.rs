@@ -1,13 +1,22 @@
-//! Many labelled height grids on disk, and the parallel batch that builds them from clouds.
+//! Many labelled height grids on disk ([`GridDataset`]); the batch that builds them from clouds
+//! is [`crate::batch`] (re-exported here).
 //!
-//! # On disk (format version 1), a folder with
+//! # On disk (format version 2), a folder with
 //! * `grids.npy`: `float32`, shape `(n, rows, cols)`, C order (`numpy.load` reads it);
-//! * `index.csv`: header `index,label,group,flip,source`, then one line per grid in the order of
-//!   `grids.npy`: its index (0-based), label `1` or `-1`, group id (an original and its flips
-//!   share one), flip (`none`, `mirror_j`, `mirror_i`, `both`), and the source cloud's path
-//!   (RFC 4180 quoting when it holds a comma, a quote or a line break);
+//! * `index.csv`: header `index,label,group,chunk,flip,source`, then one line per grid in the
+//!   order of `grids.npy`: its index (0-based), label `1` or `-1`, group id (always the scene:
+//!   an original and its flips share one), chunk id (the synth scene's chunk 1-5, for
+//!   leave-one-chunk-out; empty when the source has none), flip (`none`, `mirror_j`,
+//!   `mirror_i`, `both`), and the source cloud's path (RFC 4180 quoting when it holds a comma,
+//!   a quote or a line break);
 //! * `meta.json`: `format_version`, `rows`, `cols`, `resolution_m`, `fill`, `count`,
-//!   `positives`, `negatives`, `groups`, `flips` (count per flip), `tool`.
+//!   `positives`, `negatives`, `groups`, `chunks` (distinct ids, `null` when none), `flips`
+//!   (count per flip), `tool`.
+//!
+//! **Version 1** (before chunks had a column) still reads: header `index,label,group,flip,source`,
+//! no chunks. Its `group` is read as the group, but `topograsp grids --dataset` then stored the
+//! synth *chunk* there, so such a dataset has no scene groups and no chunks: rebuild it to get
+//! both (the pipeline's leave-one-chunk-out says so).
 //!
 //! Each file is written atomically (temp file + rename), `meta.json` last; reading checks that
 //! the three agree and names the file and line of any disagreement.
@@ -16,24 +25,23 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use topograsp_cloud::{Cloud, RigidTransform};
 
-use crate::{
-    build_grid_transformed, flip::flip_cells, Fill, Flip, GridConfig, GridError, HeightGrid, Result,
-};
+pub use crate::batch::{build_dataset, build_dataset_with, SceneItem, Skipped};
+use crate::{Fill, Flip, GridError, HeightGrid, Result};
 
-/// The on-disk format version this crate writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The on-disk format version this crate writes (it reads this one and version 1).
+pub const FORMAT_VERSION: u32 = 2;
 
-const INDEX_HEADER: &str = "index,label,group,flip,source";
+const INDEX_HEADER: &str = "index,label,group,chunk,flip,source";
+/// The header of format version 1, without chunks.
+const INDEX_HEADER_V1: &str = "index,label,group,flip,source";
 
 /// Labelled grids, all of one size: grid `k` is `grids[k*rows*cols..(k+1)*rows*cols]`
-/// (row-major), with `labels[k]` (+1 grasp succeeds / -1 fails), `groups[k]`, `sources[k]` and
-/// `flips[k]`.
+/// (row-major), with `labels[k]` (+1 grasp succeeds / -1 fails), `groups[k]` (the scene),
+/// `chunks[k]` (when the source has chunks), `sources[k]` and `flips[k]`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct GridDataset {
     /// Rows of every grid.
@@ -46,8 +54,12 @@ pub struct GridDataset {
     pub grids: Vec<f32>,
     /// +1 or -1 per grid.
     pub labels: Vec<i8>,
-    /// Group id per grid (an original and its flips share one; splits keep groups together).
+    /// Group id per grid: the scene (an original and its flips share one; splits keep groups
+    /// together).
     pub groups: Vec<u64>,
+    /// Chunk id per grid (a synth scene's chunk 1-5: many scenes share one), when the source
+    /// has chunks; `None` otherwise.
+    pub chunks: Option<Vec<u8>>,
     /// The cloud each grid came from.
     pub sources: Vec<String>,
     /// The mirror applied to each grid.
@@ -75,6 +87,9 @@ pub struct DatasetMeta {
     pub negatives: usize,
     /// Distinct group ids.
     pub groups: usize,
+    /// Distinct chunk ids, `None` when the grids have no chunks (and in version 1).
+    #[serde(default)]
+    pub chunks: Option<usize>,
     /// Grids per flip name.
     pub flips: BTreeMap<String, usize>,
     /// The program that wrote it.
@@ -118,7 +133,8 @@ impl GridDataset {
         }
     }
 
-    /// Appends one grid; it must have this dataset's size and the label must be +1 or -1.
+    /// Appends one grid without a chunk; it must have this dataset's size and the label must be
+    /// +1 or -1.
     pub fn push(
         &mut self,
         grid: &HeightGrid,
@@ -127,6 +143,31 @@ impl GridDataset {
         source: &str,
         flip: Flip,
     ) -> Result<()> {
+        self.push_in_chunk(grid, label, group, None, source, flip)
+    }
+
+    /// Appends one grid of `chunk` (every grid of a dataset has a chunk, or none has).
+    pub fn push_in_chunk(
+        &mut self,
+        grid: &HeightGrid,
+        label: i8,
+        group: u64,
+        chunk: Option<u8>,
+        source: &str,
+        flip: Flip,
+    ) -> Result<()> {
+        if self.is_empty() && chunk.is_some() && self.chunks.is_none() {
+            self.chunks = Some(Vec::new());
+        }
+        match (&mut self.chunks, chunk) {
+            (Some(c), Some(id)) => c.push(id),
+            (None, None) => {}
+            _ => {
+                return Err(GridError::Config(
+                    "every grid of a dataset has a chunk, or none has".into(),
+                ))
+            }
+        }
         if grid.rows != self.rows || grid.cols != self.cols {
             return Err(GridError::Config(format!(
                 "grid of {}x{} cells pushed into a dataset of {}x{} grids",
@@ -154,6 +195,7 @@ impl GridDataset {
         }
         for (what, len) in [
             ("groups", self.groups.len()),
+            ("chunks", self.chunks.as_ref().map_or(n, Vec::len)),
             ("sources", self.sources.len()),
             ("flips", self.flips.len()),
         ] {
@@ -173,6 +215,12 @@ impl GridDataset {
         let mut groups = self.groups.clone();
         groups.sort_unstable();
         groups.dedup();
+        let chunks = self.chunks.as_ref().map(|c| {
+            let mut c = c.clone();
+            c.sort_unstable();
+            c.dedup();
+            c.len()
+        });
         DatasetMeta {
             format_version: FORMAT_VERSION,
             rows: self.rows,
@@ -183,6 +231,7 @@ impl GridDataset {
             positives: self.labels.iter().filter(|l| **l > 0).count(),
             negatives: self.labels.iter().filter(|l| **l < 0).count(),
             groups: groups.len(),
+            chunks,
             flips,
             tool: format!("topograsp-grid {}", env!("CARGO_PKG_VERSION")),
         }
@@ -209,9 +258,13 @@ impl GridDataset {
         topograsp_io::write_atomic(&index, |w| {
             writeln!(w, "{INDEX_HEADER}")?;
             for k in 0..self.len() {
+                let chunk = self
+                    .chunks
+                    .as_ref()
+                    .map_or(String::new(), |c| c[k].to_string());
                 writeln!(
                     w,
-                    "{k},{},{},{},{}",
+                    "{k},{},{},{chunk},{},{}",
                     self.labels[k],
                     self.groups[k],
                     self.flips[k].name(),
@@ -246,12 +299,13 @@ impl GridDataset {
             line: Some(e.line()),
             reason: format!("not a grid dataset's meta.json: {e}"),
         })?;
-        if meta.format_version != FORMAT_VERSION {
+        if !(1..=FORMAT_VERSION).contains(&meta.format_version) {
             return Err(GridError::Format {
                 path,
                 line: None,
                 reason: format!(
-                    "format_version {} (this program reads version {FORMAT_VERSION})",
+                    "format_version {} (this program reads versions 1 to {FORMAT_VERSION}; a \
+                     newer topograsp wrote it)",
                     meta.format_version
                 ),
             });
@@ -277,13 +331,18 @@ impl GridDataset {
         }
         let mut ds = GridDataset::new(meta.rows, meta.cols, meta.resolution_m);
         ds.grids = arr.data;
-        read_index(&dir.join("index.csv"), meta.count, &mut ds)?;
+        read_index(
+            &dir.join("index.csv"),
+            meta.count,
+            meta.format_version,
+            &mut ds,
+        )?;
         Ok(ds)
     }
 
     /// Fischinger's reproduction over a whole dataset: each grid is followed by one copy per
     /// factor with its heights above `table_m` scaled (see [`HeightGrid::heights_scaled`]); the
-    /// copies keep the label, group, flip and source (suffixed `#height*FACTOR`).
+    /// copies keep the label, group, chunk, flip and source (suffixed `#height*FACTOR`).
     pub fn with_reproductions(&self, table_m: f32, factors: &[f32]) -> GridDataset {
         let mut out = GridDataset::new(self.rows, self.cols, self.resolution_m);
         for k in 0..self.len() {
@@ -293,6 +352,12 @@ impl GridDataset {
             out.groups.push(self.groups[k]);
             out.sources.push(self.sources[k].clone());
             out.flips.push(self.flips[k]);
+            let chunk = self.chunks.as_ref().map(|c| c[k]);
+            if let (Some(c), Some(id)) = (&mut out.chunks, chunk) {
+                c.extend(std::iter::repeat_n(id, 1 + factors.len()));
+            } else if let Some(id) = chunk {
+                out.chunks = Some(vec![id; 1 + factors.len()]);
+            }
             for &f in factors {
                 out.grids
                     .extend_from_slice(&g.heights_scaled(table_m, f).cells);
@@ -306,7 +371,7 @@ impl GridDataset {
     }
 }
 
-fn check_label(label: i8) -> Result<()> {
+pub(crate) fn check_label(label: i8) -> Result<()> {
     if label == 1 || label == -1 {
         Ok(())
     } else {
@@ -376,7 +441,7 @@ fn csv_records(text: &str) -> std::result::Result<Vec<(usize, Vec<String>)>, (us
     Ok(out)
 }
 
-fn read_index(path: &Path, count: usize, ds: &mut GridDataset) -> Result<()> {
+fn read_index(path: &Path, count: usize, version: u32, ds: &mut GridDataset) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
         path: path.to_path_buf(),
         source,
@@ -388,18 +453,27 @@ fn read_index(path: &Path, count: usize, ds: &mut GridDataset) -> Result<()> {
     };
     let records = csv_records(&text).map_err(|(l, r)| err(l, r))?;
     let mut it = records.into_iter();
+    let header = if version == 1 {
+        INDEX_HEADER_V1
+    } else {
+        INDEX_HEADER
+    };
+    let n_fields = header.split(',').count();
     match it.next() {
-        Some((_, h)) if h.join(",") == INDEX_HEADER => {}
+        Some((_, h)) if h.join(",") == header => {}
         Some((l, h)) => {
             return Err(err(
                 l,
-                format!("header {:?}, expected {INDEX_HEADER:?}", h.join(",")),
+                format!(
+                    "header {:?}, expected {header:?} (format version {version})",
+                    h.join(",")
+                ),
             ))
         }
         None => {
             return Err(err(
                 1,
-                format!("empty file, expected the header {INDEX_HEADER:?}"),
+                format!("empty file, expected the header {header:?}"),
             ))
         }
     }
@@ -408,10 +482,10 @@ fn read_index(path: &Path, count: usize, ds: &mut GridDataset) -> Result<()> {
             continue;
         }
         let k = ds.labels.len();
-        if rec.len() != 5 {
+        if rec.len() != n_fields {
             return Err(err(
                 line,
-                format!("{} fields, expected 5 ({INDEX_HEADER})", rec.len()),
+                format!("{} fields, expected {n_fields} ({header})", rec.len()),
             ));
         }
         if rec[0].trim().parse::<usize>().ok() != Some(k) {
@@ -428,13 +502,41 @@ fn read_index(path: &Path, count: usize, ds: &mut GridDataset) -> Result<()> {
                 format!("group {:?}, expected a whole number >= 0", rec[2]),
             )
         })?;
-        let flip = rec[3]
+        // version 2: `chunk` between group and flip (empty when the dataset has none)
+        let (chunk, rest) = if n_fields == 6 {
+            let c = rec[3].trim();
+            let chunk = match c {
+                "" => None,
+                _ => Some(c.parse::<u8>().map_err(|_| {
+                    err(
+                        line,
+                        format!("chunk {c:?}, expected a whole number 0..=255 or nothing"),
+                    )
+                })?),
+            };
+            if k > 0 && chunk.is_some() != ds.chunks.is_some() {
+                return Err(err(
+                    line,
+                    format!(
+                        "chunk {c:?}, but grid 0 has {}: every grid has a chunk, or none has",
+                        if ds.chunks.is_some() { "one" } else { "none" }
+                    ),
+                ));
+            }
+            (chunk, &rec[4..])
+        } else {
+            (None, &rec[3..])
+        };
+        let flip = rest[0]
             .parse::<Flip>()
             .map_err(|e| err(line, e.to_string()))?;
+        if let Some(c) = chunk {
+            ds.chunks.get_or_insert_with(Vec::new).push(c);
+        }
         ds.labels.push(label);
         ds.groups.push(group);
         ds.flips.push(flip);
-        ds.sources.push(rec[4].clone());
+        ds.sources.push(rest[1].clone());
     }
     if ds.labels.len() != count {
         return Err(GridError::Format {
@@ -447,122 +549,6 @@ fn read_index(path: &Path, count: usize, ds: &mut GridDataset) -> Result<()> {
         });
     }
     Ok(())
-}
-
-/// One cloud of a batch.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SceneItem {
-    /// The cloud file (PCD or PLY).
-    pub path: PathBuf,
-    /// +1 (grasp succeeds) or -1.
-    pub label: i8,
-    /// Group id, shared by the original and its flips.
-    pub group: u64,
-    /// Camera to table frame; the grid is built in the table frame, centred on its origin.
-    pub table_from_camera: RigidTransform,
-}
-
-/// A cloud the batch could not use.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Skipped {
-    /// The file.
-    pub path: PathBuf,
-    /// Why, with the place in the file when the reader knows it.
-    pub error: String,
-}
-
-/// Builds the grid dataset of `items` in parallel, reading each cloud with
-/// `topograsp_cloud::read_cloud`. See [`build_dataset_with`].
-pub fn build_dataset(
-    items: &[SceneItem],
-    cfg: &GridConfig,
-    augment_flips: bool,
-    progress: &(dyn Fn() + Sync),
-) -> (GridDataset, Vec<Skipped>) {
-    build_dataset_with(items, cfg, augment_flips, progress, |p| {
-        topograsp_cloud::read_cloud(p)
-            .map(|l| l.cloud)
-            .map_err(|e| e.to_string())
-    })
-}
-
-/// Builds the grid dataset of `items` with `read` loading each cloud.
-///
-/// Each cloud is transformed by its `table_from_camera` and binned (fused, see
-/// [`build_grid_transformed`]); with `augment_flips` each original is followed by its
-/// [`Flip::MirrorJ`], [`Flip::MirrorI`] and [`Flip::Both`] mirrors (grid flips), all with the
-/// item's group. A cloud that cannot be read (or an item whose label is not +1/-1) is listed in
-/// the returned [`Skipped`] and left out. Runs on rayon's pool; the output is in input order
-/// whatever the thread count. Only one cloud per thread is in memory at a time. `progress` is
-/// called once per item.
-pub fn build_dataset_with<R>(
-    items: &[SceneItem],
-    cfg: &GridConfig,
-    augment_flips: bool,
-    progress: &(dyn Fn() + Sync),
-    read: R,
-) -> (GridDataset, Vec<Skipped>)
-where
-    R: Fn(&Path) -> std::result::Result<Cloud, String> + Sync,
-{
-    let results: Vec<std::result::Result<Vec<f32>, Skipped>> = items
-        .par_iter()
-        .map(|item| {
-            let r = grids_of(item, cfg, augment_flips, &read);
-            progress();
-            r
-        })
-        .collect();
-    let mut ds = GridDataset::new(cfg.rows, cfg.cols, cfg.resolution_m);
-    let mut skipped = Vec::new();
-    let flips: &[Flip] = if augment_flips {
-        &Flip::ALL
-    } else {
-        &Flip::ALL[..1]
-    };
-    for (item, r) in items.iter().zip(results) {
-        match r {
-            Ok(cells) => {
-                ds.grids.extend_from_slice(&cells);
-                for &f in flips {
-                    ds.labels.push(item.label);
-                    ds.groups.push(item.group);
-                    ds.sources.push(item.path.display().to_string());
-                    ds.flips.push(f);
-                }
-            }
-            Err(s) => skipped.push(s),
-        }
-    }
-    (ds, skipped)
-}
-
-fn grids_of<R>(
-    item: &SceneItem,
-    cfg: &GridConfig,
-    augment_flips: bool,
-    read: &R,
-) -> std::result::Result<Vec<f32>, Skipped>
-where
-    R: Fn(&Path) -> std::result::Result<Cloud, String>,
-{
-    let skip = |error: String| Skipped {
-        path: item.path.clone(),
-        error,
-    };
-    check_label(item.label).map_err(|e| skip(e.to_string()))?;
-    let cloud = read(&item.path).map_err(skip)?;
-    let g = build_grid_transformed(&cloud.points, &item.table_from_camera, cfg);
-    drop(cloud);
-    if !augment_flips {
-        return Ok(g.cells);
-    }
-    let n = g.cells.len();
-    let mut out = vec![0.0f32; 4 * n];
-    for (k, f) in Flip::ALL.into_iter().enumerate() {
-        flip_cells(&g.cells, g.rows, g.cols, f, &mut out[k * n..(k + 1) * n]);
-    }
-    Ok(out)
 }
 
 #[cfg(test)]
@@ -587,6 +573,7 @@ mod tests {
         );
         assert_eq!(a.labels, b.labels);
         assert_eq!(a.groups, b.groups);
+        assert_eq!(a.chunks, b.chunks);
         assert_eq!(a.sources, b.sources);
         assert_eq!(a.flips, b.flips);
         let bits = |d: &GridDataset| d.grids.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
@@ -612,8 +599,8 @@ mod tests {
         let index = std::fs::read_to_string(dir.path().join("index.csv")).unwrap();
         assert_eq!(
             index,
-            "index,label,group,flip,source\n0,1,7,none,a/b c.pcd\n1,1,7,mirror_j,a/b c.pcd\n\
-             2,-1,8,both,\"odd, \"\"name\"\".pcd\"\n"
+            "index,label,group,chunk,flip,source\n0,1,7,,none,a/b c.pcd\n1,1,7,,mirror_j,a/b c.pcd\n\
+             2,-1,8,,both,\"odd, \"\"name\"\".pcd\"\n"
         );
         let meta = GridDataset::read_meta(dir.path()).unwrap();
         assert_eq!(meta.fill, Some(Fill::Nan));
@@ -634,29 +621,37 @@ mod tests {
         let good = std::fs::read_to_string(&index).unwrap();
         let cases = [
             (
-                good.replace("0,1,7,none", "0,2,7,none"),
+                good.replace("0,1,7,,none", "0,2,7,,none"),
                 "line 2: label \"2\", expected 1 or -1",
             ),
             (
-                good.replace("1,1,7,mirror_j", "1,1,x,mirror_j"),
+                good.replace("1,1,7,,mirror_j", "1,1,x,,mirror_j"),
                 "line 3: group \"x\"",
+            ),
+            (
+                good.replace("1,1,7,,mirror_j", "1,1,7,300,mirror_j"),
+                "line 3: chunk \"300\", expected a whole number 0..=255 or nothing",
+            ),
+            (
+                good.replace("1,1,7,,mirror_j", "1,1,7,2,mirror_j"),
+                "line 3: chunk \"2\", but grid 0 has none: every grid has a chunk, or none has",
             ),
             (
                 good.replace("mirror_j", "sideways"),
                 "line 3: flip \"sideways\"",
             ),
             (
-                good.replace("1,1,7,mirror_j", "5,1,7,mirror_j"),
+                good.replace("1,1,7,,mirror_j", "5,1,7,,mirror_j"),
                 "line 3: index \"5\", expected 1",
             ),
             (good.replace("index,", "idx,"), "line 1: header"),
             (
-                good.replace("2,-1,8,both,\"odd, \"\"name\"\".pcd\"\n", ""),
+                good.replace("2,-1,8,,both,\"odd, \"\"name\"\".pcd\"\n", ""),
                 "2 grids listed, but meta.json and grids.npy hold 3",
             ),
             (
-                good.replace("0,1,7,none,", "0,1,7,"),
-                "line 2: 4 fields, expected 5",
+                good.replace("0,1,7,,none,", "0,1,7,"),
+                "line 2: 4 fields, expected 6",
             ),
         ];
         for (text, want) in cases {
@@ -686,13 +681,63 @@ mod tests {
         std::fs::write(&meta, serde_json::to_string(&m).unwrap()).unwrap();
         let e = GridDataset::read(dir.path()).unwrap_err().to_string();
         assert!(
-            e.contains("format_version 9 (this program reads version 1)"),
+            e.contains(
+                "format_version 9 (this program reads versions 1 to 2; a newer topograsp wrote it)"
+            ),
             "{e}"
         );
         let e = GridDataset::read(&dir.path().join("missing"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("missing/meta.json"), "{e}");
+    }
+
+    #[test]
+    fn chunks_round_trip_beside_groups() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut ds = GridDataset::new(2, 3, 0.01);
+        let g = HeightGrid::zeros(2, 3, 0.01);
+        ds.push_in_chunk(&g, 1, 0, Some(3), "s0.pcd", Flip::None)
+            .unwrap();
+        ds.push_in_chunk(&g, -1, 1, Some(3), "s1.pcd", Flip::None)
+            .unwrap();
+        ds.push_in_chunk(&g, -1, 2, Some(1), "s2.pcd", Flip::None)
+            .unwrap();
+        assert!(ds.push(&g, 1, 3, "s3.pcd", Flip::None).is_err());
+        ds.write(dir.path()).unwrap();
+        let index = std::fs::read_to_string(dir.path().join("index.csv")).unwrap();
+        assert_eq!(
+            index,
+            "index,label,group,chunk,flip,source\n0,1,0,3,none,s0.pcd\n1,-1,1,3,none,s1.pcd\n\
+             2,-1,2,1,none,s2.pcd\n"
+        );
+        let back = GridDataset::read(dir.path()).unwrap();
+        same(&ds, &back);
+        assert_eq!(back.chunks, Some(vec![3, 3, 1]));
+        let meta = GridDataset::read_meta(dir.path()).unwrap();
+        assert_eq!(
+            (meta.format_version, meta.groups, meta.chunks),
+            (2, 3, Some(2))
+        );
+        let r = ds.with_reproductions(0.0, &[2.0]);
+        assert_eq!(r.chunks, Some(vec![3, 3, 3, 3, 1, 1]));
+    }
+
+    /// A dataset written by `topograsp grids --dataset` before chunks had a column (format 1,
+    /// committed as the old code wrote it): it reads, with its stored ids as groups and no
+    /// chunks.
+    #[test]
+    fn format_version_1_still_reads_without_chunks() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/grids-v1");
+        let ds = GridDataset::read(&dir).unwrap();
+        assert_eq!(ds.len(), 48);
+        assert_eq!(ds.chunks, None);
+        assert_eq!(&ds.groups[..8], &[1, 1, 1, 1, 2, 2, 2, 2]);
+        assert_eq!(GridDataset::read_meta(&dir).unwrap().format_version, 1);
+        // rewritten, it is a version 2 dataset with the same grids
+        let out = tempfile::tempdir().unwrap();
+        ds.write(out.path()).unwrap();
+        same(&ds, &GridDataset::read(out.path()).unwrap());
     }
 
     #[test]
@@ -726,132 +771,5 @@ mod tests {
         assert_eq!(r.sources[1], "a/b c.pcd#height*2");
         assert_eq!(r.groups, vec![7, 7, 7, 7, 8, 8]);
         assert_eq!(r.flips[5], Flip::Both);
-    }
-
-    fn items(n: usize) -> Vec<SceneItem> {
-        (0..n)
-            .map(|k| SceneItem {
-                path: PathBuf::from(format!("cloud{k}.pcd")),
-                label: if k % 2 == 0 { 1 } else { -1 },
-                group: k as u64 / 2,
-                table_from_camera: RigidTransform::translation([0.0, 0.0, -1.0]),
-            })
-            .collect()
-    }
-
-    /// A cloud whose grid holds its number in cell (k % 4, k / 4 % 4) (camera at z = 1 above).
-    fn fake_read(p: &Path) -> std::result::Result<Cloud, String> {
-        let name = p.to_str().unwrap();
-        let k: usize = name
-            .trim_start_matches("cloud")
-            .trim_end_matches(".pcd")
-            .parse()
-            .unwrap();
-        if k % 5 == 3 {
-            return Err(format!("{name}: line 4: bad token"));
-        }
-        let x = (k % 4) as f32 * 0.25 - 0.375;
-        let y = (k / 4 % 4) as f32 * 0.25 - 0.375;
-        Ok(Cloud::from_points(vec![
-            [x, y, 1.0 + k as f32 * 0.01],
-            [x, y, 1.0],
-        ]))
-    }
-
-    #[test]
-    fn batch_skips_bad_files_keeps_order_and_groups() {
-        let cfg = GridConfig::square(4, 0.25);
-        let count = std::sync::atomic::AtomicUsize::new(0);
-        let its = items(12);
-        let (ds, skipped) = build_dataset_with(
-            &its,
-            &cfg,
-            true,
-            &|| {
-                count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            },
-            fake_read,
-        );
-        assert_eq!(count.into_inner(), 12);
-        let bad: Vec<_> = skipped
-            .iter()
-            .map(|s| s.path.display().to_string())
-            .collect();
-        assert_eq!(bad, vec!["cloud3.pcd", "cloud8.pcd"]);
-        assert_eq!(skipped[0].error, "cloud3.pcd: line 4: bad token");
-        assert_eq!(ds.len(), 40);
-        let mut k = 0;
-        for (n, item) in its.iter().enumerate() {
-            if n % 5 == 3 {
-                continue;
-            }
-            let orig = ds.grid(k);
-            let h = (n as f32 * 0.01 + 1.0) - 1.0;
-            assert!((orig.get(n % 4, n / 4 % 4) - h).abs() < 1e-6);
-            assert_eq!(
-                orig.cells.iter().filter(|v| **v != 0.0).count(),
-                (n > 0) as usize
-            );
-            for (f, flip) in Flip::ALL.into_iter().enumerate() {
-                assert_eq!(ds.grid(k + f), orig.flipped(flip));
-                assert_eq!(ds.flips[k + f], flip);
-                assert_eq!(ds.groups[k + f], item.group);
-                assert_eq!(ds.labels[k + f], item.label);
-                assert_eq!(ds.sources[k + f], item.path.display().to_string());
-            }
-            k += 4;
-        }
-        // Same output on one thread; no flips gives the originals only.
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let (one, _) = pool.install(|| build_dataset_with(&its, &cfg, true, &|| {}, fake_read));
-        assert_eq!(one, ds);
-        let (plain, _) = build_dataset_with(&its, &cfg, false, &|| {}, fake_read);
-        assert_eq!(plain.len(), 10);
-        assert_eq!(plain.grid(1), ds.grid(4));
-    }
-
-    #[test]
-    fn batch_rejects_bad_labels() {
-        let mut its = items(2);
-        its[1].label = 0;
-        let (ds, skipped) =
-            build_dataset_with(&its, &GridConfig::square(4, 0.25), false, &|| {}, fake_read);
-        assert_eq!(ds.len(), 1);
-        assert!(
-            skipped[0].error.contains("label 0: expected +1"),
-            "{}",
-            skipped[0].error
-        );
-    }
-
-    #[test]
-    fn batch_reads_pcd_files_and_reports_a_bad_one() {
-        use topograsp_cloud::pcd::{write_pcd, PcdEncoding};
-        let dir = tempfile::tempdir().unwrap();
-        let good = dir.path().join("good.pcd");
-        // Camera 1 m above the table looking down: table z = camera z - 1 (identity rotation).
-        let cloud = Cloud::from_points(vec![[0.1, -0.2, 1.3], [0.1, -0.2, 1.1]]);
-        write_pcd(&good, &cloud, PcdEncoding::Binary).unwrap();
-        let bad = dir.path().join("bad.pcd");
-        std::fs::write(&bad, "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0.1 zz 1\n").unwrap();
-        let item = |path: &Path, group| SceneItem {
-            path: path.to_path_buf(),
-            label: 1,
-            group,
-            table_from_camera: RigidTransform::translation([0.0, 0.0, -1.0]),
-        };
-        let cfg = GridConfig::square(4, 0.25);
-        let (ds, skipped) = build_dataset(&[item(&bad, 0), item(&good, 1)], &cfg, false, &|| {});
-        assert_eq!(skipped.len(), 1);
-        assert_eq!(skipped[0].path, bad);
-        assert!(skipped[0].error.contains("bad.pcd"), "{}", skipped[0].error);
-        assert_eq!(ds.len(), 1);
-        assert_eq!(ds.groups, vec![1]);
-        // x = 0.1 -> row 2, y = -0.2 -> column 1, highest z = 0.3 m.
-        assert!((ds.grid(0).get(2, 1) - 0.3).abs() < 1e-6);
-        assert_eq!(ds.grid(0).cells.iter().filter(|v| **v != 0.0).count(), 1);
     }
 }

@@ -29,6 +29,7 @@
 //! assert_eq!(g, h);
 //! ```
 
+pub mod batch;
 pub mod build;
 pub mod config;
 pub mod dataset;

@@ -1,7 +1,6 @@
 //! The one place where the pipeline calls the lower layers (synth, cloud, grid, features,
 //! learn), each call turned into `Result<_, String>` for the stage error that wraps it.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use topograsp_cloud::frames::CameraPose;
@@ -53,24 +52,11 @@ pub fn synth_generate(
     Ok(())
 }
 
-/// The clouds of a source with labels, groups and poses.
+/// The clouds of a source with labels, groups, chunks and poses ([`crate::scenes`]).
 pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, String> {
     match src {
         Source::Synth { .. } | Source::Manifest { .. } => {
-            let dir = dir.ok_or("no folder")?;
-            let m = topograsp_synth::Manifest::read(dir).map_err(|e| e.to_string())?;
-            let folder = topograsp_synth::Manifest::folder_of(dir);
-            Ok(m.scenes
-                .iter()
-                .map(|s| SceneItem {
-                    path: topograsp_synth::Manifest::scene_path(&folder, s),
-                    label: s.label,
-                    // one group per scene: a scene and its flipped copies stay on one side
-                    // of a grouped split (chunks are recorded by the grids stage)
-                    group: s.index,
-                    table_from_camera: s.camera.table_from_camera(),
-                })
-                .collect())
+            crate::scenes::synth_items(dir.ok_or("no folder")?)
         }
         Source::Folders {
             positive,
@@ -83,30 +69,10 @@ pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, S
                 pitch_rad: camera.pitch_rad,
                 yaw_rad: camera.yaw_rad,
             };
-            let t = pose.table_from_camera();
-            let mut items = Vec::new();
-            for (dir, label) in [(positive, 1i8), (negative, -1i8)] {
-                let mut files: Vec<_> = std::fs::read_dir(dir)
-                    .map_err(|e| format!("{}: {e}", dir.display()))?
-                    .filter_map(|e| e.ok().map(|e| e.path()))
-                    .filter(|p| {
-                        p.extension().is_some_and(|x| {
-                            let x = x.to_string_lossy().to_ascii_lowercase();
-                            x == "pcd" || x == "ply"
-                        })
-                    })
-                    .collect();
-                files.sort();
-                for p in files {
-                    items.push(SceneItem {
-                        path: p,
-                        label,
-                        group: items.len() as u64,
-                        table_from_camera: t,
-                    });
-                }
-            }
-            Ok(items)
+            crate::scenes::folder_items(
+                [(positive, "data.positive"), (negative, "data.negative")],
+                pose.table_from_camera(),
+            )
         }
         Source::Grids { .. } => Err("a saved grid dataset has no clouds".into()),
     }
@@ -174,7 +140,8 @@ fn spec_options(haf_count: Option<usize>, compat: bool) -> topograsp_features::s
     o
 }
 
-/// Extracts a feature matrix (groups kept) from the centred window of every grid.
+/// Extracts a feature matrix (groups and chunks kept) from the centred window of every grid
+/// ([`topograsp_features::FeatureSet::extract_dataset`], as `features extract --grids`).
 pub fn extract(
     spec: &str,
     haf_count: Option<usize>,
@@ -183,13 +150,7 @@ pub fn extract(
 ) -> Result<Dataset, String> {
     let set = topograsp_features::set::parse_spec(spec, &spec_options(haf_count, compat))
         .map_err(|e| e.to_string())?;
-    let x = set
-        .extract_grids(g.rows, g.cols, &g.grids)
-        .map_err(|e| e.to_string())?;
-    Dataset::new(x, set.len(), g.labels.clone())
-        .and_then(|d| d.with_groups(g.groups.clone()))
-        .and_then(|d| d.with_feature_names(set.names().to_vec()))
-        .map_err(|e| e.to_string())
+    set.extract_dataset(g).map_err(|e| e.to_string())
 }
 
 /// The effective parameter values of a learner (validated), the experiment's seed included
@@ -257,37 +218,4 @@ pub fn metrics(
 /// McNemar's exact two-sided p-value from the discordant counts.
 pub fn mcnemar(b: u64, c: u64) -> f64 {
     topograsp_learn::stats::mcnemar_from_counts(b, c).p_value
-}
-
-/// Each grid's chunk, from the manifest of the synth folder `dir` the grids' `sources` (one
-/// scene file per grid) come from.
-pub fn manifest_chunks(
-    dir: Option<&Path>,
-    sources: &[String],
-) -> std::result::Result<Vec<u8>, String> {
-    use topograsp_synth::Manifest;
-    let dir = dir.ok_or("no synth folder")?;
-    let manifest = Manifest::read(dir).map_err(|e| e.to_string())?;
-    let folder = Manifest::folder_of(dir);
-    let by_path: BTreeMap<String, u8> = manifest
-        .scenes
-        .iter()
-        .map(|s| {
-            (
-                Manifest::scene_path(&folder, s).display().to_string(),
-                s.chunk,
-            )
-        })
-        .collect();
-    sources
-        .iter()
-        .map(|src| {
-            by_path.get(src).copied().ok_or_else(|| {
-                format!(
-                    "grid source {src} names no scene of {}",
-                    Manifest::file_in(dir).display()
-                )
-            })
-        })
-        .collect()
 }

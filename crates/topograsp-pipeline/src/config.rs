@@ -713,7 +713,7 @@ pub(crate) const NO_CHUNKS_IN_FOLDERS: &str =
      each scene's chunk, and folders of clouds (`data.positive` + `data.negative`) have none; \
      use `data.synth`, `data.dataset` (a `topograsp synth` folder: its manifest.json gives each \
      scene's chunk 1-5) or `data.grids` (a grid dataset made by `topograsp grids --dataset`, \
-     whose group ids are the chunks), or protocol \"grouped-kfold\"";
+     whose index.csv holds each grid's chunk), or protocol \"grouped-kfold\"";
 
 fn source(ck: &Checker<'_>, base: &Path, d: &RawData, table: &str, part: &str) -> Result<Source> {
     let mut kinds = Vec::new();
@@ -1002,7 +1002,7 @@ params = { k = 3 }
              each scene's chunk, and folders of clouds (`data.positive` + `data.negative`) have \
              none; use `data.synth`, `data.dataset` (a `topograsp synth` folder: its \
              manifest.json gives each scene's chunk 1-5) or `data.grids` (a grid dataset made by \
-             `topograsp grids --dataset`, whose group ids are the chunks), or protocol \
+             `topograsp grids --dataset`, whose index.csv holds each grid's chunk), or protocol \
              \"grouped-kfold\""
         );
         // one fold per chunk: no test portion

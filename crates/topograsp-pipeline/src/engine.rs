@@ -27,9 +27,11 @@ use topograsp_learn::split::Split;
 /// Format versions of each stage's artifacts: bump one to invalidate that stage's cache.
 const CLOUDS_FORMAT: u32 = 1;
 // 2: `info.json` records each grid's chunk (synth sources).
-const GRIDS_FORMAT: u32 = 2;
+// 3: the grid dataset (format 2) holds each grid's chunk itself; `info.json` only the skipped.
+const GRIDS_FORMAT: u32 = 3;
 // 2: `meta.json` records the extraction time.
-const FEATURES_FORMAT: u32 = 2;
+// 3: `chunks` come from the grid dataset, for every source that has them.
+const FEATURES_FORMAT: u32 = 3;
 const MODELS_FORMAT: u32 = 1;
 const RESULTS_FORMAT: u32 = 2;
 const STATE_FORMAT: u32 = 1;
@@ -136,8 +138,8 @@ struct FeatureMeta {
     labels: Vec<i8>,
     groups: Vec<u64>,
     sources: Vec<String>,
-    /// Each row's chunk (1-5), for sources that record one (synth scenes); `None` in others
-    /// and in artifacts from before it was recorded.
+    /// Each row's chunk (1-5), for sources that record one (synth scenes, grid datasets made
+    /// from them); `None` in others.
     #[serde(default)]
     chunks: Option<Vec<u8>>,
     skipped: usize,
@@ -159,9 +161,6 @@ impl FeatureMeta {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct GridInfo {
     skipped: Vec<(String, String)>,
-    /// Each grid's chunk, from the synth manifest (`None` for other sources).
-    #[serde(default)]
-    chunks: Option<Vec<u8>>,
 }
 
 /// Metadata of a model artifact (`info.json` beside `model.bin`).
@@ -663,13 +662,7 @@ fn grids_stage(
                     ctx.cache.store("grids", &key, |tmp| {
                         adapters::grids_write(&data, tmp)
                             .map_err(|e| PipelineError::stage("grids", role.to_string(), e))?;
-                        write_json(
-                            &tmp.join("info.json"),
-                            &GridInfo {
-                                skipped: vec![],
-                                chunks: None,
-                            },
-                        )
+                        write_json(&tmp.join("info.json"), &GridInfo { skipped: vec![] })
                     })?;
                     ctx.event("grids", role, &key, status);
                     return Ok(key);
@@ -699,17 +692,10 @@ fn grids_stage(
                     format!("no readable point clouds ({} skipped)", skipped.len()),
                 ));
             }
-            let chunks = match src {
-                Source::Synth { .. } | Source::Manifest { .. } => Some(
-                    adapters::manifest_chunks(dir, &adapters::grids_sources(&data))
-                        .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?,
-                ),
-                _ => None,
-            };
             ctx.cache.store("grids", &key, |tmp| {
                 adapters::grids_write(&data, tmp)
                     .map_err(|e| PipelineError::stage("grids", role.to_string(), e))?;
-                write_json(&tmp.join("info.json"), &GridInfo { skipped, chunks })
+                write_json(&tmp.join("info.json"), &GridInfo { skipped })
             })?;
             ctx.event("grids", role, &key, status);
             None
@@ -816,7 +802,7 @@ fn features_stage(
                         labels: ds.labels().to_vec(),
                         groups: ds.groups.clone(),
                         sources: adapters::grids_sources(g),
-                        chunks: info.chunks.clone(),
+                        chunks: ds.chunks.clone(),
                         skipped: info.skipped.len(),
                         extract_seconds: Some(extract_seconds),
                     };
@@ -852,6 +838,7 @@ fn read_features(cache: &Cache, key: &Key, item: &str) -> Result<Dataset> {
     let d = meta.names.len();
     Dataset::new(arr.data, d, meta.labels)
         .and_then(|ds| ds.with_groups(meta.groups))
+        .and_then(|ds| ds.with_chunks(meta.chunks))
         .and_then(|ds| ds.with_feature_names(meta.names))
         .map_err(|e| PipelineError::stage("features", item.to_string(), e))
 }
@@ -889,62 +876,30 @@ fn folds_of(
 }
 
 /// The chunk of every row of the data's feature matrix `meta`, for leave-one-chunk-out: the
-/// synth manifest's chunk of the row's scene (recorded by the grids stage), or for a saved
-/// grid dataset its group ids when they are chunks ([`chunks_from_groups`]).
+/// chunks its grid dataset holds (a synth source's scenes, or a saved grid dataset made from
+/// a synth split). Without them the error names the key and what to do.
 fn chunks_of(exp: &Experiment, meta: &FeatureMeta) -> Result<Vec<u8>> {
-    let config_err = |message: String| PipelineError::Config {
+    if let Some(c) = &meta.chunks {
+        return Ok(c.clone());
+    }
+    let message = match &exp.data {
+        Source::Grids { dir } => format!(
+            "protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's chunk, but \
+             the grid dataset {} in `data.grids` has none (its index.csv has no chunk ids: it \
+             was made from folders of clouds, or by a topograsp before grid dataset format 2); \
+             make it with `topograsp grids --dataset SYNTH_DIR`, use `data.synth` or \
+             `data.dataset`, or protocol \"grouped-kfold\"",
+            dir.display()
+        ),
+        Source::Folders { .. } => crate::config::NO_CHUNKS_IN_FOLDERS.into(),
+        _ => "protocol \"leave-one-chunk-out\" in `test.protocol`: the saved feature matrix of \
+              [data] records no chunks; run with --from pcd to rebuild it"
+            .into(),
+    };
+    Err(PipelineError::Config {
         path: exp.file.clone(),
         message,
-    };
-    match &exp.data {
-        Source::Synth { .. } | Source::Manifest { .. } => meta.chunks.clone().ok_or_else(|| {
-            config_err(
-                "protocol \"leave-one-chunk-out\" in `test.protocol`: the saved feature matrix of \
-                 [data] records no chunks (it was made before they were recorded); run with \
-                 --from pcd to rebuild it"
-                    .into(),
-            )
-        }),
-        Source::Grids { dir } => chunks_from_groups(&meta.groups, &meta.sources).map_err(|why| {
-            config_err(format!(
-                "protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's chunk, but \
-                 the grid dataset {} in `data.grids` has none: {why}; make it with `topograsp \
-                 grids --dataset SYNTH_DIR` (which stores each scene's chunk as its group), use \
-                 `data.synth` or `data.dataset`, or protocol \"grouped-kfold\"",
-                dir.display()
-            ))
-        }),
-        Source::Folders { .. } => Err(config_err(crate::config::NO_CHUNKS_IN_FOLDERS.into())),
-    }
-}
-
-/// The group ids of a saved grid dataset as chunk ids, when they are chunks: `topograsp grids
-/// --dataset` stores each synth scene's chunk (1-5) as its group, so a group holds the grids
-/// of many clouds. A dataset made from folders of clouds has one group per cloud (an original
-/// and its flips): those are scenes, not chunks. Like `topograsp cv --chunks` without a file,
-/// chunk ids are at most 20 distinct values in 0..=255. The error says why the ids are not
-/// chunks.
-fn chunks_from_groups(groups: &[u64], sources: &[String]) -> std::result::Result<Vec<u8>, String> {
-    let mut clouds: BTreeMap<u64, std::collections::BTreeSet<&str>> = BTreeMap::new();
-    for (g, src) in groups.iter().zip(sources) {
-        clouds.entry(*g).or_default().insert(src);
-    }
-    if clouds.values().all(|c| c.len() <= 1) {
-        return Err(format!(
-            "each of its {} groups holds the grids of one cloud (an original and its flips), so \
-             its groups are scenes, not chunks",
-            clouds.len()
-        ));
-    }
-    let max = clouds.keys().last().copied().unwrap_or(0);
-    if clouds.len() > 20 || max > 255 {
-        return Err(format!(
-            "its {} distinct group ids (up to {max}) are not chunk ids (at most 20 distinct \
-             values in 0..=255)",
-            clouds.len()
-        ));
-    }
-    Ok(groups.iter().map(|&g| g as u8).collect())
+    })
 }
 
 /// Stage 4: one model per (feature set, learner, fold).
@@ -1249,6 +1204,11 @@ mod tests {
     }
 
     fn meta(groups: Vec<u64>, sources: Vec<String>, chunks: Option<Vec<u8>>) -> FeatureMeta {
+        let sources = if sources.is_empty() {
+            vec![String::new(); groups.len()]
+        } else {
+            sources
+        };
         FeatureMeta {
             feature_set: "CF".into(),
             spec: "cf".into(),
@@ -1278,26 +1238,22 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let n_scenes = 12;
         write_manifest(dir.path(), n_scenes);
-        // four grids per scene (the original and its flips), in scene order, as the grids
-        // stage builds them
+        // the scenes as the grids stage takes them: group = scene, chunk = the manifest's
+        let items = crate::scenes::synth_items(dir.path()).unwrap();
+        assert_eq!(items.len(), 12);
+        // four grids per scene (the original and its flips), in scene order
         let mut groups = Vec::new();
-        let mut sources = Vec::new();
-        for i in 0..n_scenes {
+        let mut chunks = Vec::new();
+        for it in &items {
             for _ in 0..4 {
-                groups.push(i);
-                sources.push(
-                    dir.path()
-                        .join(format!("positive/scene_{i:05}.pcd"))
-                        .display()
-                        .to_string(),
-                );
+                groups.push(it.group);
+                chunks.push(it.chunk.unwrap());
             }
         }
-        let chunks = adapters::manifest_chunks(Some(dir.path()), &sources).unwrap();
         let expected: Vec<u8> = groups.iter().map(|&g| (g % 5 + 1) as u8).collect();
         assert_eq!(chunks, expected);
         let exp = experiment(dir.path(), &format!("dataset = {:?}", dir.path()));
-        let folds = folds_of(&exp, &meta(groups.clone(), sources, Some(chunks)), None).unwrap();
+        let folds = folds_of(&exp, &meta(groups.clone(), vec![], Some(chunks)), None).unwrap();
         // one fold per chunk 1..=5, testing exactly that chunk's rows
         assert_eq!(folds.len(), 5);
         for (f, fold) in folds.iter().enumerate() {
@@ -1308,86 +1264,38 @@ mod tests {
             assert_eq!(fold.test, rows, "fold {}", f + 1);
             let train: Vec<usize> = (0..groups.len()).filter(|r| !rows.contains(r)).collect();
             assert_eq!(fold.train, train);
-            // no scene on both sides: a scene's four grids are all tested together
             for &r in &fold.test {
                 assert!(fold.train.iter().all(|&t| groups[t] != groups[r]));
             }
-        }
-        // every scene is in exactly one test fold
-        for scene in 0..n_scenes {
-            let n = folds
-                .iter()
-                .filter(|f| f.test.iter().any(|&r| groups[r] == scene))
-                .count();
-            assert_eq!(n, 1, "scene {scene}");
         }
         // scenes 0, 5 and 10 are chunk 1
         assert_eq!(folds[0].test, [0, 1, 2, 3, 20, 21, 22, 23, 40, 41, 42, 43]);
     }
 
     #[test]
-    fn a_grid_without_its_scene_in_the_manifest_is_an_error() {
+    fn leave_one_chunk_out_needs_chunks_and_says_where_to_get_them() {
         let dir = tempfile::tempdir().unwrap();
-        write_manifest(dir.path(), 2);
-        let e = adapters::manifest_chunks(Some(dir.path()), &["elsewhere/x.pcd".to_string()])
-            .unwrap_err();
-        assert_eq!(
-            e,
-            format!(
-                "grid source elsewhere/x.pcd names no scene of {}",
-                dir.path().join("manifest.json").display()
-            )
-        );
-    }
-
-    #[test]
-    fn chunk_ids_of_a_grid_dataset_are_its_groups_only_when_groups_are_chunks() {
-        // `topograsp grids --dataset`: the chunk is each scene's group, many clouds per group
-        let sources: Vec<String> = (0..6).map(|i| format!("s{}.pcd", i / 2)).collect();
-        let chunks = chunks_from_groups(&[1, 1, 2, 2, 1, 1], &sources).unwrap();
-        assert_eq!(chunks, [1, 1, 2, 2, 1, 1]);
-        // folders of clouds: one group per cloud (with its flips)
-        let e = chunks_from_groups(&[0, 0, 1, 1, 2, 2], &sources).unwrap_err();
-        assert_eq!(
-            e,
-            "each of its 3 groups holds the grids of one cloud (an original and its flips), so \
-             its groups are scenes, not chunks"
-        );
-        let e = chunks_from_groups(&[1, 1, 300, 300, 1, 1], &sources).unwrap_err();
-        assert_eq!(
-            e,
-            "its 2 distinct group ids (up to 300) are not chunk ids (at most 20 distinct values \
-             in 0..=255)"
-        );
-        // through the experiment: the file, the key and what is needed
-        let dir = tempfile::tempdir().unwrap();
+        // a grid dataset without chunks (folders of clouds, or format 1): the key and the fix
         let exp = experiment(dir.path(), &format!("grids = {:?}", dir.path()));
-        let m = meta(vec![0, 0, 1, 1, 2, 2], sources.clone(), None);
+        let m = meta(vec![0, 0, 1, 1, 2, 2], vec![], None);
         let e = folds_of(&exp, &m, None).unwrap_err().to_string();
         assert_eq!(
             e,
             format!(
                 "{}: protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's \
-                 chunk, but the grid dataset {} in `data.grids` has none: each of its 3 groups \
-                 holds the grids of one cloud (an original and its flips), so its groups are \
-                 scenes, not chunks; make it with `topograsp grids --dataset SYNTH_DIR` (which \
-                 stores each scene's chunk as its group), use `data.synth` or `data.dataset`, \
-                 or protocol \"grouped-kfold\"",
+                 chunk, but the grid dataset {} in `data.grids` has none (its index.csv has no \
+                 chunk ids: it was made from folders of clouds, or by a topograsp before grid \
+                 dataset format 2); make it with `topograsp grids --dataset SYNTH_DIR`, use \
+                 `data.synth` or `data.dataset`, or protocol \"grouped-kfold\"",
                 dir.path().join("exp.toml").display(),
                 dir.path().display()
             )
         );
-        let m = meta(vec![1, 1, 2, 2, 1, 1], sources, None);
+        // with chunks (a format 2 dataset made from a synth split): one fold per chunk
+        let m = meta(vec![0, 0, 1, 1, 2, 2], vec![], Some(vec![1, 1, 2, 2, 1, 1]));
         let folds = folds_of(&exp, &m, None).unwrap();
         assert_eq!(folds[0].test, [0, 1, 4, 5]);
         assert_eq!(folds[1].test, [2, 3]);
-        // a synth source whose saved matrix predates chunks
-        let exp = experiment(dir.path(), &format!("dataset = {:?}", dir.path()));
-        let e = folds_of(&exp, &meta(vec![0, 1], vec![], None), None)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("records no chunks"), "{e}");
-        assert!(e.contains("run with --from pcd"), "{e}");
     }
 
     #[test]

@@ -7,6 +7,7 @@ pub mod engine;
 pub mod error;
 pub mod report;
 pub mod results;
+pub mod scenes;
 
 pub use config::Experiment;
 pub use error::{PipelineError, Result};

@@ -381,15 +381,16 @@ fn every_protocol_runs_from_the_cli() {
     assert_eq!(v["protocol"], "leave-one-chunk-out");
     assert_eq!(v["folds"].as_array().unwrap().len(), 5);
     assert_eq!(tested_rows(&v), 40);
-    // Without a file, group ids are the chunks (as `grids --dataset` stores synth chunks):
-    // a sidecar gives each row the group (i % 5) + 1.
+    // Without a file, the chunks are the sidecar's (as `features extract` writes those of a
+    // grid dataset made by `grids --dataset`): chunk (i % 5) + 1, two rows per group.
     let sidecar = serde_json::json!({
         "format": "topograsp-feature-meta",
-        "version": 1,
+        "version": 2,
         "n_rows": 40,
         "feature_names": ["a", "b"],
         "labels": TRAIN.concat().lines().map(|l| if l.starts_with('+') { 1 } else { -1 }).collect::<Vec<i8>>(),
         "groups": (0..40).map(|i| i % 5 + 1).collect::<Vec<u64>>(),
+        "chunks": (0..40).map(|i| i % 5 + 1).collect::<Vec<u8>>(),
         "sources": vec![""; 40],
     });
     let grouped = f.dir.path().join("grouped.svm");
@@ -442,7 +443,7 @@ fn every_protocol_runs_from_the_cli() {
         .unwrap()
         .iter()
         .all(|f| f["n_test"] == 8));
-    // Without a sidecar every row is its own group: too many to be chunks.
+    // Without a sidecar there are no chunks: the error says where to get them.
     tg().args([
         "cv",
         "--features",
@@ -453,7 +454,9 @@ fn every_protocol_runs_from_the_cli() {
     ])
     .assert()
     .code(2)
-    .stderr(predicate::str::contains("40 distinct group ids"));
+    .stderr(predicate::str::contains(
+        "--chunks without a file uses the chunk ids of the feature file's sidecar, but it records none",
+    ));
     // Text output reports mean and population std.
     tg().args([
         "cv",

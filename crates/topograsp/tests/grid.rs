@@ -246,7 +246,8 @@ fn grids_builds_a_dataset_and_skips_bad_files() {
     let mirrored = ds.grid(5);
     assert!((mirrored.get(2, 0) - 0.2).abs() < 1e-6);
     let index = std::fs::read_to_string(out.join("index.csv")).unwrap();
-    assert!(index.starts_with("index,label,group,flip,source\n0,1,0,none,"));
+    assert!(index.starts_with("index,label,group,chunk,flip,source\n0,1,0,,none,"));
+    assert_eq!(ds.chunks, None, "folders of clouds have no chunks");
     // Without --camera the clouds are taken as table-frame clouds: same cells, 1 m higher.
     let out2 = dir.path().join("ds2");
     topograsp()
@@ -551,10 +552,12 @@ fn grids_reads_a_synth_manifest_with_each_scenes_camera_and_chunk() {
         .assert()
         .success()
         .stdout(predicate::str::contains(
-            "12 grids of 4x4 (3 clouds x 4 flips), 8 positive, 4 negative, 2 groups; 0 skipped",
+            "12 grids of 4x4 (3 clouds x 4 flips), 8 positive, 4 negative, 3 groups; 0 skipped",
         ));
     let ds = topograsp_grid::dataset::GridDataset::read(&out).unwrap();
-    assert_eq!(ds.groups, vec![2, 2, 2, 2, 5, 5, 5, 5, 2, 2, 2, 2]);
+    // group = the scene, chunk = its synth chunk: two fields, never one for the other
+    assert_eq!(ds.groups, vec![0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2]);
+    assert_eq!(ds.chunks, Some(vec![2, 2, 2, 2, 5, 5, 5, 5, 2, 2, 2, 2]));
     assert_eq!(ds.labels[4], -1);
     for k in [0, 4, 8] {
         // (0.125, -0.375) -> row 2, column 0; table height 0.25 m whatever the camera height.

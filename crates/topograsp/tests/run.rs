@@ -584,7 +584,7 @@ name = "knn"
     let html = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
     assert!(html.contains("protocol: leave-one-chunk-out"));
 
-    // a grid dataset made by `topograsp grids --dataset` (chunk = group) splits the same way
+    // a grid dataset made by `topograsp grids --dataset` (with a chunk column) splits the same way
     let train = clouds[0].join("train");
     let chunk_grids = dir.path().join("chunk-grids");
     bin()
@@ -620,7 +620,7 @@ name = "knn"
         })
         .collect();
     assert_eq!(sizes, per_chunk);
-    // one made from folders of clouds has a group per cloud, not chunks: a clear error
+    // one made from folders of clouds has no chunks: a clear error
     let cloud_grids = dir.path().join("cloud-grids");
     bin()
         .args(["grids", "--positive"])
@@ -638,8 +638,7 @@ name = "knn"
     assert!(
         err.contains(&format!(
             "{}: protocol \"leave-one-chunk-out\" in `test.protocol` needs each grid's chunk, \
-             but the grid dataset {} in `data.grids` has none: each of its 20 groups holds the \
-             grids of one cloud",
+             but the grid dataset {} in `data.grids` has none (its index.csv has no chunk ids",
             bad.display(),
             cloud_grids.display()
         )),

@@ -6,9 +6,10 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use topograsp_cloud::frames::{table_from_camera, GraspFrame};
 use topograsp_cloud::{read_cloud, Cloud, RigidTransform};
-use topograsp_grid::dataset::{build_dataset_with, GridDataset, SceneItem};
+use topograsp_grid::dataset::{build_dataset_with, GridDataset};
 use topograsp_grid::picture::{height_map, PictureOptions};
 use topograsp_grid::{build_grid_transformed, Fill, GridConfig, HeightGrid};
+use topograsp_pipeline::scenes;
 
 use crate::cmd::common::{parse_floats, progress, vec3};
 
@@ -131,7 +132,7 @@ pub enum Augment {
 /// Arguments of `topograsp grids`.
 ///
 /// Builds a labelled grid dataset (DATASET/grids.npy float32 n x N x N, index.csv with
-/// index,label,group,flip,source, meta.json) from the clouds (.pcd, .ply) in a positive and a
+/// index,label,group,chunk,flip,source, meta.json) from the clouds (.pcd, .ply) in a positive and a
 /// negative folder, or from a `topograsp synth` split folder. Each cloud is moved to the table
 /// frame (--camera, or each scene's own pose with --dataset) and binned in a grid centred on the
 /// table origin. Clouds are read in parallel; a file that cannot be read is reported and skipped
@@ -163,8 +164,8 @@ pub struct GridsArgs {
         conflicts_with = "dataset"
     )]
     pub negative: Option<PathBuf>,
-    /// A `topograsp synth` split folder (holding manifest.json): labels, camera poses, and the
-    /// chunk (1-5) as each scene's group.
+    /// A `topograsp synth` split folder (holding manifest.json): labels, camera poses, each
+    /// scene as its group and its chunk (1-5) in the chunk column.
     #[arg(long, value_name = "SYNTH_DIR", required_unless_present = "positive")]
     pub dataset: Option<PathBuf>,
     /// Output folder of the grid dataset.
@@ -315,26 +316,6 @@ pub fn grid(a: GridArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The cloud files (.pcd, .ply, any case) directly inside `dir`, sorted by name.
-fn cloud_files(dir: &Path, what: &str) -> Result<Vec<PathBuf>> {
-    let entries = std::fs::read_dir(dir)
-        .with_context(|| format!("{what}: reading folder {}", dir.display()))?;
-    let mut files = Vec::new();
-    for e in entries {
-        let p = e
-            .with_context(|| format!("{what}: reading folder {}", dir.display()))?
-            .path();
-        let ext = p
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase());
-        if p.is_file() && matches!(ext.as_deref(), Some("pcd") | Some("ply")) {
-            files.push(p);
-        }
-    }
-    files.sort();
-    Ok(files)
-}
-
 fn camera_transform(text: Option<&str>) -> Result<RigidTransform> {
     let Some(text) = text else {
         return Ok(RigidTransform::identity());
@@ -348,52 +329,18 @@ fn camera_transform(text: Option<&str>) -> Result<RigidTransform> {
     ))
 }
 
-fn items_from_folders(a: &GridsArgs, pos: &Path, neg: &Path) -> Result<Vec<SceneItem>> {
-    let t = camera_transform(a.camera.as_deref())?;
-    let mut items = Vec::new();
-    for (dir, label, what) in [(pos, 1i8, "--positive"), (neg, -1i8, "--negative")] {
-        let files = cloud_files(dir, what)?;
-        if files.is_empty() {
-            bail!("{what}: no .pcd or .ply file in {}", dir.display());
-        }
-        for path in files {
-            let group = items.len() as u64;
-            items.push(SceneItem {
-                path,
-                label,
-                group,
-                table_from_camera: t,
-            });
-        }
-    }
-    Ok(items)
-}
-
-fn items_from_synth(dir: &Path) -> Result<Vec<SceneItem>> {
-    let manifest = topograsp_synth::manifest::Manifest::read(dir)
-        .with_context(|| format!("--dataset {}", dir.display()))?;
-    let folder = topograsp_synth::manifest::Manifest::folder_of(dir);
-    if manifest.scenes.is_empty() {
-        bail!("--dataset {}: the manifest lists no scene", dir.display());
-    }
-    Ok(manifest
-        .scenes
-        .iter()
-        .map(|s| SceneItem {
-            path: folder.join(&s.file),
-            label: s.label,
-            group: s.chunk as u64,
-            table_from_camera: s.camera.table_from_camera(),
-        })
-        .collect())
-}
-
 /// `topograsp grids`.
 pub fn grids(a: GridsArgs) -> Result<ExitCode> {
     let cfg = a.grid.config()?;
     let items = match (&a.dataset, &a.positive, &a.negative) {
-        (Some(d), _, _) => items_from_synth(d)?,
-        (None, Some(p), Some(n)) => items_from_folders(&a, p, n)?,
+        (Some(d), _, _) => scenes::synth_items(d)
+            .map_err(anyhow::Error::msg)
+            .with_context(|| format!("--dataset {}", d.display()))?,
+        (None, Some(p), Some(n)) => scenes::folder_items(
+            [(p, "--positive"), (n, "--negative")],
+            camera_transform(a.camera.as_deref())?,
+        )
+        .map_err(anyhow::Error::msg)?,
         _ => bail!("give --positive DIR and --negative DIR, or --dataset SYNTH_DIR"),
     };
     let flips = a.augment == Augment::Flips;

@@ -138,9 +138,10 @@ pub struct CvArgs {
     #[arg(long)]
     pub grouped: bool,
     /// Leave-one-chunk-out: one fold per chunk (the thesis's 5 disjoint chunks). Without FILE
-    /// the chunk of a row is its group id (what `topograsp grids --dataset` stores for synth
-    /// scenes: the chunk 1-5); FILE is a synth `manifest.json` (each row's chunk is that of the
-    /// scene its source names) or a text file of one chunk id per row.
+    /// the chunks are the sidecar's (features extracted from a grid dataset made by `topograsp
+    /// grids --dataset` carry each synth scene's chunk 1-5); FILE is a synth `manifest.json`
+    /// (each row's chunk is that of the scene its source names) or a text file of one chunk id
+    /// per row.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["folds", "test_portion", "grouped"])]
     pub chunks: Option<Option<PathBuf>>,
     /// Seed of the splits, and of a learner that takes a seed unless --param seed=N sets its

@@ -30,23 +30,20 @@ pub(super) fn protocol_of(a: &CvArgs) -> Result<Protocol> {
     })
 }
 
-/// Chunk id per row from `--chunks FILE`.
+/// Chunk id per row: the feature file's own (its sidecar's `chunks`, which `features extract`
+/// takes from the grid dataset) without FILE, else from `--chunks FILE`.
 fn read_chunks(path: Option<&Path>, file: &FeatureFile) -> Result<Vec<u8>> {
     let n = file.dataset.n_rows();
     let Some(path) = path else {
-        let groups = &file.dataset.groups;
-        let mut distinct: Vec<u64> = groups.clone();
-        distinct.sort_unstable();
-        distinct.dedup();
-        if distinct.len() > 20 || distinct.last().is_some_and(|&g| g > 255) {
-            bail!(
-                "--chunks without a file uses the group ids as chunks, but the feature file has {} \
-                 distinct group ids (up to {}): they are not chunk ids; give --chunks FILE",
-                distinct.len(),
-                distinct.last().copied().unwrap_or(0)
-            );
-        }
-        return Ok(groups.iter().map(|&g| g as u8).collect());
+        return file.dataset.chunks.clone().ok_or_else(|| {
+            anyhow::anyhow!(
+                "--chunks without a file uses the chunk ids of the feature file's sidecar, but it \
+                 records none (the rows come from folders of clouds, a file without sidecar, or a \
+                 version 1 sidecar); extract the features from a grid dataset made by `topograsp \
+                 grids --dataset SYNTH_DIR`, or give --chunks FILE (a synth manifest.json or one \
+                 chunk id per row)"
+            )
+        });
     };
     let is_json = path
         .extension()
