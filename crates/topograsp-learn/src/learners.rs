@@ -198,6 +198,35 @@ impl Model for AnyModel {
     }
 }
 
+/// The parameter tables of the learners `names` (every learner, in the registry's order, when
+/// `names` is empty), in the order given: what `topograsp learners` prints (`--format json` is
+/// this list serialised) and what a web page or Python binding shows. An unknown name is the
+/// same error as [`LearnerSpec::parse`]'s (the learners, with a did-you-mean).
+///
+/// ```
+/// use topograsp_learn::learners::learner_table;
+/// let t = learner_table(&["knn"]).unwrap();
+/// assert_eq!(t[0].params[0].name, "k");
+/// assert_eq!(t[0].params[0].default, "3");
+/// assert!(learner_table(&["knm"]).unwrap_err().to_string().contains("did you mean knn?"));
+/// ```
+pub fn learner_table<S: AsRef<str>>(names: &[S]) -> Result<Vec<LearnerInfo>> {
+    let all = list_learners();
+    if names.is_empty() {
+        return Ok(all);
+    }
+    names
+        .iter()
+        .map(|n| {
+            let n = n.as_ref();
+            all.iter()
+                .find(|l| l.name == n)
+                .cloned()
+                .ok_or_else(|| unknown_learner(n))
+        })
+        .collect()
+}
+
 /// Names of every learner.
 pub fn learner_names() -> Vec<&'static str> {
     list_learners().into_iter().map(|l| l.name).collect()

@@ -3,8 +3,7 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use topograsp_learn::did_you_mean;
-use topograsp_learn::learners::{learner_names, list_learners, LearnerInfo};
+use topograsp_learn::learners::{learner_table, LearnerInfo};
 
 /// Output format of `topograsp learners`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -52,28 +51,7 @@ fn text(learners: &[LearnerInfo]) -> String {
 
 /// Runs `topograsp learners`.
 pub fn learners(args: LearnersArgs) -> anyhow::Result<ExitCode> {
-    let all = list_learners();
-    let chosen: Vec<LearnerInfo> = if args.names.is_empty() {
-        all
-    } else {
-        let names = learner_names();
-        let mut chosen = Vec::new();
-        for n in &args.names {
-            match all.iter().find(|l| l.name == n) {
-                Some(l) => chosen.push(l.clone()),
-                None => {
-                    let hint = did_you_mean(n, &names)
-                        .map(|c| format!("; did you mean {c}?"))
-                        .unwrap_or_default();
-                    anyhow::bail!(
-                        "unknown learner {n:?}{hint} (learners: {})",
-                        names.join(", ")
-                    );
-                }
-            }
-        }
-        chosen
-    };
+    let chosen = learner_table(&args.names)?;
     let body = match args.format {
         LearnersFormat::Text => text(&chosen),
         LearnersFormat::Json => {
