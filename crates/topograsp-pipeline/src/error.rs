@@ -26,6 +26,10 @@ pub enum PipelineError {
         /// The cause.
         message: String,
     },
+    /// The observer asked the run to stop ([`crate::engine::Progress::cancelled`]); every
+    /// artifact finished before is cached and valid, so the next run resumes there.
+    #[error("the run was cancelled; artifacts finished before are kept, a rerun resumes there")]
+    Cancelled,
     /// An I/O error with the file it concerns.
     #[error("{path}: {source}")]
     Io {
