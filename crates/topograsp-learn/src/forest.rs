@@ -17,10 +17,10 @@
 //! forest is identical whatever the thread count. The probability of +1 is the mean of the
 //! trees' leaf probabilities; `decision_function` is that mean minus 0.5.
 
-use crate::flat::FlatCache;
 use crate::params::{bad_value, parse_bool, parse_usize, unknown_param, ParamInfo, Params};
+use crate::tree::flat::FlatCache;
 use crate::tree::{self, describe_tree_params, MaxFeatures, Presorted, TreeModel, TreeParams};
-use crate::{Dataset, Learner, MatRef, Model, Result};
+use crate::{Dataset, Learner, MatRef, Model, ProbabilityModel, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -191,17 +191,13 @@ impl ForestModel {
     }
 }
 
-impl Model for ForestModel {
-    fn n_features(&self) -> usize {
+impl ProbabilityModel for ForestModel {
+    fn n_features_in(&self) -> usize {
         self.n_features
     }
 
-    fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
-        Ok(self.probas(x)?.into_iter().map(|p| p - 0.5).collect())
-    }
-
-    fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
-        Ok(Some(self.probas(x)?))
+    fn probabilities(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        self.probas(x)
     }
 }
 

@@ -15,12 +15,11 @@
 //! ```
 
 mod check;
-pub mod ensemble;
 pub mod error;
-mod flat;
 pub mod forest;
 pub mod knn;
 pub mod learners;
+pub use learners::ensemble;
 pub mod libsvm_model;
 pub mod logistic;
 pub mod metrics;
@@ -39,7 +38,7 @@ pub mod svm_rbf;
 pub mod tree;
 
 pub use error::{LearnError, Result};
-pub use model::Model;
+pub use model::{Model, ProbabilityModel};
 pub use params::{Learner, ParamInfo, Params};
 pub use scale::Scaler;
 pub use topograsp_data::{did_you_mean, DataError, Dataset, MatRef};

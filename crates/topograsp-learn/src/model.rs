@@ -28,3 +28,32 @@ pub trait Model: Send + Sync {
         Ok(None)
     }
 }
+
+/// A model whose answer is the probability of +1 (tree, forest, k-NN, soft or hard vote): its
+/// [`Model`] is derived once here, `decision_function = probability - 0.5` (`> 0` predicts
+/// +1, a tie at 0.5 predicts -1, as scikit-learn) and `predict_proba = probability`.
+pub trait ProbabilityModel: Send + Sync {
+    /// Number of features the model was fitted on.
+    fn n_features_in(&self) -> usize;
+
+    /// The probability of +1 per row; errors when `x` has another number of columns.
+    fn probabilities(&self, x: MatRef<'_>) -> Result<Vec<f64>>;
+}
+
+impl<T: ProbabilityModel> Model for T {
+    fn n_features(&self) -> usize {
+        self.n_features_in()
+    }
+
+    fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        Ok(self
+            .probabilities(x)?
+            .into_iter()
+            .map(|p| p - 0.5)
+            .collect())
+    }
+
+    fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
+        Ok(Some(self.probabilities(x)?))
+    }
+}

@@ -38,10 +38,10 @@
 //! scores (one column per base learner); then every base learner is refitted on all rows.
 //! Prediction: the base learners' decision values go through the final learner.
 
-use crate::learners::{AnyModel, LearnerSpec};
+use super::{AnyModel, LearnerSpec};
 use crate::params::{parse_choice, parse_u64, parse_usize, unknown_param};
 use crate::params::{ParamInfo, Params};
-use crate::{Dataset, LearnError, Learner, MatRef, Model, Result};
+use crate::{Dataset, LearnError, Learner, MatRef, Model, ProbabilityModel, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -266,17 +266,13 @@ impl VoteModel {
     }
 }
 
-impl Model for VoteModel {
-    fn n_features(&self) -> usize {
+impl ProbabilityModel for VoteModel {
+    fn n_features_in(&self) -> usize {
         self.n_features
     }
 
-    fn decision_function(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
-        Ok(self.probas(x)?.into_iter().map(|p| p - 0.5).collect())
-    }
-
-    fn predict_proba(&self, x: MatRef<'_>) -> Result<Option<Vec<f64>>> {
-        Ok(Some(self.probas(x)?))
+    fn probabilities(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
+        self.probas(x)
     }
 }
 

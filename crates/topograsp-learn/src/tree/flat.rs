@@ -1,4 +1,4 @@
-//! Fast prediction for [`crate::tree`] and [`crate::forest`]: the trees' nodes packed into one
+//! Fast prediction for [`super`] (trees) and [`crate::forest`]: the trees' nodes packed into one
 //! array of 16-byte nodes, walked for a block of rows at a time.
 //!
 //! Walking one row down one tree is a chain of dependent loads (each node's address comes from
@@ -22,7 +22,7 @@ use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
-use crate::tree::TreeModel;
+use super::TreeModel;
 use crate::MatRef;
 
 /// Rows walked together.

@@ -13,7 +13,8 @@
 //! assert!(LearnerSpec::parse("knm", &[]).unwrap_err().to_string().contains("did you mean knn?"));
 //! ```
 
-use crate::ensemble::{StackModel, StackParams, VoteModel, VoteParams};
+pub mod ensemble;
+
 use crate::forest::{ForestModel, ForestParams};
 use crate::knn::{KnnModel, KnnParams};
 use crate::logistic::{LogisticModel, LogisticParams};
@@ -23,6 +24,7 @@ use crate::svm_linear::{SvmLinearModel, SvmLinearParams};
 use crate::svm_rbf::{SvmRbfModel, SvmRbfParams};
 use crate::tree::{TreeModel, TreeParams};
 use crate::{Dataset, LearnError, Learner, MatRef, Model, Result};
+use ensemble::{StackModel, StackParams, VoteModel, VoteParams};
 use serde::{Deserialize, Serialize};
 
 /// One learner as `topograsp learners` lists it.
