@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use topograsp_cloud::frames::table_from_camera;
 use topograsp_cloud::pcd::{write_pcd, PcdEncoding};
 use topograsp_cloud::Cloud;
-use topograsp_grid::dataset::{build_dataset, SceneItem};
+use topograsp_grid::batch::{build_dataset, SceneItem};
 use topograsp_grid::GridConfig;
 
 fn main() {

@@ -1,5 +1,5 @@
 //! Many labelled height grids on disk ([`GridDataset`]); the batch that builds them from clouds
-//! is [`crate::batch`] (re-exported here).
+//! is [`crate::batch`].
 //!
 //! # On disk (format version 2), a folder with
 //! * `grids.npy`: `float32`, shape `(n, rows, cols)`, C order (`numpy.load` reads it);
@@ -29,7 +29,6 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::batch::{build_dataset, build_dataset_with, SceneItem, Skipped};
 use crate::{Fill, Flip, GridError, HeightGrid, Result};
 
 /// The on-disk format version this crate writes (it reads this one and version 1).

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use topograsp_cloud::frames::CameraPose;
+use topograsp_grid::batch::SceneItem;
 pub use topograsp_grid::dataset::GridDataset;
-use topograsp_grid::dataset::SceneItem;
 use topograsp_learn::Dataset;
 
 use crate::config::{ScaleMethod, Source};
@@ -95,7 +95,7 @@ pub fn build_grids(
     };
     cfg.validate().map_err(|e| e.to_string())?;
     let (data, skipped) =
-        topograsp_grid::dataset::build_dataset_with(items, &cfg, flips, &|| tick(1), |p: &Path| {
+        topograsp_grid::batch::build_dataset_with(items, &cfg, flips, &|| tick(1), |p: &Path| {
             topograsp_cloud::read_cloud(p)
                 .map(|l| l.cloud)
                 .map_err(|e| e.to_string())

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use topograsp_cloud::RigidTransform;
-use topograsp_grid::dataset::SceneItem;
+use topograsp_grid::batch::SceneItem;
 use topograsp_synth::Manifest;
 
 /// The cloud files (`.pcd`, `.ply`, any case) directly inside `dir`, sorted by name.

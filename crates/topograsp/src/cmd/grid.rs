@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use topograsp_cloud::frames::{table_from_camera, GraspFrame};
 use topograsp_cloud::{read_cloud, Cloud, RigidTransform};
-use topograsp_grid::dataset::{build_dataset_with, GridDataset};
+use topograsp_grid::batch::build_dataset_with;
+use topograsp_grid::dataset::GridDataset;
 use topograsp_grid::picture::{height_map, PictureOptions};
 use topograsp_grid::{build_grid_transformed, Fill, GridConfig, HeightGrid};
 use topograsp_pipeline::scenes;
@@ -408,7 +409,7 @@ struct ReadNotes {
 }
 
 /// Prints each cloud's reader warnings and NaN-drop count, then each skipped file, to stderr.
-fn report_batch(notes: &[ReadNotes], skipped: &[topograsp_grid::dataset::Skipped]) {
+fn report_batch(notes: &[ReadNotes], skipped: &[topograsp_grid::batch::Skipped]) {
     for n in notes {
         for w in &n.warnings {
             // A reader's warning names its file already.
