@@ -85,6 +85,16 @@ pub enum Family {
 }
 
 impl Family {
+    /// Every family, in the order of the built-in set `all`. A new family goes here too (the
+    /// test `every_family_is_registered_everywhere` names every place it must be added).
+    pub const ALL: [Family; 5] = [
+        Family::Haf,
+        Family::Shaf,
+        Family::Cf,
+        Family::Dicf,
+        Family::Bcf,
+    ];
+
     /// The lower-case name used in files and specs (`haf`, `shaf`, `cf`, `dicf`, `bcf`).
     pub fn name(self) -> &'static str {
         match self {

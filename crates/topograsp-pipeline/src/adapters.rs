@@ -1,5 +1,6 @@
 //! The one place where the pipeline calls the lower layers (synth, cloud, grid, features,
-//! learn), each call turned into `Result<_, String>` for the stage error that wraps it.
+//! learn); each returns the lower layer's error whole ([`Cause`]) for the stage error that wraps
+//! it, so the cause chain reaches the user.
 
 use std::path::Path;
 
@@ -9,6 +10,7 @@ pub use topograsp_grid::dataset::GridDataset;
 use topograsp_learn::Dataset;
 
 use crate::config::{ScaleMethod, Source};
+use crate::error::Cause;
 
 /// Versions of the layers whose output the cache keys depend on (a new release of a layer
 /// may change its numbers, so artifacts made by another version are not reused).
@@ -37,7 +39,7 @@ pub fn synth_generate(
     test_scenes: Option<usize>,
     dir: &Path,
     tick: &(dyn Fn() + Sync),
-) -> Result<(), String> {
+) -> Result<(), Cause> {
     let p = topograsp_synth::Preset::from_name(preset)
         .ok_or_else(|| format!("unknown synth preset {preset:?} (expected thesis or small)"))?;
     let mut cfg = p.config();
@@ -48,15 +50,15 @@ pub fn synth_generate(
     if let Some(n) = test_scenes {
         cfg.test_scenes = n;
     }
-    topograsp_synth::generate(&cfg, dir, tick).map_err(|e| e.to_string())?;
+    topograsp_synth::generate(&cfg, dir, tick).map_err(Cause::from)?;
     Ok(())
 }
 
 /// The clouds of a source with labels, groups, chunks and poses ([`crate::scenes`]).
-pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, String> {
+pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, Cause> {
     match src {
         Source::Synth { .. } | Source::Manifest { .. } => {
-            crate::scenes::synth_items(dir.ok_or("no folder")?)
+            Ok(crate::scenes::synth_items(dir.ok_or("no folder")?)?)
         }
         Source::Folders {
             positive,
@@ -69,10 +71,10 @@ pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, S
                 pitch_rad: camera.pitch_rad,
                 yaw_rad: camera.yaw_rad,
             };
-            crate::scenes::folder_items(
+            Ok(crate::scenes::folder_items(
                 [(positive, "data.positive"), (negative, "data.negative")],
                 pose.table_from_camera(),
-            )
+            )?)
         }
         Source::Grids { .. } => Err("a saved grid dataset has no clouds".into()),
     }
@@ -86,14 +88,14 @@ pub fn build_grids(
     resolution_m: f64,
     flips: bool,
     tick: &(dyn Fn(u64) + Sync),
-) -> Result<(GridDataset, Vec<(String, String)>), String> {
+) -> Result<(GridDataset, Vec<(String, String)>), Cause> {
     let cfg = topograsp_grid::GridConfig {
         rows,
         cols,
         resolution_m,
         ..Default::default()
     };
-    cfg.validate().map_err(|e| e.to_string())?;
+    cfg.validate().map_err(Cause::from)?;
     let (data, skipped) =
         topograsp_grid::batch::build_dataset_with(items, &cfg, flips, &|| tick(1), |p: &Path| {
             topograsp_cloud::read_cloud(p)
@@ -120,13 +122,13 @@ pub fn grids_sources(g: &GridDataset) -> Vec<String> {
 }
 
 /// Writes a grid dataset into `dir`.
-pub fn grids_write(g: &GridDataset, dir: &Path) -> Result<(), String> {
-    g.write(dir).map_err(|e| e.to_string())
+pub fn grids_write(g: &GridDataset, dir: &Path) -> Result<(), Cause> {
+    g.write(dir).map_err(Cause::from)
 }
 
 /// Reads a grid dataset.
-pub fn grids_read(dir: &Path) -> Result<GridDataset, String> {
-    GridDataset::read(dir).map_err(|e| e.to_string())
+pub fn grids_read(dir: &Path) -> Result<GridDataset, Cause> {
+    GridDataset::read(dir).map_err(Cause::from)
 }
 
 fn spec_options(haf_count: Option<usize>, compat: bool) -> topograsp_features::set::SpecOptions {
@@ -147,10 +149,10 @@ pub fn extract(
     haf_count: Option<usize>,
     compat: bool,
     g: &GridDataset,
-) -> Result<Dataset, String> {
+) -> Result<Dataset, Cause> {
     let set = topograsp_features::set::parse_spec(spec, &spec_options(haf_count, compat))
-        .map_err(|e| e.to_string())?;
-    set.extract_dataset(g).map_err(|e| e.to_string())
+        .map_err(Cause::from)?;
+    set.extract_dataset(g).map_err(Cause::from)
 }
 
 /// The effective parameter values of a learner (validated), the experiment's seed included
@@ -161,10 +163,10 @@ pub fn learner_values(
     name: &str,
     params: &[(String, String)],
     seed: u64,
-) -> Result<Vec<(String, String)>, String> {
+) -> Result<Vec<(String, String)>, Cause> {
     topograsp_learn::learners::LearnerSpec::parse_seeded(name, params, seed)
         .map(|s| s.values())
-        .map_err(|e| e.to_string())
+        .map_err(Cause::from)
 }
 
 /// Fits scaler + learner on `train` ([`topograsp_learn::protocol::fit_scaled`], as `cv`).
@@ -174,11 +176,10 @@ pub fn fit(
     scale: ScaleMethod,
     feature_spec: &str,
     train: &Dataset,
-) -> Result<Model, String> {
+) -> Result<Model, Cause> {
     use topograsp_learn::protocol::{fit_scaled, Scaling};
-    let spec =
-        topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(|e| e.to_string())?;
-    let t = fit_scaled(&spec, &Scaling::Fit(scale), train).map_err(|e| e.to_string())?;
+    let spec = topograsp_learn::learners::LearnerSpec::parse(name, params).map_err(Cause::from)?;
+    let t = fit_scaled(&spec, &Scaling::Fit(scale), train).map_err(Cause::from)?;
     Ok(Model::new(
         &spec,
         t.model,
@@ -190,20 +191,20 @@ pub fn fit(
 }
 
 /// Saves a model file.
-pub fn model_save(m: &Model, path: &Path) -> Result<(), String> {
-    m.save(path).map_err(|e| e.to_string())
+pub fn model_save(m: &Model, path: &Path) -> Result<(), Cause> {
+    m.save(path).map_err(Cause::from)
 }
 
 /// Loads a model file.
-pub fn model_load(path: &Path) -> Result<Model, String> {
-    Model::load(path).map_err(|e| e.to_string())
+pub fn model_load(path: &Path) -> Result<Model, Cause> {
+    Model::load(path).map_err(Cause::from)
 }
 
 /// Decision scores of `m` on `test` (scaled with the model's scaler).
-pub fn scores(m: &Model, test: &Dataset) -> Result<Vec<f64>, String> {
+pub fn scores(m: &Model, test: &Dataset) -> Result<Vec<f64>, Cause> {
     topograsp_learn::protocol::score_scaled(&m.model, &m.scaler, test)
         .map(|(s, _)| s)
-        .map_err(|e| e.to_string())
+        .map_err(Cause::from)
 }
 
 /// Every metric and the ROC curve.
@@ -211,8 +212,8 @@ pub fn metrics(
     truth: &[i8],
     pred: &[i8],
     scores: &[f64],
-) -> Result<topograsp_learn::metrics::Metrics, String> {
-    topograsp_learn::metrics::Metrics::compute(truth, pred, scores).map_err(|e| e.to_string())
+) -> Result<topograsp_learn::metrics::Metrics, Cause> {
+    topograsp_learn::metrics::Metrics::compute(truth, pred, scores).map_err(Cause::from)
 }
 
 /// McNemar's exact two-sided p-value from the discordant counts.

@@ -393,7 +393,11 @@ mod tests {
                 Err(PipelineError::stage("models", "x", "boom"))
             })
             .unwrap_err();
-        assert_eq!(err.to_string(), "stage models failed on x: boom");
+        assert_eq!(err.to_string(), "stage models failed on x");
+        assert_eq!(
+            std::error::Error::source(&err).map(|s| s.to_string()),
+            Some("boom".to_string())
+        );
         assert_eq!(cache.lookup("t", &k), Lookup::Missing);
         assert_eq!(std::fs::read_dir(dir.path().join("t")).unwrap().count(), 0);
     }

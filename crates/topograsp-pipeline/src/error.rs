@@ -5,6 +5,9 @@ use std::path::PathBuf;
 /// Result alias of this crate.
 pub type Result<T, E = PipelineError> = std::result::Result<T, E>;
 
+/// A lower layer's error kept whole (its own cause chain included), or a message.
+pub type Cause = Box<dyn std::error::Error + Send + Sync + 'static>;
+
 /// What can stop an experiment.
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
@@ -16,15 +19,17 @@ pub enum PipelineError {
         /// What was wrong (key, value, expected, did-you-mean).
         message: String,
     },
-    /// A stage failed on one input; artifacts written before stay valid.
-    #[error("stage {stage} failed on {input}: {message}")]
+    /// A stage failed on one input; artifacts written before stay valid. The lower layer's
+    /// error is the [`source`](std::error::Error::source) (print the chain to see it all).
+    #[error("stage {stage} failed on {input}")]
     Stage {
         /// The stage (`clouds`, `grids`, `features`, `models`, `results`, `report`).
         stage: &'static str,
         /// The input it was working on (a folder, a file, a run label).
         input: String,
-        /// The cause.
-        message: String,
+        /// The cause: the lower layer's error, or a message.
+        #[source]
+        source: Cause,
     },
     /// The observer asked the run to stop ([`crate::engine::Progress::cancelled`]); every
     /// artifact finished before is cached and valid, so the next run resumes there.
@@ -41,12 +46,12 @@ pub enum PipelineError {
 }
 
 impl PipelineError {
-    /// A stage error; `message` is anything printable (typically a lower layer's error).
-    pub fn stage(stage: &'static str, input: impl Into<String>, message: impl ToString) -> Self {
+    /// A stage error whose cause is `source`: a lower layer's error (kept whole) or a message.
+    pub fn stage(stage: &'static str, input: impl Into<String>, source: impl Into<Cause>) -> Self {
         PipelineError::Stage {
             stage,
             input: input.into(),
-            message: message.to_string(),
+            source: source.into(),
         }
     }
 

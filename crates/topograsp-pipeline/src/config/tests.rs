@@ -256,3 +256,20 @@ fn did_you_mean_picks_near_words_only() {
     assert_eq!(did_you_mean("lerner", TOP_KEYS), Some("learner"));
     assert_eq!(did_you_mean("zzzzzz", TOP_KEYS), None);
 }
+
+/// Every built-in feature set of `topograsp-features` is accepted in an experiment file, with
+/// its display name (a new family's set needs nothing more here: the list is the features').
+#[test]
+fn every_built_in_set_name_parses_in_an_experiment_file() {
+    for name in topograsp_features::set::BUILTIN_NAMES {
+        let text = MINIMAL.replace("[\"haf,shaf\", \"cf\"]", &format!("[{name:?}]"));
+        let e = parse(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(e.feature_sets[0].spec, name);
+        let display = if name == "all" {
+            "All".to_string()
+        } else {
+            name.to_ascii_uppercase()
+        };
+        assert_eq!(e.feature_sets[0].name, display);
+    }
+}

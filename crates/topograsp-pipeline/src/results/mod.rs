@@ -240,10 +240,12 @@ impl Results {
     /// Reads a `results.json`.
     pub fn read_json(path: &Path) -> Result<Results> {
         let bytes = std::fs::read(path).map_err(|e| PipelineError::io(path, e))?;
-        serde_json::from_slice(&bytes).map_err(|e| PipelineError::Stage {
-            stage: "report",
-            input: path.display().to_string(),
-            message: format!("not a results.json: {e}"),
+        serde_json::from_slice(&bytes).map_err(|e| {
+            PipelineError::stage(
+                "report",
+                format!("{} (not a results.json)", path.display()),
+                e,
+            )
         })
     }
 

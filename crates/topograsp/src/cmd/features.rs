@@ -22,13 +22,24 @@ pub enum FeaturesCommand {
     List(ListArgs),
 }
 
+/// `--defs`'s help, naming the built-in sets from `topograsp-features`' one list.
+fn defs_help() -> String {
+    let names = topograsp_features::set::BUILTIN_NAMES;
+    let (all, parts) = names.split_last().expect("built-in names");
+    format!(
+        "Feature spec: a comma list of built-in sets ({}, {all} = {}) and definition files \
+         (*.toml = topograsp's format, anything else = Fischinger's Features.txt format) or \
+         folders of them.",
+        parts.join(", "),
+        parts.join(",")
+    )
+}
+
 /// How definitions are read (shared by `extract` and `list`).
 #[derive(Debug, clap::Args)]
 pub struct DefsArgs {
-    /// Feature spec: a comma list of built-in sets (haf, shaf, cf, dicf, bcf, all =
-    /// haf,shaf,cf,dicf,bcf) and definition files (*.toml = topograsp's format, anything else =
-    /// Fischinger's Features.txt format) or folders of them.
-    #[arg(long = "defs", value_name = "SPEC")]
+    /// Feature spec: a comma list of built-in sets and definition files or folders.
+    #[arg(long = "defs", value_name = "SPEC", long_help = defs_help())]
     pub defs: String,
     /// In Fischinger-format files, the number of leading lines that are HAF; the rest are SHAF.
     #[arg(long, value_name = "N", default_value_t = 302)]
