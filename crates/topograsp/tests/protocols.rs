@@ -185,6 +185,16 @@ fn grouped_kfold_is_the_same_in_cv_and_run() {
     );
 }
 
+/// `cv --protocol NAME` takes every experiment-file name, so a new protocol needs no new flag.
+#[test]
+fn protocol_by_name_is_the_same_in_cv_and_run() {
+    same_in_cv_and_run(
+        "protocol = \"grouped-holdout\"\ntest_portion = 0.4",
+        &["--protocol", "grouped-holdout", "--test-portion", "0.4"],
+        1,
+    );
+}
+
 #[test]
 fn leave_one_chunk_out_is_the_same_in_cv_and_run() {
     same_in_cv_and_run("protocol = \"leave-one-chunk-out\"", &["--chunks"], 5);

@@ -112,7 +112,7 @@ pub struct EvaluateArgs {
 
 /// Arguments of `topograsp cv`.
 #[derive(Debug, clap::Args)]
-#[command(group(clap::ArgGroup::new("protocol").required(true).args(["folds", "test_portion", "chunks"])))]
+#[command(group(clap::ArgGroup::new("how").required(true).multiple(true).args(["protocol", "folds", "test_portion", "chunks"])))]
 pub struct CvArgs {
     /// Labelled feature file.
     #[arg(long, value_name = "FILE")]
@@ -123,6 +123,11 @@ pub struct CvArgs {
     /// A learner parameter as NAME=VALUE (repeatable).
     #[arg(long = "param", value_name = "K=V")]
     pub params: Vec<String>,
+    /// A protocol by its experiment-file name (separate excepted): holdout, grouped-holdout,
+    /// kfold, grouped-kfold (with --test-portion P, default 0.5; k = floor(1/P)) or
+    /// leave-one-chunk-out (the sidecar's chunks).
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["folds", "holdout", "grouped", "chunks"])]
+    pub protocol: Option<String>,
     /// k-fold cross-validation with K folds (stratified by class).
     #[arg(long, value_name = "K", conflicts_with = "test_portion")]
     pub folds: Option<usize>,

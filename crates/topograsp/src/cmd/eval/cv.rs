@@ -17,6 +17,12 @@ use crate::cmd::common::progress;
 
 /// The protocol the options name.
 pub(super) fn protocol_of(a: &CvArgs) -> Result<Protocol> {
+    if let Some(name) = &a.protocol {
+        if name == "separate" {
+            bail!("--protocol separate has no split: use `topograsp evaluate` on the test set");
+        }
+        return Ok(Protocol::from_name(name, a.test_portion)?);
+    }
     if a.chunks.is_some() {
         return Ok(Protocol::LeaveOneChunkOut);
     }
@@ -107,8 +113,9 @@ pub fn cv(a: CvArgs) -> Result<ExitCode> {
     let file = load_features(&a.features)?;
     let protocol = protocol_of(&a)?;
     let mut data = file.dataset.clone();
-    if let Some(path) = &a.chunks {
-        data.chunks = Some(read_chunks(path.as_deref(), &file)?);
+    if protocol == Protocol::LeaveOneChunkOut {
+        let path = a.chunks.as_ref().and_then(|p| p.as_deref());
+        data.chunks = Some(read_chunks(path, &file)?);
     }
     let splits = protocol.splits(&SplitRows::of(&data), a.seed)?;
     let scaling = a.scale.scaling(data.n_features())?;
