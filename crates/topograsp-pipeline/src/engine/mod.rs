@@ -123,7 +123,7 @@ pub fn fmt_count(n: u64) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(',');
         }
         out.push(c);
@@ -418,4 +418,17 @@ pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Res
     topograsp_io::write_bytes_atomic(&rp, html.as_bytes())
         .map_err(|e| PipelineError::io(&rp, e))?;
     Ok(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_get_thousands_separators() {
+        assert_eq!(fmt_count(0), "0");
+        assert_eq!(fmt_count(999), "999");
+        assert_eq!(fmt_count(1204), "1,204");
+        assert_eq!(fmt_count(2_869_000), "2,869,000");
+    }
 }
