@@ -42,9 +42,6 @@ use super::{AnyModel, LearnerSpec};
 use crate::params::{parse_choice, parse_u64, parse_usize, unknown_param};
 use crate::params::{ParamInfo, Params};
 use crate::{Dataset, LearnError, Learner, MatRef, Model, ProbabilityModel, Result};
-use rand::seq::SliceRandom;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// The default members of both ensembles.
@@ -357,21 +354,16 @@ impl Params for StackParams {
     }
 }
 
-/// Fold of every row: positives and negatives are shuffled separately (seeded) and dealt
-/// round-robin, so every fold gets both classes when each class has at least `folds` rows.
-fn stratified_folds(labels: &[i8], folds: usize, seed: u64) -> Vec<usize> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+/// Fold of every row: the seeded stratified k-fold of [`crate::split::kfold`] (the one used by
+/// cross-validation), so every fold gets both classes when each class has at least `folds` rows.
+fn fold_of_rows(labels: &[i8], folds: usize, seed: u64) -> Result<Vec<usize>> {
     let mut fold = vec![0; labels.len()];
-    let mut next = 0;
-    for class in [1i8, -1] {
-        let mut rows: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] == class).collect();
-        rows.shuffle(&mut rng);
-        for r in rows {
-            fold[r] = next % folds;
-            next += 1;
+    for (f, s) in crate::split::kfold(labels, folds, seed)?.iter().enumerate() {
+        for &r in &s.test {
+            fold[r] = f;
         }
     }
-    fold
+    Ok(fold)
 }
 
 impl Learner for StackParams {
@@ -389,7 +381,7 @@ impl Learner for StackParams {
                 self.folds
             )));
         }
-        let fold = stratified_folds(data.labels(), self.folds, self.seed);
+        let fold = fold_of_rows(data.labels(), self.folds, self.seed)?;
         let nb = self.learners.len();
         let mut meta = vec![0.0; n * nb];
         for f in 0..self.folds {
