@@ -50,7 +50,8 @@ pub(super) const GRIDS_FORMAT: u32 = 3;
 // 3: `chunks` come from the grid dataset, for every source that has them.
 pub(super) const FEATURES_FORMAT: u32 = 3;
 pub(super) const MODELS_FORMAT: u32 = 1;
-pub(super) const RESULTS_FORMAT: u32 = 2;
+// 3: `folds` is the protocol module's FoldSummary (population std), `per_fold` beside it.
+pub(super) const RESULTS_FORMAT: u32 = 3;
 pub(super) const STATE_FORMAT: u32 = 1;
 
 /// Where a run starts (the thesis's four modes).
