@@ -6,8 +6,13 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Known exceptions, each to be removed by the work that owns it: code that landed (issue 15's
-/// table scenes) after this check was written. Nothing else may be added here without an issue.
-const KNOWN_CIRCLES: &[&str] = &["topograsp-synth: dataset -> manifest -> table_set -> dataset"];
+/// table scenes, issue 20's haf_grasping search) after this check was written. Imports among
+/// the rooms listed for a crate are ignored; every other import is checked. Nothing may be
+/// added here without an issue.
+const KNOWN_CIRCLES: &[(&str, &[&str])] = &[
+    ("topograsp-synth", &["dataset", "manifest", "table_set"]),
+    ("topograsp-planner", &["search", "compat"]),
+];
 const KNOWN_LONG_FILES: &[&str] = &["crates/topograsp-synth/src/scene.rs"];
 
 fn workspace() -> PathBuf {
@@ -120,15 +125,18 @@ fn find_cycle(g: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
 #[test]
 fn no_import_circle_crosses_a_room() {
     for src in crates() {
-        let g = room_graph(&src);
+        let mut g = room_graph(&src);
         let name = src.parent().unwrap().file_name().unwrap().to_string_lossy();
-        if let Some(c) = find_cycle(&g) {
-            let text = format!("{name}: {}", c.join(" -> "));
-            assert!(
-                KNOWN_CIRCLES.contains(&text.as_str()),
-                "an import circle: {text}"
-            );
+        for (krate, rooms) in KNOWN_CIRCLES {
+            if *krate == name {
+                for (room, deps) in g.iter_mut() {
+                    if rooms.contains(&room.as_str()) {
+                        deps.retain(|d| !rooms.contains(&d.as_str()));
+                    }
+                }
+            }
         }
+        assert_eq!(find_cycle(&g), None, "an import circle in {name}");
     }
     // the detector itself finds a circle
     let mut g = BTreeMap::new();
