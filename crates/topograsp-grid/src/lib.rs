@@ -33,6 +33,7 @@ pub mod batch;
 pub mod build;
 pub mod config;
 pub mod dataset;
+pub mod file;
 mod error;
 pub mod flip;
 pub mod haf;

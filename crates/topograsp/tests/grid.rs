@@ -380,14 +380,14 @@ fn show_draws_grids_and_clouds() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains(
-            "bad.csv, line 2, value 2: \"x\" is not a number",
+            "bad.csv, line 2: value 2: \"x\" is not a number",
         ));
     std::fs::write(&bad, "0,1,2\n0,2\n").unwrap();
     topograsp()
         .args(["show", bad.to_str().unwrap(), "-o", png.to_str().unwrap()])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("line 2: 2 values, expected 3"));
+        .stderr(predicate::str::contains("bad.csv, line 2: 2 values, expected 3 like line 1"));
     let txt = dir.path().join("grid.txt");
     std::fs::write(&txt, "1").unwrap();
     topograsp()

@@ -9,6 +9,7 @@ use topograsp_features::generate::{generate_hafs, shaf_strips, GenerateConfig};
 use topograsp_features::tomldefs::to_toml;
 use topograsp_features::{parse_spec, FeatureDef, FeatureSet, SpecOptions, WINDOW};
 use topograsp_grid::dataset::GridDataset;
+use topograsp_grid::file::{parse_grid, GridFileFormat};
 use topograsp_grid::HeightGrid;
 
 /// `topograsp features ...`
@@ -255,104 +256,16 @@ fn extract(a: ExtractArgs) -> Result<ExitCode> {
 /// writes it) or a 2-D `.npy` (float32 or float64): by the extension, else by the content (the
 /// `.npy` magic, a JSON object, else csv). Every cell must hold a finite height.
 fn read_grid(path: &Path) -> Result<HeightGrid> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
     let bytes = std::fs::read(path).with_context(|| format!("reading grid {}", path.display()))?;
-    if ext == "npy" || (ext != "csv" && ext != "json" && bytes.starts_with(b"\x93NUMPY")) {
-        let (shape, cells): (Vec<usize>, Vec<f32>) = match topograsp_io::npy::read::<f32>(path) {
-            Ok(a) => (a.shape, a.data),
-            Err(_) => {
-                let a = topograsp_io::npy::read::<f64>(path)
-                    .with_context(|| format!("reading grid {}", path.display()))?;
-                (a.shape, a.data.iter().map(|&v| v as f32).collect())
-            }
-        };
-        if shape.len() != 2 {
-            bail!(
-                "{}: array of shape {shape:?} (expected rows x cols)",
-                path.display()
-            );
-        }
-        let grid = HeightGrid {
-            rows: shape[0],
-            cols: shape[1],
-            resolution_m: 0.01,
-            cells,
-        };
-        return check_finite(grid, path, "");
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        anyhow::anyhow!(
-            "{}: byte offset {}: not UTF-8 text (expected a grid .csv, .json or .npy)",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        )
-    })?;
-    if ext == "json" || (ext != "csv" && text.trim_start().starts_with('{')) {
-        let grid = crate::cmd::grid::parse_grid_json(&text, &path.display().to_string(), 0.01)?;
-        return check_finite(
-            grid,
-            path,
-            " (null: an empty cell of a `topograsp grid --fill nan` grid)",
-        );
-    }
-    let mut cells = Vec::new();
-    let mut cols = 0usize;
-    let mut rows = 0usize;
-    for (k, line) in text.lines().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if rows == 0 {
-            cols = fields.len();
-        } else if fields.len() != cols {
-            bail!(
-                "{}:{}: {} values (expected {cols}, as on the first line)",
-                path.display(),
-                k + 1,
-                fields.len()
-            );
-        }
-        for (c, f) in fields.iter().enumerate() {
-            let v: f32 = f.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "{}:{}: value {} {f:?} is not a number (expected comma-separated heights)",
-                    path.display(),
-                    k + 1,
-                    c + 1
-                )
-            })?;
-            if !v.is_finite() {
-                bail!(
-                    "{}:{}: value {} is not finite",
-                    path.display(),
-                    k + 1,
-                    c + 1
-                );
-            }
-            cells.push(v);
-        }
-        rows += 1;
-    }
-    if rows == 0 {
-        bail!(
-            "{}: no grid rows (expected lines of comma-separated heights)",
-            path.display()
-        );
-    }
-    Ok(HeightGrid {
-        rows,
-        cols,
-        resolution_m: 0.01,
-        cells,
-    })
+    let format = GridFileFormat::from_extension(path).unwrap_or(GridFileFormat::sniff(&bytes));
+    let grid = parse_grid(&bytes, &path.display().to_string(), format, 0.01)?;
+    let hint = match format {
+        GridFileFormat::Json => " (null: an empty cell of a `topograsp grid --fill nan` grid)",
+        _ => "",
+    };
+    check_finite(grid, path, hint)
 }
 
-/// `grid` when every cell is finite, else an error naming the first other cell; `hint` follows
-/// the cell's value.
 fn check_finite(grid: HeightGrid, path: &Path, hint: &str) -> Result<HeightGrid> {
     if let Some(k) = grid.cells.iter().position(|v| !v.is_finite()) {
         bail!(

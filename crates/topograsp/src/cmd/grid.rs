@@ -8,6 +8,7 @@ use topograsp_cloud::frames::{table_from_camera, GraspFrame};
 use topograsp_cloud::{read_cloud, Cloud, RigidTransform};
 use topograsp_grid::batch::build_dataset_with;
 use topograsp_grid::dataset::GridDataset;
+use topograsp_grid::file::GridFileFormat;
 use topograsp_grid::picture::{height_map, PictureOptions};
 use topograsp_grid::{build_grid_transformed, Fill, GridConfig, HeightGrid};
 use topograsp_pipeline::scenes;
@@ -453,157 +454,18 @@ fn batch_summary(notes: &[ReadNotes], n_skipped: usize, n_items: usize) -> Strin
     )
 }
 
-/// Reads a grid written by `topograsp grid` (.csv, .json or .npy).
+/// Reads a grid written by `topograsp grid` (.csv, .json or .npy, by the extension).
 fn read_grid_file(path: &Path, resolution_m: f64) -> Result<HeightGrid> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    let name = path.display();
-    match ext.as_str() {
-        "csv" => {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
-            let mut cells = Vec::new();
-            let mut cols = 0;
-            let mut rows = 0;
-            for (n, line) in text.lines().enumerate() {
-                if line.trim().is_empty() {
-                    continue;
-                }
-                let vals: Vec<&str> = line.split(',').map(str::trim).collect();
-                if rows == 0 {
-                    cols = vals.len();
-                } else if vals.len() != cols {
-                    bail!(
-                        "{name}, line {}: {} values, expected {cols} like line 1",
-                        n + 1,
-                        vals.len()
-                    );
-                }
-                for (k, v) in vals.iter().enumerate() {
-                    let h: f32 = v.parse().map_err(|_| {
-                        anyhow::anyhow!(
-                            "{name}, line {}, value {}: {v:?} is not a number",
-                            n + 1,
-                            k + 1
-                        )
-                    })?;
-                    cells.push(h);
-                }
-                rows += 1;
-            }
-            if rows == 0 {
-                bail!("{name}: no grid rows (expected lines of comma-separated heights)");
-            }
-            Ok(HeightGrid {
-                rows,
-                cols,
-                resolution_m,
-                cells,
-            })
-        }
-        "json" => {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
-            parse_grid_json(&text, &name.to_string(), resolution_m)
-        }
-        "npy" => {
-            let arr = topograsp_io::npy::read::<f32>(path)?;
-            if arr.shape.len() != 2 {
-                bail!(
-                    "{name}: shape {:?}, expected a 2-D grid (rows, cols)",
-                    arr.shape
-                );
-            }
-            Ok(HeightGrid {
-                rows: arr.shape[0],
-                cols: arr.shape[1],
-                resolution_m,
-                cells: arr.data,
-            })
-        }
-        other => bail!(
-            "{name}: unknown extension {other:?} (expected a grid .csv/.json/.npy or a cloud .pcd/.ply)"
-        ),
+    if GridFileFormat::from_extension(path).is_none() {
+        bail!(
+            "{}: unknown extension {:?} (expected a grid .csv/.json/.npy or a cloud .pcd/.ply)",
+            path.display(),
+            path.extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase())
+                .unwrap_or_default()
+        );
     }
-}
-
-/// Parses a grid as `topograsp grid --format json` writes it: an object with `cells`, an
-/// array of rows of heights in metres (`null` = NaN), and optionally `rows`, `cols` (checked
-/// against `cells`) and `resolution_m` (else `default_resolution_m`). Errors name `name` and
-/// the field.
-pub(crate) fn parse_grid_json(
-    text: &str,
-    name: &str,
-    default_resolution_m: f64,
-) -> Result<HeightGrid> {
-    use serde_json::Value;
-    const EXPECTED: &str =
-        "expected {\"rows\", \"cols\", \"resolution_m\", \"cells\": [[row 0], ...]} \
-                            as `topograsp grid --format json` writes it";
-    let v: Value = serde_json::from_str(text)
-        .with_context(|| format!("{name}: not a JSON grid ({EXPECTED})"))?;
-    let Some(obj) = v.as_object() else {
-        bail!("{name}: the JSON is not an object ({EXPECTED})");
-    };
-    let Some(cells_v) = obj.get("cells") else {
-        bail!("{name}: no \"cells\" field ({EXPECTED})");
-    };
-    let Some(rows_v) = cells_v.as_array() else {
-        bail!("{name}: \"cells\" is not an array of rows ({EXPECTED})");
-    };
-    if rows_v.is_empty() {
-        bail!("{name}: \"cells\" holds no row (expected at least one row of heights)");
-    }
-    let mut cells = Vec::new();
-    let mut cols = 0;
-    for (i, r) in rows_v.iter().enumerate() {
-        let Some(r) = r.as_array() else {
-            bail!("{name}: cells[{i}] is not an array (expected a row of heights)");
-        };
-        if i == 0 {
-            cols = r.len();
-            if cols == 0 {
-                bail!("{name}: cells[0] is empty (expected a row of heights)");
-            }
-        } else if r.len() != cols {
-            bail!(
-                "{name}: cells[{i}] has {} values, expected {cols} like cells[0]",
-                r.len()
-            );
-        }
-        for (j, c) in r.iter().enumerate() {
-            cells.push(match c {
-                Value::Null => f32::NAN,
-                c => c.as_f64().with_context(|| {
-                    format!("{name}: cells[{i}][{j}] is {c}, not a number (expected a height in metres or null)")
-                })? as f32,
-            });
-        }
-    }
-    for (key, actual) in [("rows", rows_v.len()), ("cols", cols)] {
-        if let Some(x) = obj.get(key) {
-            if x.as_u64() != Some(actual as u64) {
-                bail!(
-                    "{name}: \"{key}\" is {x} but \"cells\" holds {actual} (expected them equal)"
-                );
-            }
-        }
-    }
-    let resolution_m = match obj.get("resolution_m") {
-        None => default_resolution_m,
-        Some(x) => match x.as_f64() {
-            Some(r) if r.is_finite() && r > 0.0 => r,
-            _ => bail!("{name}: \"resolution_m\" is {x} (expected metres > 0)"),
-        },
-    };
-    Ok(HeightGrid {
-        rows: rows_v.len(),
-        cols,
-        resolution_m,
-        cells,
-    })
+    Ok(topograsp_grid::file::read_grid_file(path, resolution_m)?)
 }
 
 /// The top view of a whole cloud: a grid around the middle of its x-y bounds.
