@@ -28,6 +28,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use topograsp_data::Dataset;
+use topograsp_io::limits::{MAX_DENSE_VALUES, MAX_FEATURES};
 
 use crate::{FeatureError, Result};
 
@@ -535,6 +536,16 @@ fn read_rows(path: &Path) -> Result<(FeatureRows, bool)> {
                     ),
                 ));
             }
+            // A shape (0, 2^64 - 1) holds no data bytes: bound the width before naming columns.
+            if a.shape[1] > MAX_FEATURES {
+                return Err(FeatureError::file(
+                    &name,
+                    format!(
+                        "array of shape {:?}: {} features are above the limit of {MAX_FEATURES}",
+                        a.shape, a.shape[1]
+                    ),
+                ));
+            }
             let n = a.shape[0];
             let (labels, no_labels) = match &meta {
                 Some(m) => (m.labels.clone(), None),
@@ -685,6 +696,12 @@ fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
         ));
     }
     let d = names.len();
+    if d > MAX_FEATURES {
+        return Err(FeatureError::file(
+            hplace,
+            format!("{d} attributes are above the limit of {MAX_FEATURES} features"),
+        ));
+    }
     let first_value = usize::from(labelled);
     let mut x = Vec::new();
     let mut y = Vec::new();
@@ -763,6 +780,12 @@ fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<P
                     format!("index {i} after {last} (expected 1-based increasing indices)"),
                 ));
             }
+            if i > MAX_FEATURES {
+                return Err(FeatureError::file(
+                    &place,
+                    format!("index {i} is above the limit of {MAX_FEATURES} features"),
+                ));
+            }
             if let Some(d) = n_features {
                 if i > d {
                     return Err(FeatureError::file(
@@ -778,6 +801,18 @@ fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<P
         rows.push(row);
     }
     let d = n_features.unwrap_or(max_index).max(1);
+    // Zeros are omitted, so a short file can describe a large matrix: bound it before
+    // allocating.
+    if rows.len().checked_mul(d).is_none_or(|v| v > MAX_DENSE_VALUES) {
+        return Err(FeatureError::file(
+            name,
+            format!(
+                "{} rows of {d} features are more than the limit of {MAX_DENSE_VALUES} values \
+                 for a sparse file",
+                rows.len()
+            ),
+        ));
+    }
     let mut x = vec![0.0; rows.len() * d];
     for (r, row) in rows.iter().enumerate() {
         for &(i, v) in row {

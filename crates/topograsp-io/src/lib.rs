@@ -4,6 +4,7 @@
 //!   into place, so a reader never sees a half-written file, even if the process is killed.
 //! * [`npy`]: read and write NumPy `.npy` arrays (format 1.0, little-endian `f32`/`f64`,
 //!   C order), so grid datasets and feature matrices open in Python with `numpy.load`.
+//! * [`limits`]: the sizes every reader accepts from a file.
 //!
 //! ```
 //! let dir = tempfile::tempdir().unwrap();
@@ -16,6 +17,7 @@
 //! assert_eq!(std::fs::read_to_string(&path).unwrap(), "hello\n");
 //! ```
 
+pub mod limits;
 pub mod npy;
 
 use std::fs::File;

@@ -51,11 +51,12 @@ pub enum LibsvmModel {
 }
 
 /// The most features a libsvm model may use (feature indices above this are refused before
-/// any memory is reserved for them).
-pub const MAX_FEATURES: usize = 1 << 24;
+/// any memory is reserved for them): [`topograsp_io::limits::MAX_FEATURES`].
+pub const MAX_FEATURES: usize = topograsp_io::limits::MAX_FEATURES;
 
-/// The most support-vector values (support vectors x features) an RBF model may hold.
-pub const MAX_SV_VALUES: usize = 1 << 28;
+/// The most support-vector values (support vectors x features) an RBF model may hold:
+/// [`topograsp_io::limits::MAX_DENSE_VALUES`].
+pub const MAX_SV_VALUES: usize = topograsp_io::limits::MAX_DENSE_VALUES;
 
 fn err(path: &str, reason: String) -> LearnError {
     LearnError::File {
@@ -602,14 +603,14 @@ mod tests {
         );
         assert_eq!(
             e(&text.replace("2:0.5", "99999999:0.5")),
-            "m.model: line 12: feature index 99999999 is above the limit of 16777216 features"
+            "m.model: line 12: feature index 99999999 is above the limit of 1048576 features"
         );
         let e0 = parse_libsvm_model(&text, "m.model", Some(0))
             .unwrap_err()
             .to_string();
         assert_eq!(
             e0,
-            "m.model: the data has 0 features (expected 1..=16777216)"
+            "m.model: the data has 0 features (expected 1..=1048576)"
         );
         // A huge total_sv is not trusted for memory: the rows that are there are counted.
         let huge = text
@@ -623,10 +624,12 @@ mod tests {
             .replace("total_sv 2", "total_sv 17")
             .replace("nr_sv 1 1\n", "");
         wide.truncate(wide.find("SV\n").unwrap() + 3);
-        wide.push_str(&"1 16777216:1\n".repeat(17));
+        wide.push_str(&"1 1048576:1\n".repeat(17));
+        wide = wide.replace("total_sv 17", "total_sv 33");
+        wide.push_str(&"1 1048576:1\n".repeat(16));
         assert_eq!(
             e(&wide),
-            "m.model: 17 support vectors of 16777216 features are more than 268435456 values"
+            "m.model: 33 support vectors of 1048576 features are more than 33554432 values"
         );
     }
 

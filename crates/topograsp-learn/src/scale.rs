@@ -33,6 +33,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::{DataError, Dataset, LearnError, Result};
+use topograsp_io::limits::MAX_FEATURES;
 
 /// A fitted per-feature scaling.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -437,8 +438,8 @@ pub fn read_range_file(path: &Path) -> Result<Scaler> {
 /// to the largest listed; unlisted indices get `min == max == 0` (skipped, as svm-scale does).
 ///
 /// Layout: an optional `y` section (`y`, `y_lower y_upper`, `y_min y_max`; ignored), then `x`,
-/// `lower upper`, and lines `index min max` with strictly increasing 1-based indices. Errors
-/// name `path` and the line.
+/// `lower upper`, and lines `index min max` with strictly increasing 1-based indices, at most
+/// [`MAX_FEATURES`] (checked before the lists grow to it). Errors name `path` and the line.
 pub fn parse_range(text: &str, path: &Path) -> Result<Scaler> {
     let err = |line: usize, reason: String| LearnError::File {
         path: path.to_path_buf(),
@@ -493,6 +494,12 @@ pub fn parse_range(text: &str, path: &Path) -> Result<Scaler> {
             .ok()
             .filter(|&i| i >= 1)
             .ok_or_else(|| err(n, format!("index {:?} is not an integer >= 1", parts[0])))?;
+        if idx > MAX_FEATURES {
+            return Err(err(
+                n,
+                format!("index {idx} is above the limit of {MAX_FEATURES} features"),
+            ));
+        }
         if idx <= mins.len() {
             return Err(err(
                 n,
