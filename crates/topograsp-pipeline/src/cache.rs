@@ -261,7 +261,24 @@ fn check(dir: &Path, stage: &str, key: &Key) -> std::result::Result<(), String> 
         ));
     }
     for f in &m.files {
+        // A name is relative and stays inside the artifact: `/dev/zero` or `../../x` would make
+        // the check read (and hash forever, or outside the output folder) what is not its own.
+        let inside = !f.name.is_empty()
+            && Path::new(&f.name)
+                .components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !inside || f.name == MANIFEST {
+            return Err(format!(
+                "{}: file name {:?} is not a file of the artifact (expected a relative path \
+                 inside its folder, not the manifest)",
+                mp.display(),
+                f.name
+            ));
+        }
         let p = dir.join(&f.name);
+        if !p.is_file() {
+            return Err(format!("{}: missing or not a regular file", p.display()));
+        }
         let (bytes, hash) = hash_file(&p).map_err(|e| format!("{}: {e}", p.display()))?;
         if bytes != f.bytes {
             return Err(format!(
