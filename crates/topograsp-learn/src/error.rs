@@ -12,6 +12,18 @@ pub enum LearnError {
     /// feature-count mismatch): `topograsp-data`'s error, passed through unchanged.
     #[error(transparent)]
     Data(#[from] topograsp_data::DataError),
+    /// A model's score of finite features is beyond `f64` (the features are far larger than
+    /// the data the model was fitted on, or than its weights allow).
+    #[error(
+        "row {row}: the model's score is {value}, beyond the range of f64: the features are too \
+         large for this model (scale them, e.g. --scale standard)"
+    )]
+    ScoreOverflow {
+        /// Row index (0-based).
+        row: usize,
+        /// The score (infinite or NaN).
+        value: f64,
+    },
     /// The shape of a matrix is inconsistent.
     #[error("{0}")]
     Shape(String),

@@ -172,6 +172,15 @@ pub fn fit_minmax(train: &Dataset, lower: f64, upper: f64) -> Result<Scaler> {
             }
         }
     }
+    // svm-scale's arithmetic, (upper - lower) * (v - min), must stay within f64 for the
+    // training values, else they would scale to infinity or NaN.
+    if let Some(k) = (0..d).find(|&k| !((upper - lower) * (maxs[k] - mins[k])).is_finite()) {
+        return Err(LearnError::Invalid(format!(
+            "feature {k} spans [{:e}, {:e}], too wide for min-max scaling onto [{lower}, \
+             {upper}] in f64 (rescale the feature)",
+            mins[k], maxs[k]
+        )));
+    }
     Ok(Scaler::MinMax {
         lower,
         upper,
@@ -202,7 +211,15 @@ pub fn fit_standard(train: &Dataset) -> Result<Scaler> {
             vars[k] += e * e;
         }
     }
-    let stds = vars.into_iter().map(|v| (v / n).sqrt()).collect();
+    let stds: Vec<f64> = vars.into_iter().map(|v| (v / n).sqrt()).collect();
+    // Sums of values near 1e308 overflow: a clear error instead of NaN after scaling.
+    if let Some(k) = (0..d).find(|&k| !(means[k].is_finite() && stds[k].is_finite())) {
+        return Err(LearnError::Invalid(format!(
+            "feature {k} has mean {} and standard deviation {}, not finite: standard scaling \
+             cannot use it (rescale the feature)",
+            means[k], stds[k]
+        )));
+    }
     Ok(Scaler::Standard { means, stds })
 }
 

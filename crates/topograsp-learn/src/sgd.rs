@@ -421,6 +421,14 @@ impl crate::Learner for SgdParams {
                 "sgd diverged (non-finite weights after {epochs} epochs); scale the features or raise alpha"
             )));
         }
+        // Finite weights whose scores of the training rows overflow (features near 1e300)
+        // are no model either.
+        if let Err(LearnError::ScoreOverflow { row, value }) = linear_scores(&w, intercept, x) {
+            return Err(LearnError::Invalid(format!(
+                "sgd diverged (the score of training row {row} is {value} after {epochs} \
+                 epochs); scale the features or raise alpha"
+            )));
+        }
         Ok(SgdModel {
             w,
             intercept,

@@ -82,7 +82,7 @@ use crate::check;
 use crate::params::{self, Params};
 use crate::simd;
 use crate::svm::{dot, platt, smo};
-use crate::{Dataset, MatRef, Model, Result};
+use crate::{Dataset, LearnError, MatRef, Model, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -442,7 +442,15 @@ impl SvmLinearModel {
 pub(crate) fn linear_scores(w: &[f64], b: f64, x: MatRef<'_>) -> Result<Vec<f64>> {
     x.check_cols(w.len())?;
     x.check_finite()?;
-    Ok(linear_decision(w, b, x))
+    let scores = linear_decision(w, b, x);
+    // Finite features and weights can still overflow (1e300 x 1e10): say so, never a NaN.
+    if let Some(row) = scores.iter().position(|s| !s.is_finite()) {
+        return Err(LearnError::ScoreOverflow {
+            row,
+            value: scores[row],
+        });
+    }
+    Ok(scores)
 }
 
 /// `w . x + b` for every row, in parallel for large inputs.
