@@ -45,3 +45,68 @@ fn issue_16_libsvm_models_are_bounded_by_the_shared_limits() {
         )
     );
 }
+
+/// The bytes of a fuzz input, wrapped in a valid model-file header (length and CRC), as the
+/// model_payload fuzz target does.
+fn with_header(payload: &[u8]) -> Vec<u8> {
+    use topograsp_learn::model_file::{FORMAT_VERSION, MAGIC};
+    let mut b = MAGIC.to_vec();
+    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    b.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    b.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    b.extend_from_slice(payload);
+    b
+}
+
+fn fuzz_input(name: &str) -> Vec<u8> {
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz").join(name))
+        .unwrap()
+}
+
+/// Found by the model_payload fuzz target: a knn model whose k-d tree has no nodes passed the structural check, and scoring a row indexed the missing root.
+#[test]
+fn issue_16_fuzz_a_knn_k_d_tree_without_nodes_is_refused_at_load() {
+    use topograsp_learn::model_file::ModelFile;
+    let bytes = with_header(&fuzz_input("model_payload_knn_empty_kd_tree.bin"));
+    let e = ModelFile::from_bytes(&bytes, Path::new("m.tgm"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "m.tgm: the knn model is inconsistent: k-d tree has no nodes");
+}
+
+/// The k-d tree of a knn model file must hold every training row once in the leaves reached
+/// from its root, else queries index missing nodes or miss neighbours.
+#[test]
+fn issue_16_a_knn_k_d_tree_must_cover_its_rows_once() {
+    use serde_json::{json, Value};
+    use topograsp_learn::learners::{AnyModel, LearnerSpec};
+    use topograsp_learn::Dataset;
+    let x: Vec<f64> = (0..40).map(|k| f64::from(k * 7 % 11)).collect();
+    let y = (0..20).map(|i| if i % 2 == 0 { 1 } else { -1 }).collect();
+    let ds = Dataset::new(x, 2, y).unwrap();
+    let spec = LearnerSpec::parse("knn", &[("algorithm".into(), "kd_tree".into())]).unwrap();
+    let model = spec.fit(&ds).unwrap();
+    assert_eq!(model.check(), Ok(()));
+    let edited = |edit: &dyn Fn(&mut Value)| {
+        let mut v = serde_json::to_value(&model).unwrap();
+        edit(&mut v["Knn"]["kd"]);
+        let m: AnyModel = serde_json::from_value(v).unwrap();
+        m.check().unwrap_err()
+    };
+    assert_eq!(
+        edited(&|kd| {
+            kd["nodes"] = json!([]);
+            kd["boxes"] = json!([]);
+        }),
+        "k-d tree has no nodes"
+    );
+    assert_eq!(edited(&|kd| kd["perm"][1] = kd["perm"][0].clone()), {
+        let v = serde_json::to_value(&model).unwrap();
+        format!("k-d tree lists training row {} twice", v["Knn"]["kd"]["perm"][0])
+    });
+    // The root as a leaf covering only the first 3 rows.
+    assert_eq!(
+        edited(&|kd| kd["nodes"][0] = json!({"start": 0, "end": 3, "left": 0, "right": 0})),
+        "k-d tree leaves cover 3 of the 20 training rows"
+    );
+}
