@@ -130,9 +130,17 @@ impl FeatureRows {
         }
     }
 
-    /// The labelled dataset of these rows; an unlabelled row (label 0) is an error naming the
-    /// file and line of the first one and saying that only prediction takes unlabelled rows.
+    /// The labelled dataset of these rows; no rows, or an unlabelled row (label 0), is an error
+    /// naming the file (and the line of the first unlabelled row, saying that only prediction
+    /// takes unlabelled rows).
     pub fn into_labelled(self) -> Result<FeatureFile> {
+        if self.n_rows() == 0 {
+            return Err(FeatureError::file(
+                &self.file,
+                "no rows: train, evaluate, cv and compare need labelled rows (+1 = grasp \
+                 succeeds, -1 = fails)",
+            ));
+        }
         if let Some(first) = self.labels.iter().position(|&l| l == 0) {
             let (n, k) = (self.n_rows(), self.n_unlabelled());
             let rows = if n == 1 {
@@ -414,8 +422,18 @@ fn parse_label(tok: &str, place: &str) -> Result<i8> {
 }
 
 fn parse_value(tok: &str, place: &str, what: &str) -> Result<f64> {
-    tok.parse::<f64>()
-        .map_err(|_| FeatureError::file(place, format!("{what}: {tok:?} is not a number")))
+    match tok.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        // Every learner needs finite features: say where, not later "feature 3 of row 17".
+        Ok(_) => Err(FeatureError::file(
+            place,
+            format!("{what}: {tok:?} is not finite (features must be finite numbers)"),
+        )),
+        Err(_) => Err(FeatureError::file(
+            place,
+            format!("{what}: {tok:?} is not a number"),
+        )),
+    }
 }
 
 fn read_meta(path: &Path) -> Result<Option<Meta>> {
@@ -547,6 +565,16 @@ fn read_rows(path: &Path) -> Result<(FeatureRows, bool)> {
                 ));
             }
             let n = a.shape[0];
+            if let Some(k) = a.data.iter().position(|v| !v.is_finite()) {
+                return Err(FeatureError::file(
+                    format!("{name}, row {}", k / a.shape[1] + 1),
+                    format!(
+                        "column {} is {} (features must be finite numbers)",
+                        k % a.shape[1] + 1,
+                        a.data[k]
+                    ),
+                ));
+            }
             let (labels, no_labels) = match &meta {
                 Some(m) => (m.labels.clone(), None),
                 None => (

@@ -96,3 +96,45 @@ fn issue_16_a_csv_header_of_more_attributes_than_the_limit_is_refused() {
         )
     );
 }
+
+/// NaN and infinite features are refused where they are written, with the file and line
+/// (before, `predict` said only "feature 0 of row 0 is NaN"); an empty file has no rows to
+/// train or evaluate on.
+#[test]
+fn issue_16_non_finite_values_and_empty_files_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        (p.display().to_string(), read_features(&p).unwrap_err().to_string())
+    };
+    let (p, m) = e("f.svm", b"+1 1:0.5\n-1 1:1 2:nan\n");
+    assert_eq!(
+        m,
+        format!("{p}:2: value of index 2: \"nan\" is not finite (features must be finite numbers)")
+    );
+    let (p, m) = e("f.csv", b"label,a,b\n+1,0.5,-inf\n");
+    assert_eq!(
+        m,
+        format!("{p}:2: column 3 (b): \"-inf\" is not finite (features must be finite numbers)")
+    );
+    let mut npy = npy_header("<f8", "(2, 2)");
+    for v in [0.0f64, 1.0, 2.0, f64::INFINITY] {
+        npy.extend_from_slice(&v.to_le_bytes());
+    }
+    let (p, m) = e("f.npy", &npy);
+    assert_eq!(m, format!("{p}, row 2: column 2 is inf (features must be finite numbers)"));
+    for (name, text) in [("e.svm", ""), ("e.csv", "label,a\n"), ("c.svm", "# only a comment\n")] {
+        let (p, m) = e(name, text.as_bytes());
+        assert_eq!(
+            m,
+            format!(
+                "{p}: no rows: train, evaluate, cv and compare need labelled rows (+1 = grasp \
+                 succeeds, -1 = fails)"
+            )
+        );
+    }
+    // An empty file still has rows to predict: none.
+    let p = dir.path().join("e.svm");
+    assert_eq!(read_feature_rows(&p).unwrap().n_rows(), 0);
+}
