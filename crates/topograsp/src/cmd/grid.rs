@@ -478,12 +478,15 @@ fn top_view(cloud: &Cloud, resolution_m: f64, name: &str) -> Result<HeightGrid> 
         (lo[1] as f64 + hi[1] as f64) / 2.0,
     ];
     let extent = ((hi[0] - lo[0]).max(hi[1] - lo[1])) as f64;
-    let n = ((extent / resolution_m).ceil() as usize + 2).max(2);
-    if n > 2048 {
+    // Checked as a float: a cloud spanning 1e38 m (or overflowing f32) has more cells than
+    // usize holds.
+    let cells = (extent / resolution_m).ceil() + 2.0;
+    if !(cells <= 2048.0) {
         bail!(
-            "{name}: the cloud spans {extent:.2} m, {n} cells of {resolution_m} m per side (at most 2048): use a larger --resolution"
+            "{name}: the cloud spans {extent:.2} m, {cells} cells of {resolution_m} m per side (at most 2048): use a larger --resolution"
         );
     }
+    let n = (cells as usize).max(2);
     let cfg = GridConfig {
         rows: n,
         cols: n,
