@@ -234,3 +234,19 @@ finite_predictions! {
     vote_predictions_are_finite => "vote",
     stack_predictions_are_finite => "stack",
 }
+
+#[test]
+fn metrics_of_one_row_one_class_ties_and_signed_zeros_are_defined() {
+    use topograsp_learn::metrics::{roc_curve, Metrics};
+    assert!(matches!(Metrics::compute(&[], &[], &[]), Err(LearnError::Empty)));
+    // One row of one class: accuracy 1, no AUROC, the undefined ratios flagged.
+    let m = Metrics::compute(&[-1], &[-1], &[-0.5]).unwrap();
+    assert_eq!((m.accuracy, m.precision, m.recall, m.f1, m.auroc), (1.0, 0.0, 0.0, 0.0, None));
+    assert_eq!(m.zero_division, vec!["precision", "recall", "f1", "auroc"]);
+    // -0.0 and 0.0 are one score (a tie counts 1/2); a denormal is above zero.
+    assert_eq!(roc_curve(&[1, -1], &[0.0, -0.0]).unwrap().1, Some(0.5));
+    assert_eq!(roc_curve(&[1, -1], &[5e-324, 0.0]).unwrap().1, Some(1.0));
+    assert_eq!(roc_curve(&[1, -1], &[-1e308, 1e308]).unwrap().1, Some(0.0));
+    let e = roc_curve(&[1, -1], &[f64::NAN, 0.0]).unwrap_err().to_string();
+    assert_eq!(e, "score of row 0 is NaN (scores must be finite)");
+}
