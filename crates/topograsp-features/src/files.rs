@@ -831,7 +831,11 @@ fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<P
     let d = n_features.unwrap_or(max_index).max(1);
     // Zeros are omitted, so a short file can describe a large matrix: bound it before
     // allocating.
-    if rows.len().checked_mul(d).is_none_or(|v| v > MAX_DENSE_VALUES) {
+    if rows
+        .len()
+        .checked_mul(d)
+        .is_none_or(|v| v > MAX_DENSE_VALUES)
+    {
         return Err(FeatureError::file(
             name,
             format!(

@@ -106,7 +106,10 @@ fn issue_16_non_finite_values_and_empty_files_name_the_file() {
     let e = |name: &str, bytes: &[u8]| {
         let p = dir.path().join(name);
         std::fs::write(&p, bytes).unwrap();
-        (p.display().to_string(), read_features(&p).unwrap_err().to_string())
+        (
+            p.display().to_string(),
+            read_features(&p).unwrap_err().to_string(),
+        )
     };
     let (p, m) = e("f.svm", b"+1 1:0.5\n-1 1:1 2:nan\n");
     assert_eq!(
@@ -123,8 +126,15 @@ fn issue_16_non_finite_values_and_empty_files_name_the_file() {
         npy.extend_from_slice(&v.to_le_bytes());
     }
     let (p, m) = e("f.npy", &npy);
-    assert_eq!(m, format!("{p}, row 2: column 2 is inf (features must be finite numbers)"));
-    for (name, text) in [("e.svm", ""), ("e.csv", "label,a\n"), ("c.svm", "# only a comment\n")] {
+    assert_eq!(
+        m,
+        format!("{p}, row 2: column 2 is inf (features must be finite numbers)")
+    );
+    for (name, text) in [
+        ("e.svm", ""),
+        ("e.csv", "label,a\n"),
+        ("c.svm", "# only a comment\n"),
+    ] {
         let (p, m) = e(name, text.as_bytes());
         assert_eq!(
             m,

@@ -309,6 +309,21 @@ impl GridDataset {
                 ),
             });
         }
+        // Grids of no cells would let `count` claim any number of grids in zero bytes.
+        if meta.rows == 0
+            || meta.cols == 0
+            || !(meta.resolution_m.is_finite() && meta.resolution_m > 0.0)
+        {
+            return Err(GridError::Format {
+                path,
+                line: None,
+                reason: format!(
+                    "grids of {} x {} cells of {} m (expected at least 1 x 1 cells of a \
+                     resolution > 0)",
+                    meta.rows, meta.cols, meta.resolution_m
+                ),
+            });
+        }
         Ok(meta)
     }
 

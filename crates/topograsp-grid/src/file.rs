@@ -216,7 +216,9 @@ fn parse_json(text: &str, name: &str, default_resolution_m: f64) -> Result<Heigh
         return Err(bad(format!("no \"cells\" field ({EXPECTED})")));
     };
     let Some(rows_v) = cells_v.as_array() else {
-        return Err(bad(format!("\"cells\" is not an array of rows ({EXPECTED})")));
+        return Err(bad(format!(
+            "\"cells\" is not an array of rows ({EXPECTED})"
+        )));
     };
     if rows_v.is_empty() {
         return Err(bad(
@@ -266,7 +268,11 @@ fn parse_json(text: &str, name: &str, default_resolution_m: f64) -> Result<Heigh
         None => default_resolution_m,
         Some(x) => match x.as_f64() {
             Some(r) if r.is_finite() && r > 0.0 => r,
-            _ => return Err(bad(format!("\"resolution_m\" is {x} (expected metres > 0)"))),
+            _ => {
+                return Err(bad(format!(
+                    "\"resolution_m\" is {x} (expected metres > 0)"
+                )))
+            }
         },
     };
     Ok(HeightGrid {
@@ -317,7 +323,10 @@ mod tests {
             e("0,1,2\n0,x,2\n"),
             "g.csv, line 2: value 2: \"x\" is not a number (expected comma-separated heights)"
         );
-        assert_eq!(e("\n \n"), "g.csv: no grid rows (expected lines of comma-separated heights)");
+        assert_eq!(
+            e("\n \n"),
+            "g.csv: no grid rows (expected lines of comma-separated heights)"
+        );
         let bad = parse_grid(b"0,\xff", "g.csv", GridFileFormat::Csv, 0.01).unwrap_err();
         assert_eq!(
             bad.to_string(),
@@ -352,14 +361,24 @@ mod tests {
             b.extend_from_slice(h.as_bytes());
             b
         };
-        let e = parse_grid(&npy("(0, 18446744073709551615)"), "g.npy", GridFileFormat::Npy, 0.01)
-            .unwrap_err();
+        let e = parse_grid(
+            &npy("(0, 18446744073709551615)"),
+            "g.npy",
+            GridFileFormat::Npy,
+            0.01,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "g.npy: a 0 x 18446744073709551615 grid has no cell (expected at least one row and column)"
         );
-        let e = parse_grid(&npy("(4294967296, 4294967296)"), "g.npy", GridFileFormat::Npy, 0.01)
-            .unwrap_err();
+        let e = parse_grid(
+            &npy("(4294967296, 4294967296)"),
+            "g.npy",
+            GridFileFormat::Npy,
+            0.01,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "g.npy: not a supported .npy file: shape overflows"

@@ -36,7 +36,9 @@ fn issue_16_libsvm_models_are_bounded_by_the_shared_limits() {
     let head = "svm_type c_svc\nkernel_type rbf\ngamma 0.5\nnr_class 2\ntotal_sv 33\nrho 0\n\
                 label 1 -1\nSV\n";
     let text = format!("{head}{}", format!("1 {MAX_FEATURES}:1\n").repeat(33));
-    let e = parse_libsvm_model(&text, "m.model", None).unwrap_err().to_string();
+    let e = parse_libsvm_model(&text, "m.model", None)
+        .unwrap_err()
+        .to_string();
     assert_eq!(
         e,
         format!(
@@ -59,8 +61,12 @@ fn with_header(payload: &[u8]) -> Vec<u8> {
 }
 
 fn fuzz_input(name: &str) -> Vec<u8> {
-    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz").join(name))
-        .unwrap()
+    std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/fuzz")
+            .join(name),
+    )
+    .unwrap()
 }
 
 /// Found by the model_payload fuzz target: a knn model whose k-d tree has no nodes passed the structural check, and scoring a row indexed the missing root.
@@ -71,7 +77,10 @@ fn issue_16_fuzz_a_knn_k_d_tree_without_nodes_is_refused_at_load() {
     let e = ModelFile::from_bytes(&bytes, Path::new("m.tgm"))
         .unwrap_err()
         .to_string();
-    assert_eq!(e, "m.tgm: the knn model is inconsistent: k-d tree has no nodes");
+    assert_eq!(
+        e,
+        "m.tgm: the knn model is inconsistent: k-d tree has no nodes"
+    );
 }
 
 /// The k-d tree of a knn model file must hold every training row once in the leaves reached
@@ -102,7 +111,10 @@ fn issue_16_a_knn_k_d_tree_must_cover_its_rows_once() {
     );
     assert_eq!(edited(&|kd| kd["perm"][1] = kd["perm"][0].clone()), {
         let v = serde_json::to_value(&model).unwrap();
-        format!("k-d tree lists training row {} twice", v["Knn"]["kd"]["perm"][0])
+        format!(
+            "k-d tree lists training row {} twice",
+            v["Knn"]["kd"]["perm"][0]
+        )
     });
     // The root as a leaf covering only the first 3 rows.
     assert_eq!(

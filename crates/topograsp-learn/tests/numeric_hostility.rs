@@ -46,24 +46,37 @@ fn assert_sane(name: &str, m: &AnyModel, x: &[f64], d: usize, may_overflow: bool
     let x = MatRef::new(x, d).unwrap();
     let scores = match m.decision_function(x) {
         Err(LearnError::ScoreOverflow { .. }) if may_overflow => {
-            assert!(matches!(m.predict(x), Err(LearnError::ScoreOverflow { .. })), "{name}");
+            assert!(
+                matches!(m.predict(x), Err(LearnError::ScoreOverflow { .. })),
+                "{name}"
+            );
             return;
         }
         r => r.unwrap_or_else(|e| panic!("{name}: {e}")),
     };
     assert_eq!(scores.len(), x.n_rows(), "{name}");
-    assert!(scores.iter().all(|s| s.is_finite()), "{name}: scores {scores:?}");
+    assert!(
+        scores.iter().all(|s| s.is_finite()),
+        "{name}: scores {scores:?}"
+    );
     let labels = m.predict(x).unwrap();
-    assert!(labels.iter().all(|&l| l == 1 || l == -1), "{name}: {labels:?}");
+    assert!(
+        labels.iter().all(|&l| l == 1 || l == -1),
+        "{name}: {labels:?}"
+    );
     if let Some(p) = m.predict_proba(x).unwrap() {
-        assert!(p.iter().all(|p| (0.0..=1.0).contains(p)), "{name}: probabilities {p:?}");
+        assert!(
+            p.iter().all(|p| (0.0..=1.0).contains(p)),
+            "{name}: probabilities {p:?}"
+        );
     }
 }
 
 /// The one way fitting finite data may fail: stochastic gradient descent (alone or as a
 /// member) diverging on huge features, with a message saying what to do.
 fn diverged(e: &LearnError) -> bool {
-    e.to_string().starts_with("sgd diverged (") && e.to_string().ends_with("scale the features or raise alpha")
+    e.to_string().starts_with("sgd diverged (")
+        && e.to_string().ends_with("scale the features or raise alpha")
 }
 
 #[test]
@@ -73,10 +86,18 @@ fn non_finite_features_no_rows_one_row_one_class_are_clear_errors() {
         let e = |ds: &Dataset| spec.fit(ds).unwrap_err().to_string();
         let mut nan = data(&[0.5, -1.0, 2.0], 6, 3);
         nan.features_mut()[4] = f64::NAN;
-        assert_eq!(e(&nan), "feature 1 of row 1 is NaN (features must be finite)", "{name}");
+        assert_eq!(
+            e(&nan),
+            "feature 1 of row 1 is NaN (features must be finite)",
+            "{name}"
+        );
         let mut inf = data(&[0.5, -1.0, 2.0], 6, 3);
         inf.features_mut()[17] = f64::NEG_INFINITY;
-        assert_eq!(e(&inf), "feature 2 of row 5 is -inf (features must be finite)", "{name}");
+        assert_eq!(
+            e(&inf),
+            "feature 2 of row 5 is -inf (features must be finite)",
+            "{name}"
+        );
         assert_eq!(e(&data(&[1.0], 0, 2)), "the data has no rows", "{name}");
         assert_eq!(
             e(&data(&[1.0], 1, 2)),
@@ -136,13 +157,18 @@ fn zeros_negative_zeros_denormals_huge_and_equal_values_give_sane_models() {
 fn scalers_of_constant_and_extreme_features_give_finite_values_or_an_error() {
     // A constant feature: min-max maps it to 0 (svm-scale skips it), standard to v - mean.
     let ds = data(&[2.0, 2.0, -0.0], 4, 3);
-    for s in [fit_minmax(&ds, -1.0, 1.0).unwrap(), fit_standard(&ds).unwrap()] {
+    for s in [
+        fit_minmax(&ds, -1.0, 1.0).unwrap(),
+        fit_standard(&ds).unwrap(),
+    ] {
         let mut x = ds.features().data.to_vec();
         s.transform_in_place(&mut x, 3);
         assert!(x.iter().all(|v| v.is_finite()), "{s:?}: {x:?}");
     }
     let mut x = vec![2.0, 7.0, 0.0];
-    fit_minmax(&ds, 0.0, 1.0).unwrap().transform_in_place(&mut x, 3);
+    fit_minmax(&ds, 0.0, 1.0)
+        .unwrap()
+        .transform_in_place(&mut x, 3);
     assert_eq!(x, vec![0.0, 0.0, 0.0]);
     let mut x = vec![2.0, 7.0, 0.0];
     fit_standard(&ds).unwrap().transform_in_place(&mut x, 3);
@@ -238,15 +264,23 @@ finite_predictions! {
 #[test]
 fn metrics_of_one_row_one_class_ties_and_signed_zeros_are_defined() {
     use topograsp_learn::metrics::{roc_curve, Metrics};
-    assert!(matches!(Metrics::compute(&[], &[], &[]), Err(LearnError::Empty)));
+    assert!(matches!(
+        Metrics::compute(&[], &[], &[]),
+        Err(LearnError::Empty)
+    ));
     // One row of one class: accuracy 1, no AUROC, the undefined ratios flagged.
     let m = Metrics::compute(&[-1], &[-1], &[-0.5]).unwrap();
-    assert_eq!((m.accuracy, m.precision, m.recall, m.f1, m.auroc), (1.0, 0.0, 0.0, 0.0, None));
+    assert_eq!(
+        (m.accuracy, m.precision, m.recall, m.f1, m.auroc),
+        (1.0, 0.0, 0.0, 0.0, None)
+    );
     assert_eq!(m.zero_division, vec!["precision", "recall", "f1", "auroc"]);
     // -0.0 and 0.0 are one score (a tie counts 1/2); a denormal is above zero.
     assert_eq!(roc_curve(&[1, -1], &[0.0, -0.0]).unwrap().1, Some(0.5));
     assert_eq!(roc_curve(&[1, -1], &[5e-324, 0.0]).unwrap().1, Some(1.0));
     assert_eq!(roc_curve(&[1, -1], &[-1e308, 1e308]).unwrap().1, Some(0.0));
-    let e = roc_curve(&[1, -1], &[f64::NAN, 0.0]).unwrap_err().to_string();
+    let e = roc_curve(&[1, -1], &[f64::NAN, 0.0])
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "score of row 0 is NaN (scores must be finite)");
 }

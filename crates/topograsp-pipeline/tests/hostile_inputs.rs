@@ -23,7 +23,10 @@ fn issue_16_a_manifest_naming_files_outside_its_folder_is_corrupt() {
     assert!(good.contains("\"sub/y\""), "{good}");
     for (name, why) in [
         ("/dev/zero", "is not a file of the artifact"),
-        ("../../../../../../../../dev/zero", "is not a file of the artifact"),
+        (
+            "../../../../../../../../dev/zero",
+            "is not a file of the artifact",
+        ),
         ("sub/../x.npy", "is not a file of the artifact"),
         ("", "is not a file of the artifact"),
         ("manifest.json", "is not a file of the artifact"),

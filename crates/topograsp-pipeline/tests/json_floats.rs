@@ -42,5 +42,10 @@ fn issue_16_every_ratio_of_small_counts_round_trips_through_json() {
             }
         }
     }
-    assert!(bad.is_empty(), "{} values do not round-trip: {:?}", bad.len(), &bad[..bad.len().min(5)]);
+    assert!(
+        bad.is_empty(),
+        "{} values do not round-trip: {:?}",
+        bad.len(),
+        &bad[..bad.len().min(5)]
+    );
 }

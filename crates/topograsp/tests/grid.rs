@@ -387,7 +387,9 @@ fn show_draws_grids_and_clouds() {
         .args(["show", bad.to_str().unwrap(), "-o", png.to_str().unwrap()])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("bad.csv, line 2: 2 values, expected 3 like line 1"));
+        .stderr(predicate::str::contains(
+            "bad.csv, line 2: 2 values, expected 3 like line 1",
+        ));
     let txt = dir.path().join("grid.txt");
     std::fs::write(&txt, "1").unwrap();
     topograsp()
