@@ -7,7 +7,7 @@ use topograsp_io::limits::{MAX_DENSE_VALUES, MAX_FEATURES};
 
 fn npy_header(descr: &str, shape: &str) -> Vec<u8> {
     let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + h.len() + 1) % 64 != 0 {
+    while !(10 + h.len() + 1).is_multiple_of(64) {
         h.push(' ');
     }
     h.push('\n');

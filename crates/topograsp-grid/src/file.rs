@@ -352,7 +352,7 @@ mod tests {
     fn issue_16_npy_grid_shapes_are_bounded() {
         let npy = |shape: &str| {
             let mut h = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape}, }}");
-            while (10 + h.len() + 1) % 64 != 0 {
+            while !(10 + h.len() + 1).is_multiple_of(64) {
                 h.push(' ');
             }
             h.push('\n');

@@ -209,8 +209,8 @@ fn value() -> impl Strategy<Value = f64> {
         4 => -10.0..10.0f64,
         1 => Just(0.0),
         1 => Just(-0.0),
-        1 => (-1e30..1e30f64),
-        1 => (-1e-300..1e-300f64),
+        1 => -1e30..1e30f64,
+        1 => -1e-300..1e-300f64,
         1 => prop::sample::select(vec![1e38, -1e38, 5e-324, f64::MIN_POSITIVE]),
     ]
 }

@@ -102,7 +102,7 @@ fn issue_16_clouds_grids_and_pictures() {
     let mut npy = b"\x93NUMPY\x01\x00\x76\x00".to_vec();
     let mut h =
         "{'descr': '<f4', 'fortran_order': False, 'shape': (4294967296, 4294967296), }".to_string();
-    while (10 + h.len() + 1) % 64 != 0 {
+    while !(10 + h.len() + 1).is_multiple_of(64) {
         h.push(' ');
     }
     h.push('\n');

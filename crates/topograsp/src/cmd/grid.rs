@@ -481,7 +481,7 @@ fn top_view(cloud: &Cloud, resolution_m: f64, name: &str) -> Result<HeightGrid> 
     // Checked as a float: a cloud spanning 1e38 m (or overflowing f32) has more cells than
     // usize holds.
     let cells = (extent / resolution_m).ceil() + 2.0;
-    if !(cells <= 2048.0) {
+    if cells.is_nan() || cells > 2048.0 {
         bail!(
             "{name}: the cloud spans {extent:.2} m, {cells} cells of {resolution_m} m per side (at most 2048): use a larger --resolution"
         );
