@@ -122,3 +122,32 @@ fn issue_16_a_knn_k_d_tree_must_cover_its_rows_once() {
         "k-d tree leaves cover 3 of the 20 training rows"
     );
 }
+
+/// Found by the model_payload fuzz target: a knn model with one training value of 6e23 (below
+/// the old f32 threshold 1e30, but its square overflows f32) made every approximate distance
+/// NaN in the brute-force search, which then indexed its k-th candidate out of bounds.
+#[test]
+fn issue_16_fuzz_knn_with_a_value_of_6e23_predicts_like_the_exact_search() {
+    use topograsp_learn::learners::LearnerSpec;
+    use topograsp_learn::model_file::ModelFile;
+    use topograsp_learn::{Dataset, MatRef, Model};
+    let bytes = with_header(&fuzz_input("model_payload_knn_short_candidates.bin"));
+    let file = ModelFile::from_bytes(&bytes, Path::new("m.tgm")).unwrap();
+    let probes = [0.0, 1.0, 0.5, -1.0, 94192.0, 0.5, 1.5, 2.0, 0.5];
+    let x = MatRef::new(&probes, 3).unwrap();
+    let brute = file.model.predict(x).unwrap();
+    // The same training rows, searched by the k-d tree (exact, in f64).
+    let v = serde_json::to_value(&file.model).unwrap();
+    let train: Vec<f64> = serde_json::from_value(v["Knn"]["x"].clone()).unwrap();
+    let y: Vec<i8> = serde_json::from_value(v["Knn"]["y"].clone()).unwrap();
+    let ds = Dataset::new(train, 3, y).unwrap();
+    let kd = LearnerSpec::parse("knn", &[("algorithm".into(), "kd_tree".into())])
+        .unwrap()
+        .fit(&ds)
+        .unwrap();
+    assert_eq!(brute, kd.predict(x).unwrap());
+    assert_eq!(
+        file.model.decision_function(x).unwrap(),
+        kd.decision_function(x).unwrap()
+    );
+}

@@ -164,8 +164,12 @@ pub struct KnnModel {
     prepared: Lazy<Prepared>,
 }
 
-/// Magnitudes above this do not survive the f32 product of the brute-force search.
-const F32_SAFE: f64 = 1e30;
+/// Magnitudes above this do not survive the f32 product of the brute-force search: after
+/// centring a value is at most 2e15, its square 4e30, and a squared norm or dot product of up
+/// to 2^20 features stays below 5e36, far from f32's 3.4e38. (It was 1e30, whose square
+/// overflows f32: a training value of 6e23 made every approximate distance NaN, no candidate
+/// survived and the k-th one was indexed out of bounds; found by the model_payload fuzz target.)
+const F32_SAFE: f64 = 1e15;
 
 /// What the brute-force product needs from the training rows; it depends on them only, so it
 /// is built once per model instead of once per `predict` call (the strided transpose of
