@@ -239,5 +239,15 @@ fn check_scaler(scaler: &Scaler, d: usize) -> std::result::Result<(), String> {
         }
         crate::check::all_finite(name, values)?;
     }
+    // A fitted (or svm-scale) range has min <= max; a reversed one scales rows far outside the
+    // model's training range (found by the model_payload fuzz target).
+    if let Scaler::MinMax { mins, maxs, .. } = scaler {
+        if let Some(k) = (0..d).find(|&k| mins[k] > maxs[k]) {
+            return Err(format!(
+                "min[{k}] = {:?} is above max[{k}] = {:?} (expected min <= max)",
+                mins[k], maxs[k]
+            ));
+        }
+    }
     Ok(())
 }

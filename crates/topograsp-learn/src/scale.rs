@@ -528,6 +528,12 @@ pub fn parse_range(text: &str, path: &Path) -> Result<Scaler> {
         }
         let v =
             nums(2, &parts[1..].join(" "), "`min max` after the index").map_err(|r| err(n, r))?;
+        if v[0] > v[1] {
+            return Err(err(
+                n,
+                format!("min {} is above max {} (expected min <= max)", v[0], v[1]),
+            ));
+        }
         mins.resize(idx - 1, 0.0);
         maxs.resize(idx - 1, 0.0);
         mins.push(v[0]);

@@ -151,3 +151,46 @@ fn issue_16_fuzz_knn_with_a_value_of_6e23_predicts_like_the_exact_search() {
         kd.decision_function(x).unwrap()
     );
 }
+
+/// Found by the model_payload fuzz target: a model file whose min-max scaler has a min above
+/// its max scaled rows to -3e303; the distance-weighted knn then saw every squared distance
+/// overflow to infinity, every weight 0, and answered 0 / 0 = NaN. Both are fixed: the file is
+/// refused, and equally (infinitely) far neighbours vote equally.
+#[test]
+fn issue_16_fuzz_reversed_scaler_ranges_and_infinite_distances() {
+    use topograsp_learn::learners::LearnerSpec;
+    use topograsp_learn::model_file::ModelFile;
+    use topograsp_learn::{Dataset, MatRef, Model};
+    let bytes = with_header(&fuzz_input("model_payload_nan_probability.bin"));
+    let e = ModelFile::from_bytes(&bytes, Path::new("m.tgm"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "m.tgm: the scaler is inconsistent: min[0] = 3.4632829592892886e-304 is above max[0] = \
+         2.172923689946e-312 (expected min <= max)"
+    );
+    let e = parse_range("x\n0 1\n1 3 1\n", Path::new("r"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "r: line 3: min 3 is above max 1 (expected min <= max)");
+    // Distance weights, training rows near 1e300, a probe 1e300 away from all of them.
+    let ds = Dataset::new(vec![1e300, -1e300, 9e299, -9e299], 1, vec![1, -1, 1, -1]).unwrap();
+    let spec = LearnerSpec::parse(
+        "knn",
+        &[
+            ("weights".into(), "distance".into()),
+            ("k".into(), "2".into()),
+        ],
+    )
+    .unwrap();
+    let m = spec.fit(&ds).unwrap();
+    let far = [-1.7e308, 1.7e308];
+    let p = m
+        .predict_proba(MatRef::new(&far, 1).unwrap())
+        .unwrap()
+        .unwrap();
+    // Every squared distance is infinite: the nearest two are rows 0 and 1 (ties go to the
+    // lower row), +1 and -1, and they vote equally.
+    assert_eq!(p, vec![0.5, 0.5]);
+}

@@ -555,6 +555,15 @@ impl KnnModel {
                         pos += w;
                     }
                 }
+                if all == 0.0 {
+                    // Every squared distance overflowed to infinity (features near 1e300):
+                    // equally far, they vote equally instead of giving 0 / 0 = NaN.
+                    let pos = neighbours
+                        .iter()
+                        .filter(|&&(_, i)| self.y[i as usize] > 0)
+                        .count();
+                    return pos as f64 / neighbours.len() as f64;
+                }
                 pos / all
             }
         }
