@@ -61,6 +61,8 @@ for t in "${targets[@]}"; do
     rc=$?
     took=$(($(date +%s) - start))
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "logs/$t.log" | grep -o '[0-9]*$' | tail -1)
+    rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "logs/$t.log" | grep -o '[0-9]*$' | tail -1)
+    fuzzed=$([ "${rate:-0}" -gt 0 ] && echo $((${execs:-0} / rate)) || echo "?")
     rss=$(grep -o 'stat::peak_rss_mb: *[0-9]*' "logs/$t.log" | grep -o '[0-9]*$' | tail -1)
     files=$(find "corpus/$t" -type f | wc -l)
     kib=$(du -sk "corpus/$t" | cut -f1)
@@ -70,8 +72,10 @@ for t in "${targets[@]}"; do
         verdict="FAILED (exit $rc, see logs/$t.log)"
         status=1
     fi
-    printf '| %s | %s | %s s | %s | %s files, %s KiB | %s MB | %s | %s |\n' \
-        "$t" "${execs:-?}" "$took" "$(date -u +%F)" "$files" "$kib" "${rss:-?}" \
+    # target | executions | seconds fuzzing (executions / average rate) | wall seconds with the
+    # build | date | corpus | peak RSS | artifacts | verdict
+    printf '| %s | %s | %s s | %s s | %s | %s files, %s KiB | %s MB | %s | %s |\n' \
+        "$t" "${execs:-?}" "$fuzzed" "$took" "$(date -u +%F)" "$files" "$kib" "${rss:-?}" \
         "$found" "$verdict" | tee -a logs/summary.md
     # The scratch folders of finished fuzzer processes.
     for d in /dev/shm/topograsp-fuzz-*; do

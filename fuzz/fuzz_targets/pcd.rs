@@ -1,6 +1,7 @@
-//! PCD files, all three encodings (the header picks one): the x, y, z reader and the full
-//! reader must agree, and a cloud the full reader accepts must write back and read again to the
-//! same records in both binary encodings.
+//! PCD files, all three encodings (the header picks one): a file the full reader accepts, the
+//! x, y, z reader accepts with the same points (the x, y, z reader is the lenient one: in
+//! ascii data it reads every value as a float, whatever its TYPE), and it writes back and reads
+//! again to the same records in both binary encodings.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use topograsp_cloud::pcd::{parse_pcd, parse_pcd_full, PcdEncoding};
@@ -8,16 +9,11 @@ use topograsp_cloud::pcd::{parse_pcd, parse_pcd_full, PcdEncoding};
 fuzz_target!(|data: &[u8]| {
     let xyz = parse_pcd(data, "fuzz.pcd");
     let full = parse_pcd_full(data, "fuzz.pcd");
-    assert_eq!(
-        xyz.is_ok(),
-        full.is_ok(),
-        "{:?} vs {:?}",
-        xyz.err(),
-        full.err()
-    );
     let Ok((cloud, _)) = full else { return };
+    let xyz =
+        xyz.unwrap_or_else(|e| panic!("the full reader accepts what the x, y, z one refuses: {e}"));
     let (points, _) = cloud.cloud();
-    assert_eq!(points, xyz.unwrap().cloud);
+    assert_eq!(points, xyz.cloud);
     for encoding in [PcdEncoding::Binary, PcdEncoding::BinaryCompressed] {
         let bytes = cloud.encode(encoding).expect("a cloud read back encodes");
         let (back, _) = parse_pcd_full(&bytes, "again.pcd").expect("written bytes read back");

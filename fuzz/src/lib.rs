@@ -166,10 +166,12 @@ pub mod models {
         let mut x = crate::probe_rows(d);
         file.scaler.transform_in_place(&mut x, d);
         let x = MatRef::new(&x, d).unwrap();
-        let scores = file
-            .model
-            .decision_function(x)
-            .expect("a loaded model scores rows of its width");
+        // A crafted scaler may map these rows to infinity (a std of 1e-310): then the model
+        // refuses them, an error, not a panic.
+        let Ok(scores) = file.model.decision_function(x) else {
+            assert!(file.model.predict(x).is_err() || !x.data.iter().all(|v| v.is_finite()));
+            return;
+        };
         assert_eq!(scores.len(), 3);
         let labels = file.model.predict(x).expect("predict");
         assert!(labels.iter().all(|&l| l == 1 || l == -1), "{labels:?}");
