@@ -113,6 +113,18 @@ fn own(out: &Out) {
         "manifest.json",
         &std::fs::read(tmp.path().join("manifest.json")).unwrap(),
     );
+    // A table folder of two tables.
+    let tables = tmp.path().join("tables");
+    let tcfg = topograsp_synth::TableConfig {
+        tables: 2,
+        ..topograsp_synth::TableConfig::bench()
+    };
+    topograsp_synth::generate_tables(&tcfg, &tables, &|| {}).unwrap();
+    out.put(
+        "table_manifest",
+        "manifest.json",
+        &std::fs::read(tables.join("manifest.json")).unwrap(),
+    );
     // A cache artifact of one file.
     let cache = topograsp_pipeline::cache::Cache::new(tmp.path().join("cache"));
     let key = topograsp_pipeline::cache::Key("k0".into());
