@@ -35,6 +35,7 @@ pub mod defs;
 pub mod error;
 pub mod extract;
 pub mod files;
+mod files_text;
 pub mod fischinger;
 pub mod generate;
 pub mod haf_float;

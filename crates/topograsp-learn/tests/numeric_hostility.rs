@@ -5,6 +5,7 @@
 //! finite predictions.
 
 use proptest::prelude::*;
+use topograsp_data::DataError;
 use topograsp_learn::learners::{learner_names, AnyModel, LearnerSpec};
 use topograsp_learn::scale::{fit_minmax, fit_standard};
 use topograsp_learn::{Dataset, LearnError, MatRef, Model};
@@ -187,7 +188,7 @@ fn scalers_of_constant_and_extreme_features_give_finite_values_or_an_error() {
     );
     assert!(matches!(
         fit_standard(&data(&[1.0], 0, 1)),
-        Err(LearnError::Empty)
+        Err(LearnError::Data(DataError::Empty))
     ));
     let mut nan = data(&[1.0], 2, 1);
     nan.features_mut()[1] = f64::NAN;
@@ -266,7 +267,7 @@ fn metrics_of_one_row_one_class_ties_and_signed_zeros_are_defined() {
     use topograsp_learn::metrics::{roc_curve, Metrics};
     assert!(matches!(
         Metrics::compute(&[], &[], &[]),
-        Err(LearnError::Empty)
+        Err(LearnError::Data(DataError::Empty))
     ));
     // One row of one class: accuracy 1, no AUROC, the undefined ratios flagged.
     let m = Metrics::compute(&[-1], &[-1], &[-0.5]).unwrap();
