@@ -310,7 +310,7 @@ impl KnnModel {
                     return Err(format!("k-d tree node {i} is invalid"));
                 }
             }
-            check_kd_cover(kd, n)?;
+            kdtree::check_kd_cover(kd, n)?;
         }
         Ok(())
     }
@@ -592,53 +592,6 @@ impl ProbabilityModel for KnnModel {
     fn probabilities(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         self.probas(x)
     }
-}
-
-/// The leaves reached from the root of a k-d tree read from a file hold every training row
-/// once: the root exists, no node is reached twice, `perm` is a permutation of the rows and
-/// the leaves' ranges tile `0..n` (a query then finds its k neighbours; without this an empty
-/// tree panicked, found by the model_payload fuzz target).
-fn check_kd_cover(kd: &KdTree, n: usize) -> std::result::Result<(), String> {
-    if kd.nodes.is_empty() {
-        return Err("k-d tree has no nodes".into());
-    }
-    let mut seen_row = vec![false; n];
-    for &i in &kd.perm {
-        if std::mem::replace(&mut seen_row[i as usize], true) {
-            return Err(format!("k-d tree lists training row {i} twice"));
-        }
-    }
-    let mut reached = vec![false; kd.nodes.len()];
-    let mut leaves = Vec::new();
-    let mut stack = vec![0usize];
-    while let Some(i) = stack.pop() {
-        if std::mem::replace(&mut reached[i], true) {
-            return Err(format!("k-d tree node {i} is reached twice"));
-        }
-        let node = kd.nodes[i];
-        if node.left == 0 {
-            leaves.push((node.start as usize, node.end as usize));
-        } else {
-            stack.push(node.left as usize);
-            stack.push(node.right as usize);
-        }
-    }
-    leaves.sort_unstable();
-    let mut at = 0;
-    for (start, end) in leaves {
-        if start != at {
-            return Err(format!(
-                "k-d tree leaves do not cover the training rows (a leaf starts at {start}, expected {at})"
-            ));
-        }
-        at = end;
-    }
-    if at != n {
-        return Err(format!(
-            "k-d tree leaves cover {at} of the {n} training rows"
-        ));
-    }
-    Ok(())
 }
 
 #[cfg(test)]
