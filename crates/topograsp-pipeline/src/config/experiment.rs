@@ -107,7 +107,7 @@ pub struct Experiment {
     pub feature_sets: Vec<FeatureSetEntry>,
     /// How many lines of a Fischinger definition file are HAF (the rest SHAF).
     pub haf_count: Option<usize>,
-    /// Reproduce haf_grasping's production feature code bit for bit.
+    /// Use haf_grasping's production feature rules (4th HAF region ignored, SHAF -1 at GDiff = 0).
     pub haf_grasping_compat: bool,
     /// Learners.
     pub learners: Vec<LearnerEntry>,
