@@ -258,7 +258,16 @@ fn process(job: &ImageJob, opts: &ImportOptions) -> Outcome {
     if todo.is_empty() {
         return out;
     }
-    let left_out = |n: usize| format!(" ({} left out)", if n == 1 { "its rectangle".to_string() } else { format!("its {n} rectangles") });
+    let left_out = |n: usize| {
+        format!(
+            " ({} left out)",
+            if n == 1 {
+                "its rectangle".to_string()
+            } else {
+                format!("its {n} rectangles")
+            }
+        )
+    };
     let cloud = match read_pixel_cloud(&job.cloud, &opts.mapping, opts.metres_per_unit) {
         Ok(c) => c,
         Err(e) => {
@@ -309,7 +318,8 @@ fn process(job: &ImageJob, opts: &ImportOptions) -> Outcome {
     for (t, shape, under) in placed {
         match grasp_geometry(&shape, &under, &table_from_cloud) {
             Ok(geometry) => {
-                let g = build_grid_transformed(&cloud.points_m, &geometry.grid_from_cloud, &opts.grid);
+                let g =
+                    build_grid_transformed(&cloud.points_m, &geometry.grid_from_cloud, &opts.grid);
                 let cells = if opts.flips {
                     let mut all = vec![0f32; 4 * n];
                     for (k, f) in Flip::ALL.into_iter().enumerate() {
@@ -392,7 +402,11 @@ pub fn import_images(
         ..Report::default()
     };
     let mut rectangles = Vec::new();
-    let flips: &[Flip] = if opts.flips { &Flip::ALL } else { &Flip::ALL[..1] };
+    let flips: &[Flip] = if opts.flips {
+        &Flip::ALL
+    } else {
+        &Flip::ALL[..1]
+    };
     let n = cfg.rows * cfg.cols;
     for (j, o) in jobs.iter().zip(outcomes) {
         report.rectangles += o.rectangles;
@@ -444,17 +458,22 @@ mod tests {
 
     #[test]
     fn object_folds_balance_grids_and_are_deterministic() {
-        let counts: BTreeMap<u64, usize> =
-            [(7, 10), (3, 4), (9, 4), (1, 3), (2, 2), (5, 1)].into_iter().collect();
+        let counts: BTreeMap<u64, usize> = [(7, 10), (3, 4), (9, 4), (1, 3), (2, 2), (5, 1)]
+            .into_iter()
+            .collect();
         let f = object_folds(&counts, 3);
         // 7 (10) -> 1; 3 (4) -> 2; 9 (4) -> 3; 1 (3) -> 2 (load 4 vs 4: lower); 2 (2) -> 3;
         // 5 (1) -> 3 (loads 10, 7, 6)
-        let expected: BTreeMap<u64, u8> =
-            [(7, 1), (3, 2), (9, 3), (1, 2), (2, 3), (5, 3)].into_iter().collect();
+        let expected: BTreeMap<u64, u8> = [(7, 1), (3, 2), (9, 3), (1, 2), (2, 3), (5, 3)]
+            .into_iter()
+            .collect();
         assert_eq!(f, expected);
         // fewer objects than chunks: one chunk each
         let two: BTreeMap<u64, usize> = [(1, 5), (2, 5)].into_iter().collect();
-        assert_eq!(object_folds(&two, 5).values().copied().collect::<Vec<_>>(), vec![1, 2]);
+        assert_eq!(
+            object_folds(&two, 5).values().copied().collect::<Vec<_>>(),
+            vec![1, 2]
+        );
     }
 
     #[test]
@@ -466,7 +485,10 @@ mod tests {
         }
         .validate()
         .unwrap_err();
-        assert_eq!(e.to_string(), "bad import option: 0 chunks: expected 1..=255 folds of objects");
+        assert_eq!(
+            e.to_string(),
+            "bad import option: 0 chunks: expected 1..=255 folds of objects"
+        );
         let e = ImportOptions {
             up: [0.0; 3],
             ..ImportOptions::default()

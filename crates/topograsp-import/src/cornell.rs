@@ -130,7 +130,12 @@ fn scan(dir: &Path) -> Result<BTreeMap<u64, BTreeMap<Kind, Vec<PathBuf>>>> {
             };
             if let Some((id, kind)) = classify(name) {
                 if p.is_file() {
-                    found.entry(id).or_default().entry(kind).or_default().push(p);
+                    found
+                        .entry(id)
+                        .or_default()
+                        .entry(kind)
+                        .or_default()
+                        .push(p);
                 }
             }
         }
@@ -141,11 +146,16 @@ fn scan(dir: &Path) -> Result<BTreeMap<u64, BTreeMap<Kind, Vec<PathBuf>>>> {
 /// The images of a Cornell folder as import jobs, and the problems of the layout (an image
 /// whose files are in two places, a missing cloud, an image without an object) and notes
 /// (a cloud without rectangle files).
-pub fn cornell_jobs(dir: &Path, objects: &Objects) -> Result<(Vec<ImageJob>, Vec<Problem>, Vec<String>)> {
+pub fn cornell_jobs(
+    dir: &Path,
+    objects: &Objects,
+) -> Result<(Vec<ImageJob>, Vec<Problem>, Vec<String>)> {
     if !dir.is_dir() {
         return Err(ImportError::Layout {
             dir: dir.to_path_buf(),
-            reason: "not a folder: expected the Cornell grasping dataset's folder (holding 01 ... 10)".into(),
+            reason:
+                "not a folder: expected the Cornell grasping dataset's folder (holding 01 ... 10)"
+                    .into(),
         });
     }
     let found = scan(dir)?;
@@ -294,7 +304,11 @@ mod tests {
     fn z_txt_gives_one_object_per_image() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("z.txt");
-        std::fs::write(&p, "0100 5 bowl pcdb_0002\n0100 5 bowl pcdb_0002\n\n0101 7 mug pcdb_0002\n").unwrap();
+        std::fs::write(
+            &p,
+            "0100 5 bowl pcdb_0002\n0100 5 bowl pcdb_0002\n\n0101 7 mug pcdb_0002\n",
+        )
+        .unwrap();
         let m = read_objects(&p).unwrap();
         assert_eq!(m, [(100, 5), (101, 7)].into_iter().collect());
         std::fs::write(&p, "0100 5 bowl x\n0100 6 bowl x\n").unwrap();
@@ -308,6 +322,9 @@ mod tests {
         );
         std::fs::write(&p, "0100 bowl\n").unwrap();
         let e = read_objects(&p).unwrap_err().to_string();
-        assert!(e.contains(": line 1: object \"bowl\": expected `image object"), "{e}");
+        assert!(
+            e.contains(": line 1: object \"bowl\": expected `image object"),
+            "{e}"
+        );
     }
 }

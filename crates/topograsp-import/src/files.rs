@@ -68,7 +68,10 @@ mod tests {
         );
         std::fs::write(&p, [b'a', 0xff, b'b']).unwrap();
         let e = read_text(&p, 100, "a rectangle file").unwrap_err();
-        assert!(e.ends_with("byte offset 1: not UTF-8 text: expected a rectangle file"), "{e}");
+        assert!(
+            e.ends_with("byte offset 1: not UTF-8 text: expected a rectangle file"),
+            "{e}"
+        );
         let e = read_limited(&dir.path().join("none"), 9, "x").unwrap_err();
         assert!(e.contains("none: cannot read:"), "{e}");
     }

@@ -24,13 +24,14 @@ use crate::files::{read_text, MAX_TEXT_BYTES};
 
 /// The images of a list of pairs. Errors name the list file and line.
 pub fn read_pairs(list: &Path) -> Result<Vec<ImageJob>> {
-    let text = read_text(list, MAX_TEXT_BYTES, "a list of cloud,rectangles pairs").map_err(
-        |reason| ImportError::Format {
-            file: list.to_path_buf(),
-            line: None,
-            reason,
-        },
-    )?;
+    let text =
+        read_text(list, MAX_TEXT_BYTES, "a list of cloud,rectangles pairs").map_err(|reason| {
+            ImportError::Format {
+                file: list.to_path_buf(),
+                line: None,
+                reason,
+            }
+        })?;
     let base = list.parent().unwrap_or(Path::new("."));
     let err = |line: usize, reason: String| ImportError::Format {
         file: list.to_path_buf(),
@@ -42,9 +43,15 @@ pub fn read_pairs(list: &Path) -> Result<Vec<ImageJob>> {
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let Some((h, header)) = lines.next() else {
-        return Err(err(1, "empty: expected a header `cloud,rectangles[,label][,object]`".into()));
+        return Err(err(
+            1,
+            "empty: expected a header `cloud,rectangles[,label][,object]`".into(),
+        ));
     };
-    let columns: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
+    let columns: Vec<String> = header
+        .split(',')
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
     let col = |name: &str| columns.iter().position(|c| c == name);
     let (Some(cc), Some(rc)) = (col("cloud"), col("rectangles")) else {
         return Err(err(
@@ -83,7 +90,10 @@ pub fn read_pairs(list: &Path) -> Result<Vec<ImageJob>> {
         }
         let (cloud, rects) = (fields[cc], fields[rc]);
         if cloud.is_empty() || rects.is_empty() {
-            return Err(err(n, "an empty cloud or rectangles path: expected both".into()));
+            return Err(err(
+                n,
+                "an empty cloud or rectangles path: expected both".into(),
+            ));
         }
         let label = match lc.map(|k| fields[k]).unwrap_or("") {
             "" if rects.contains("cneg") => -1,
@@ -91,13 +101,19 @@ pub fn read_pairs(list: &Path) -> Result<Vec<ImageJob>> {
             "1" | "+1" => 1,
             "-1" => -1,
             other => {
-                return Err(err(n, format!("label {other:?}: expected 1, +1, -1 or nothing")))
+                return Err(err(
+                    n,
+                    format!("label {other:?}: expected 1, +1, -1 or nothing"),
+                ))
             }
         };
         let object = match oc.map(|k| fields[k]).unwrap_or("") {
             "" => None,
             t => Some(t.parse::<u64>().map_err(|_| {
-                err(n, format!("object {t:?}: expected a whole number or nothing"))
+                err(
+                    n,
+                    format!("object {t:?}: expected a whole number or nothing"),
+                )
             })?),
         };
         let cloud_path = base.join(cloud);
@@ -129,7 +145,10 @@ pub fn read_pairs(list: &Path) -> Result<Vec<ImageJob>> {
         });
     }
     if jobs.is_empty() {
-        return Err(err(h + 1, "no pair after the header: expected one line per cloud,rectangles pair".into()));
+        return Err(err(
+            h + 1,
+            "no pair after the header: expected one line per cloud,rectangles pair".into(),
+        ));
     }
     Ok(jobs)
 }
@@ -164,17 +183,31 @@ mod tests {
         assert_eq!(jobs[0].object, Some(3));
         assert_eq!(jobs[0].cloud, dir.path().join("a.pcd"));
         assert_eq!(
-            jobs[0].files.iter().map(|f| (f.source.as_str(), f.label)).collect::<Vec<_>>(),
+            jobs[0]
+                .files
+                .iter()
+                .map(|f| (f.source.as_str(), f.label))
+                .collect::<Vec<_>>(),
             vec![("a_grasps.txt", 1), ("a_bad.txt", -1)]
         );
-        assert_eq!((jobs[1].image, jobs[1].object, jobs[1].files[0].label), (1, None, -1));
+        assert_eq!(
+            (jobs[1].image, jobs[1].object, jobs[1].files[0].label),
+            (1, None, -1)
+        );
         std::fs::write(&list, "cloud,rects\n").unwrap();
         let e = read_pairs(&list).unwrap_err().to_string();
         assert!(e.ends_with(": line 1: header \"cloud,rects\": expected the columns cloud and rectangles (and optionally label, object)"), "{e}");
         std::fs::write(&list, "cloud,rectangles,label\na.pcd,a.txt,2\n").unwrap();
         let e = read_pairs(&list).unwrap_err().to_string();
-        assert!(e.ends_with(": line 2: label \"2\": expected 1, +1, -1 or nothing"), "{e}");
-        std::fs::write(&list, "cloud,rectangles,object\na.pcd,a.txt,1\na.pcd,b.txt,2\n").unwrap();
+        assert!(
+            e.ends_with(": line 2: label \"2\": expected 1, +1, -1 or nothing"),
+            "{e}"
+        );
+        std::fs::write(
+            &list,
+            "cloud,rectangles,object\na.pcd,a.txt,1\na.pcd,b.txt,2\n",
+        )
+        .unwrap();
         let e = read_pairs(&list).unwrap_err().to_string();
         assert!(e.contains(": line 3: object Some(2) for a.pcd"), "{e}");
     }

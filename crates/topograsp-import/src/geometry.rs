@@ -82,7 +82,10 @@ pub fn pixels_under(
         }
     }
     let len = |v: [f64; 2]| v[0].hypot(v[1]);
-    if len(shape.closing_px) < 1e-6 || len(shape.plate_px) < 1e-6 || shape.coordinates(shape.centre_px).is_none() {
+    if len(shape.closing_px) < 1e-6
+        || len(shape.plate_px) < 1e-6
+        || shape.coordinates(shape.centre_px).is_none()
+    {
         return Err((
             RectSkip::Degenerate,
             "an edge of zero length (or both edges parallel)".into(),
@@ -90,8 +93,20 @@ pub fn pixels_under(
     }
     let xs = rect.corners_px.map(|c| c[0]);
     let ys = rect.corners_px.map(|c| c[1]);
-    let lo = |v: [f64; 4]| v.iter().copied().fold(f64::INFINITY, f64::min).ceil().max(0.0) as usize;
-    let hi = |v: [f64; 4]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max).floor().max(0.0) as usize;
+    let lo = |v: [f64; 4]| {
+        v.iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .ceil()
+            .max(0.0) as usize
+    };
+    let hi = |v: [f64; 4]| {
+        v.iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            .floor()
+            .max(0.0) as usize
+    };
     let mut out = Vec::new();
     for row in lo(ys)..=hi(ys).min(cloud.size.height - 1) {
         for col in lo(xs)..=hi(xs).min(cloud.size.width - 1) {
@@ -172,7 +187,7 @@ pub fn grasp_geometry(
         svy += dv * dy;
     }
     let det = suu * svv - suv * suv;
-    if !(det > 1e-9 * suu * svv) {
+    if det.is_nan() || det <= 1e-9 * suu * svv {
         return Err((
             RectSkip::MissingPixels,
             format!("its {} valid pixels lie on one line", under.len()),
@@ -254,12 +269,22 @@ mod tests {
         assert_eq!(g.centre_m, [cm(12.0), cm(12.0), 0.03f32 as f64]);
         assert_eq!(g.centre_table_m, [cm(12.0), cm(12.0)]);
         // the closing direction is the table's y: roll -90 degrees = 90 degrees mod 180
-        assert!((g.roll_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "{}", g.roll_rad);
-        assert!((g.opening_m - 0.08).abs() < 1e-7 && (g.jaw_m - 0.04).abs() < 1e-7, "{g:?}");
+        assert!(
+            (g.roll_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+            "{}",
+            g.roll_rad
+        );
+        assert!(
+            (g.opening_m - 0.08).abs() < 1e-7 && (g.jaw_m - 0.04).abs() < 1e-7,
+            "{g:?}"
+        );
         // a point 2 cm from the centre along the table's y lands on the grid's closing axis
         // (its rows, x), 2 cm from the origin
         let p = g.grid_from_cloud.apply([cm(12.0), cm(12.0) + 0.02, 0.0]);
-        assert!(p[1].abs() < 1e-12 && (p[0].abs() - 0.02).abs() < 1e-12, "{p:?}");
+        assert!(
+            p[1].abs() < 1e-12 && (p[0].abs() - 0.02).abs() < 1e-12,
+            "{p:?}"
+        );
     }
 
     #[test]

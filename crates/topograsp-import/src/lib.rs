@@ -33,6 +33,7 @@ pub mod geometry;
 pub mod pixels;
 pub mod rect;
 pub mod report;
+pub mod synthetic;
 pub mod table;
 
 pub use batch::{import_images, object_folds, ImageJob, ImportOptions, Imported, RectFile};

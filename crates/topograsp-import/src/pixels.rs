@@ -257,9 +257,16 @@ pub fn pixel_cloud_of(
                 height: h.height,
             };
             let points: Vec<[f32; 3]> = (0..n).map(scaled).collect();
-            Ok(PixelCloud::from_pixels(size, &points, &(0..n).collect::<Vec<_>>()))
+            Ok(PixelCloud::from_pixels(
+                size,
+                &points,
+                &(0..n).collect::<Vec<_>>(),
+            ))
         }
-        PixelMapping::Intrinsics { intrinsics: c, size } => {
+        PixelMapping::Intrinsics {
+            intrinsics: c,
+            size,
+        } => {
             // z-buffer: the nearest point keeps its pixel
             let mut best: Vec<(f64, u32)> = vec![(f64::INFINITY, NONE); size.pixels()];
             let mut behind = 0usize;
@@ -315,7 +322,8 @@ mod tests {
     use super::*;
     use topograsp_cloud::pcd::parse_pcd_full;
 
-    const CORNELL_HEADER: &str = "# .PCD v.7 - Point Cloud Data file format\nFIELDS x y z rgb index\n\
+    const CORNELL_HEADER: &str =
+        "# .PCD v.7 - Point Cloud Data file format\nFIELDS x y z rgb index\n\
         SIZE 4 4 4 4 4\nTYPE F F F F U\nCOUNT 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\n\
         VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n";
 
@@ -332,7 +340,10 @@ mod tests {
         let c = pixel_cloud_of(&parse(&text), &PixelMapping::cornell(), 0.001, "t.txt").unwrap();
         assert_eq!(c.valid_pixels(), 3);
         let mm = |v: f32| (v as f64 * 0.001) as f32;
-        assert_eq!(c.point_at(39, 587), Some([mm(1924.064), mm(-647.111), mm(-119.4176)]));
+        assert_eq!(
+            c.point_at(39, 587),
+            Some([mm(1924.064), mm(-647.111), mm(-119.4176)])
+        );
         assert_eq!(c.point_at(0, 0), Some([1.0, 0.0, mm(-5.0)]));
         assert_eq!(c.point_at(479, 639), Some([mm(1.0), mm(2.0), mm(3.0)]));
         assert_eq!(c.point_at(39, 586), None);
@@ -342,16 +353,15 @@ mod tests {
     #[test]
     fn a_bad_index_or_a_missing_field_names_the_file_and_point() {
         let text = format!("{CORNELL_HEADER}1 2 3 0 5\n1 2 3 0 307200\n1 2 3 0 7\n");
-        let e = pixel_cloud_of(&parse(&text), &PixelMapping::cornell(), 0.001, "t.txt")
-            .unwrap_err();
+        let e =
+            pixel_cloud_of(&parse(&text), &PixelMapping::cornell(), 0.001, "t.txt").unwrap_err();
         assert_eq!(
             e,
             "t.txt: point 2 (data line 2 of the points): index 307200: expected a whole number \
              0..=307199, row * 640 + column of a 640 x 480 image"
         );
         let text = "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nPOINTS 1\nDATA ascii\n1 2 3 0\n";
-        let e = pixel_cloud_of(&parse(text), &PixelMapping::cornell(), 0.001, "t.txt")
-            .unwrap_err();
+        let e = pixel_cloud_of(&parse(text), &PixelMapping::cornell(), 0.001, "t.txt").unwrap_err();
         assert!(
             e.starts_with("t.txt: FIELDS x y z rgb: no field \"index\": expected"),
             "{e}"
@@ -363,7 +373,13 @@ mod tests {
         let text = "FIELDS x y z\nWIDTH 2\nHEIGHT 2\nPOINTS 4\nDATA ascii\n\
                     0 0 1\nnan nan nan\n0.5 0.5 2\n1 1 1\n";
         let c = pixel_cloud_of(&parse(text), &PixelMapping::Organised, 1.0, "o.pcd").unwrap();
-        assert_eq!(c.size, ImageSize { width: 2, height: 2 });
+        assert_eq!(
+            c.size,
+            ImageSize {
+                width: 2,
+                height: 2
+            }
+        );
         assert_eq!(c.point_at(0, 0), Some([0.0, 0.0, 1.0]));
         assert_eq!(c.point_at(0, 1), None);
         assert_eq!(c.point_at(1, 0), Some([0.5, 0.5, 2.0]));
@@ -391,15 +407,19 @@ mod tests {
         assert_eq!(c.valid_pixels(), 2);
         assert_eq!(
             c.warnings,
-            vec!["i.pcd: 1 points at z <= 0 and 0 points outside the 4 x 3 image left out (the \
-                  intrinsics project points of the camera's optical frame: z forward)"]
+            vec![
+                "i.pcd: 1 points at z <= 0 and 0 points outside the 4 x 3 image left out (the \
+                  intrinsics project points of the camera's optical frame: z forward)"
+            ]
         );
     }
 
     #[test]
     fn image_sizes_parse() {
         assert_eq!(ImageSize::parse("640x480").unwrap(), CORNELL_IMAGE);
-        assert!(ImageSize::parse("640").unwrap_err().contains("expected WIDTHxHEIGHT"));
+        assert!(ImageSize::parse("640")
+            .unwrap_err()
+            .contains("expected WIDTHxHEIGHT"));
         assert!(ImageSize::parse("0x5").unwrap_err().contains("1..=16384"));
     }
 }

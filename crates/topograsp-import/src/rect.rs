@@ -340,7 +340,8 @@ pub fn rotated_negatives(positives: &[Rectangle]) -> Vec<Option<Rectangle>> {
                     .coordinates(p.centre_px)
                     .is_some_and(|(a, b)| a.abs() <= 0.5 && b.abs() <= 0.5);
                 // undirected angle between the closing lines, in [0, 90] degrees
-                let d = (angle(p.closing_px) - angle(ts.closing_px)).rem_euclid(std::f64::consts::PI);
+                let d =
+                    (angle(p.closing_px) - angle(ts.closing_px)).rem_euclid(std::f64::consts::PI);
                 let d = d.min(std::f64::consts::PI - d);
                 inside && d <= 30f64.to_radians() + 1e-12
             });
@@ -415,7 +416,10 @@ mod tests {
             "f.txt: line 2: \"3 x\": expected a corner `x y` (two numbers, NaN allowed)"
         );
         let e = parse_cornell("1 2 3\n", "f.txt").unwrap_err();
-        assert_eq!(e, "f.txt: line 1: 3 values: expected a corner `x y` (two numbers)");
+        assert_eq!(
+            e,
+            "f.txt: line 1: 3 values: expected a corner `x y` (two numbers)"
+        );
         assert!(parse_cornell("", "f.txt").unwrap().is_empty());
     }
 
@@ -429,7 +433,10 @@ mod tests {
         assert_eq!(e[1].lines, (3, 3));
         assert_eq!(e[1].rect.as_ref().unwrap_err().0, RectSkip::NotANumber);
         let err = parse_jacquard("1;2;3;4\n", "g.txt").unwrap_err();
-        assert!(err.starts_with("g.txt: line 1: \"1;2;3;4\": expected x;y;theta;opening;jaw"), "{err}");
+        assert!(
+            err.starts_with("g.txt: line 1: \"1;2;3;4\": expected x;y;theta;opening;jaw"),
+            "{err}"
+        );
         assert_eq!(RectFormat::detect("\n1;2;3;4;5\n"), RectFormat::Jacquard);
         assert_eq!(RectFormat::detect("1 2\n"), RectFormat::Cornell);
     }
@@ -447,6 +454,9 @@ mod tests {
         assert!(neg[1].is_some());
         let neg = rotated_negatives(&[a, b]);
         assert_eq!(neg[0], None, "b covers a turned by 90 degrees");
-        assert_eq!(neg[1], None, "a covers b turned by 90 degrees (170 = -10 degrees)");
+        assert_eq!(
+            neg[1], None,
+            "a covers b turned by 90 degrees (170 = -10 degrees)"
+        );
     }
 }

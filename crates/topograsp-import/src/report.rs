@@ -173,8 +173,10 @@ mod tests {
             "of 3 images (9 rectangles): 6 rectangles used; no rectangle skipped; 0 files skipped"
         );
         r.skipped_files.push(p("02/pcd0200.txt", "cannot read"));
-        r.skipped_rectangles
-            .push((RectSkip::NotANumber, p("a.txt", "rectangle 2 (lines 5-8): a corner is NaN")));
+        r.skipped_rectangles.push((
+            RectSkip::NotANumber,
+            p("a.txt", "rectangle 2 (lines 5-8): a corner is NaN"),
+        ));
         r.skipped_rectangles
             .push((RectSkip::MissingPixels, p("a.txt", "rectangle 3")));
         assert_eq!(

@@ -199,7 +199,7 @@ impl TablePlane {
             svh += v * h;
         }
         let det = suu * svv - suv * suv;
-        if !(det > 1e-12 * suu * svv) {
+        if det.is_nan() || det <= 1e-12 * suu * svv {
             return None;
         }
         let a = (suh * svv - svh * suv) / det;
@@ -332,7 +332,12 @@ mod tests {
         let top = t.apply_f32(at(0.05, 0.05, 0.08));
         assert!((top[2] - 0.08).abs() < 2e-3, "{top:?}");
         // the same seed gives the same plane
-        assert_eq!(fit_table(&pts, &TableOptions::default()).unwrap().oriented(0, [0.0, 0.0, 1.0]), plane);
+        assert_eq!(
+            fit_table(&pts, &TableOptions::default())
+                .unwrap()
+                .oriented(0, [0.0, 0.0, 1.0]),
+            plane
+        );
     }
 
     #[test]
@@ -355,8 +360,13 @@ mod tests {
             ..TableOptions::default()
         };
         let e = fit_table(&pts, &opts).unwrap_err();
-        assert!(e.starts_with("no table plane: the best plane holds "), "{e}");
+        assert!(
+            e.starts_with("no table plane: the best plane holds "),
+            "{e}"
+        );
         assert!(e.ends_with("(expected at least 50, 50 % of them)"), "{e}");
-        assert!(fit_table(&pts[..2], &opts).unwrap_err().contains("2 valid points"));
+        assert!(fit_table(&pts[..2], &opts)
+            .unwrap_err()
+            .contains("2 valid points"));
     }
 }
