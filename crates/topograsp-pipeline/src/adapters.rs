@@ -20,6 +20,9 @@ pub const FEATURES_VERSION: &str = concat!("features ", env!("CARGO_PKG_VERSION"
 /// See [`SYNTH_VERSION`].
 pub const LEARN_VERSION: &str = concat!("learn ", env!("CARGO_PKG_VERSION"));
 
+/// See [`SYNTH_VERSION`].
+pub const IMPORT_VERSION: &str = concat!("import ", env!("CARGO_PKG_VERSION"));
+
 /// A saved model: the learner's model file.
 pub type Model = topograsp_learn::model_file::ModelFile;
 
@@ -77,7 +80,50 @@ pub fn scene_items(src: &Source, dir: Option<&Path>) -> Result<Vec<SceneItem>, C
             )?)
         }
         Source::Grids { .. } => Err("a saved grid dataset has no clouds".into()),
+        Source::Cornell { .. } => Err("a Cornell folder is imported, not read as scenes".into()),
     }
+}
+
+/// The number of images of a Cornell folder (for the progress bar).
+pub fn cornell_images(dir: &Path) -> usize {
+    topograsp_import::cornell::count_images(dir)
+}
+
+/// Imports a Cornell folder as `topograsp import cornell DIR` does with its defaults (objects
+/// from `DIR/z.txt`, 5 object folds as chunks, opening-first corners, millimetres), with the
+/// experiment's grid; `tick(1)` per image. The skipped files and rectangles come back as
+/// (file, why), as for clouds.
+pub fn cornell_grids(
+    dir: &Path,
+    rows: usize,
+    cols: usize,
+    resolution_m: f64,
+    flips: bool,
+    tick: &(dyn Fn(u64) + Sync),
+) -> Result<(GridDataset, Vec<(String, String)>), Cause> {
+    let opts = topograsp_import::ImportOptions {
+        grid: topograsp_grid::GridConfig {
+            rows,
+            cols,
+            resolution_m,
+            ..Default::default()
+        },
+        flips,
+        ..Default::default()
+    };
+    let out =
+        topograsp_import::import_cornell(dir, &topograsp_import::Objects::InFolder, &opts, &|| {
+            tick(1)
+        })
+        .map_err(Cause::from)?;
+    let r = out.report;
+    let skipped = r
+        .skipped_files
+        .into_iter()
+        .chain(r.skipped_rectangles.into_iter().map(|(_, p)| p))
+        .map(|p| (p.file, p.message))
+        .collect();
+    Ok((out.dataset, skipped))
 }
 
 /// Builds the grid dataset of `items`, reading one cloud at a time per thread.

@@ -29,6 +29,10 @@ enum Command {
     Grid(cmd::grid::GridArgs),
     /// Build a labelled grid dataset from folders of point clouds (or a synth dataset).
     Grids(cmd::grid::GridsArgs),
+    /// Import rectangle-labelled images (the Cornell grasping dataset, or any cloud + grasp
+    /// rectangles in pixels) as a grid dataset.
+    #[command(subcommand)]
+    Import(cmd::import::ImportCommand),
     /// Draw a height grid or a cloud's top view as a PNG with a colour scale.
     Show(cmd::grid::ShowArgs),
     /// Extract features from grids, or generate HAF definitions.
@@ -65,6 +69,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Grid(a) => cmd::grid::grid(a),
         Command::Grids(a) => cmd::grid::grids(a),
+        Command::Import(c) => cmd::import::import(c),
         Command::Show(a) => cmd::grid::show(a),
         Command::Features(c) => cmd::features::features(c),
         Command::Synth(a) => cmd::synth::synth(a),

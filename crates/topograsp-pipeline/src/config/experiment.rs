@@ -57,6 +57,12 @@ pub enum Source {
         /// The dataset folder.
         dir: PathBuf,
     },
+    /// The Cornell grasping dataset's folder, imported by `topograsp_import` with its defaults
+    /// (`DIR/z.txt` for the objects, 5 object folds as chunks).
+    Cornell {
+        /// The folder (holding 01 ... 10 and z.txt).
+        dir: PathBuf,
+    },
 }
 
 /// One feature set of the matrix: a display name (`HAF-SHAF`) and a spec (`haf,shaf`).

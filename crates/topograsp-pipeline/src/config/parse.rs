@@ -75,6 +75,7 @@ impl Experiment {
                 }
                 let has_own = test.dataset.is_some()
                     || test.grids.is_some()
+                    || test.cornell.is_some()
                     || test.positive.is_some()
                     || test.negative.is_some();
                 let t = if has_own {
@@ -97,7 +98,7 @@ impl Experiment {
                 } else {
                     return Err(ck.err(
                         "test",
-                        "protocol \"separate\" needs a test set in [test] (dataset, grids, or positive + negative); \
+                        "protocol \"separate\" needs a test set in [test] (dataset, grids, cornell, or positive + negative); \
                          only [data].synth brings its own test part"
                             .into(),
                     ));
@@ -107,6 +108,7 @@ impl Experiment {
             other => {
                 if test.dataset.is_some()
                     || test.grids.is_some()
+                    || test.cornell.is_some()
                     || test.positive.is_some()
                     || test.negative.is_some()
                     || test.camera.is_some()
@@ -327,6 +329,9 @@ pub(super) fn source(
     if d.positive.is_some() || d.negative.is_some() {
         kinds.push("positive/negative");
     }
+    if d.cornell.is_some() {
+        kinds.push("cornell");
+    }
     if kinds.len() != 1 {
         let what = if kinds.is_empty() {
             "no data source".to_string()
@@ -336,7 +341,7 @@ pub(super) fn source(
         return Err(ck.err(
             table,
             format!(
-                "[{table}] has {what}; give exactly one of `{table}.synth`, `{table}.dataset`, `{table}.grids`, or `{table}.positive` + `{table}.negative`"
+                "[{table}] has {what}; give exactly one of `{table}.synth`, `{table}.dataset`, `{table}.grids`, `{table}.cornell`, or `{table}.positive` + `{table}.negative`"
             ),
         ));
     }
@@ -383,6 +388,11 @@ pub(super) fn source(
     if let Some(p) = &d.grids {
         return Ok(Source::Grids {
             dir: existing(&format!("{table}.grids"), p)?,
+        });
+    }
+    if let Some(p) = &d.cornell {
+        return Ok(Source::Cornell {
+            dir: existing(&format!("{table}.cornell"), p)?,
         });
     }
     let (Some(pos), Some(neg)) = (&d.positive, &d.negative) else {

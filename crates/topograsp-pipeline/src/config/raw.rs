@@ -33,6 +33,7 @@ pub(super) struct RawData {
     pub(super) positive: Option<PathBuf>,
     pub(super) negative: Option<PathBuf>,
     pub(super) camera: Option<RawCamera>,
+    pub(super) cornell: Option<PathBuf>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -96,7 +97,7 @@ pub(super) const TOP_KEYS: &[&str] = &[
     "output", "seed", "scale", "data", "test", "grid", "augment", "features", "learner",
 ];
 pub(super) const DATA_KEYS: &[&str] = &[
-    "synth", "dataset", "grids", "positive", "negative", "camera",
+    "synth", "dataset", "grids", "positive", "negative", "camera", "cornell",
 ];
 pub(super) const TEST_KEYS: &[&str] = &[
     "protocol",
@@ -106,6 +107,7 @@ pub(super) const TEST_KEYS: &[&str] = &[
     "positive",
     "negative",
     "camera",
+    "cornell",
 ];
 pub(super) const SYNTH_KEYS: &[&str] = &["preset", "seed", "scenes", "test_scenes"];
 pub(super) const CAMERA_KEYS: &[&str] = &["translation_m", "roll_deg", "pitch_deg", "yaw_deg"];

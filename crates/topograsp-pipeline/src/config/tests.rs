@@ -273,3 +273,39 @@ fn every_built_in_set_name_parses_in_an_experiment_file() {
         assert_eq!(e.feature_sets[0].name, display);
     }
 }
+
+#[test]
+fn data_cornell_is_a_source_with_chunks() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("cornell")).unwrap();
+    let file = dir.path().join("exp.toml");
+    let text = "[data]\ncornell = \"cornell\"\n[test]\nprotocol = \"leave-one-chunk-out\"\n\
+                [features]\nsets = [\"cf\"]\n[[learner]]\nname = \"knn\"\n";
+    let exp = Experiment::parse(text, &file).unwrap();
+    assert_eq!(
+        exp.data,
+        Source::Cornell {
+            dir: dir.path().join("cornell")
+        }
+    );
+    assert_eq!(exp.protocol, Protocol::LeaveOneChunkOut);
+    // a missing folder, and two sources at once, name the key
+    let e = Experiment::parse(&text.replace("\"cornell\"\n", "\"nope\"\n"), &file)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("line 2: key `data.cornell`: "), "{e}");
+    assert!(e.ends_with("nope is not a folder"), "{e}");
+    let both = text.replace("[data]\n", "[data]\ngrids = \"cornell\"\n");
+    let e = Experiment::parse(&both, &file).unwrap_err().to_string();
+    assert!(
+        e.contains("[data] has several data sources (grids, cornell)"),
+        "{e}"
+    );
+    // a separate test set may be a Cornell folder too
+    let sep = text.replace(
+        "protocol = \"leave-one-chunk-out\"\n",
+        "protocol = \"separate\"\ncornell = \"cornell\"\n",
+    );
+    let exp = Experiment::parse(&sep, &file).unwrap();
+    assert!(matches!(exp.test, Some(Source::Cornell { .. })));
+}

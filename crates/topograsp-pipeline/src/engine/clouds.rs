@@ -84,6 +84,15 @@ pub(super) fn clouds_stage(
             let key = hash_folder("grids-input", dir)?;
             Ok((key, Some(dir.clone())))
         }
+        Source::Cornell { dir } => {
+            let folder = hash_folder("clouds", dir)?;
+            let key = KeyBuilder::new("clouds", CLOUDS_FORMAT)
+                .key("cornell", &folder)
+                .text("importer", adapters::IMPORT_VERSION)
+                .finish();
+            ctx.event("clouds", role, &key, CacheStatus::Loaded);
+            Ok((key, Some(dir.clone())))
+        }
     }
 }
 

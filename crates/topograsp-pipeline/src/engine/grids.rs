@@ -27,7 +27,7 @@ pub(super) fn grids_stage(
     if let Some(p) = match ctx.find("grids", role, &key) {
         Ok(p) => Some(p),
         Err(status) => {
-            let items = match src {
+            let (data, skipped) = match src {
                 Source::Grids { dir } => {
                     // A saved grid dataset: copied into the cache as it is.
                     let data = adapters::grids_read(dir)
@@ -40,29 +40,53 @@ pub(super) fn grids_stage(
                     ctx.event("grids", role, &key, status);
                     return Ok(key);
                 }
-                _ => adapters::scene_items(src, dir)
-                    .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?,
+                Source::Cornell { dir: folder } => {
+                    ctx.check_cancelled()?;
+                    let total = adapters::cornell_images(folder);
+                    ctx.progress.stage(&format!("grids {role}"), total as u64);
+                    let done = std::sync::atomic::AtomicU64::new(0);
+                    let total = fmt_count(total as u64);
+                    let tick = |n: u64| {
+                        let d = done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
+                        ctx.progress.tick(n);
+                        ctx.progress
+                            .item(&format!("grids {role}: {} / {total} images", fmt_count(d)));
+                    };
+                    adapters::cornell_grids(
+                        folder,
+                        exp.grid_rows,
+                        exp.grid_cols,
+                        exp.grid_resolution_m,
+                        exp.augment_flips,
+                        &tick,
+                    )
+                    .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?
+                }
+                _ => {
+                    let items = adapters::scene_items(src, dir)
+                        .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?;
+                    ctx.check_cancelled()?;
+                    ctx.progress
+                        .stage(&format!("grids {role}"), items.len() as u64);
+                    let done = std::sync::atomic::AtomicU64::new(0);
+                    let total = fmt_count(items.len() as u64);
+                    let tick = |n: u64| {
+                        let d = done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
+                        ctx.progress.tick(n);
+                        ctx.progress
+                            .item(&format!("grids {role}: {} / {total} clouds", fmt_count(d)));
+                    };
+                    adapters::build_grids(
+                        &items,
+                        exp.grid_rows,
+                        exp.grid_cols,
+                        exp.grid_resolution_m,
+                        exp.augment_flips,
+                        &tick,
+                    )
+                    .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?
+                }
             };
-            ctx.check_cancelled()?;
-            ctx.progress
-                .stage(&format!("grids {role}"), items.len() as u64);
-            let done = std::sync::atomic::AtomicU64::new(0);
-            let total = fmt_count(items.len() as u64);
-            let tick = |n: u64| {
-                let d = done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
-                ctx.progress.tick(n);
-                ctx.progress
-                    .item(&format!("grids {role}: {} / {total} clouds", fmt_count(d)));
-            };
-            let (data, skipped) = adapters::build_grids(
-                &items,
-                exp.grid_rows,
-                exp.grid_cols,
-                exp.grid_resolution_m,
-                exp.augment_flips,
-                &tick,
-            )
-            .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?;
             for (path, err) in &skipped {
                 ctx.progress.warn(&format!("skipped {path}: {err}"));
             }

@@ -31,7 +31,7 @@ pub struct GridOptions {
 }
 
 impl GridOptions {
-    fn config(&self) -> Result<GridConfig> {
+    pub(crate) fn config(&self) -> Result<GridConfig> {
         let fill: Fill = self.fill.parse().context("--fill")?;
         let cfg = GridConfig {
             rows: self.size,

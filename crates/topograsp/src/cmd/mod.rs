@@ -6,6 +6,7 @@ pub mod eval;
 pub mod features;
 pub mod grasp;
 pub mod grid;
+pub mod import;
 pub mod judge;
 pub mod learners;
 pub mod run;
