@@ -91,8 +91,10 @@ pub fn cornell_images(dir: &Path) -> usize {
 
 /// Imports a Cornell folder as `topograsp import cornell DIR` does with its defaults (objects
 /// from `DIR/z.txt`, 5 object folds as chunks, opening-first corners, millimetres), with the
-/// experiment's grid; `tick(1)` per image. The skipped files and rectangles come back as
-/// (file, why), as for clouds.
+/// experiment's grid; `tick(1)` per image. The skipped files come back as (file, why), as for
+/// clouds (they make `topograsp run` exit 1, as `topograsp import` does); the rectangles left
+/// out (NaN corners, outside the image, over missing pixels: facts of the dataset, not
+/// failures) and the readers' warnings come back as notes to show.
 pub fn cornell_grids(
     dir: &Path,
     rows: usize,
@@ -100,7 +102,7 @@ pub fn cornell_grids(
     resolution_m: f64,
     flips: bool,
     tick: &(dyn Fn(u64) + Sync),
-) -> Result<(GridDataset, Vec<(String, String)>), Cause> {
+) -> Result<(GridDataset, Vec<(String, String)>, Vec<String>), Cause> {
     let opts = topograsp_import::ImportOptions {
         grid: topograsp_grid::GridConfig {
             rows,
@@ -117,13 +119,21 @@ pub fn cornell_grids(
         })
         .map_err(Cause::from)?;
     let r = out.report;
+    let mut notes: Vec<String> = r
+        .skipped_rectangles
+        .iter()
+        .map(|(_, p)| format!("left out {}: {}", p.file, p.message))
+        .collect();
+    notes.extend(r.warnings.iter().cloned());
+    if !r.skipped_rectangles.is_empty() {
+        notes.push(format!("Cornell import: {}", r.summary()));
+    }
     let skipped = r
         .skipped_files
         .into_iter()
-        .chain(r.skipped_rectangles.into_iter().map(|(_, p)| p))
         .map(|p| (p.file, p.message))
         .collect();
-    Ok((out.dataset, skipped))
+    Ok((out.dataset, skipped, notes))
 }
 
 /// Builds the grid dataset of `items`, reading one cloud at a time per thread.

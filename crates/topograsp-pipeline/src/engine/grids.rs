@@ -52,7 +52,7 @@ pub(super) fn grids_stage(
                         ctx.progress
                             .item(&format!("grids {role}: {} / {total} images", fmt_count(d)));
                     };
-                    adapters::cornell_grids(
+                    let (data, skipped, notes) = adapters::cornell_grids(
                         folder,
                         exp.grid_rows,
                         exp.grid_cols,
@@ -60,7 +60,11 @@ pub(super) fn grids_stage(
                         exp.augment_flips,
                         &tick,
                     )
-                    .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?
+                    .map_err(|e| PipelineError::stage("grids", describe_source(src, dir), e))?;
+                    for n in &notes {
+                        ctx.progress.warn(n);
+                    }
+                    (data, skipped)
                 }
                 _ => {
                     let items = adapters::scene_items(src, dir)

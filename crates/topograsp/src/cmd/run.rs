@@ -151,7 +151,7 @@ fn execute(exp: &Experiment, from: Entry) -> Result<ExitCode> {
     let skipped = results.train.skipped + results.test.as_ref().map_or(0, |t| t.skipped);
     if skipped > 0 {
         eprintln!(
-            "{skipped} point cloud(s) could not be read and were skipped (see the warnings above)"
+            "{skipped} input file(s) could not be read and were skipped (see the warnings above)"
         );
         return Ok(ExitCode::from(1));
     }
