@@ -67,7 +67,8 @@ pub fn colour(t: f32) -> [u8; 3] {
 }
 
 impl Picture {
-    fn new(width: u32, height: u32) -> Self {
+    /// A white picture (other crates compose their figures from these primitives).
+    pub fn new(width: u32, height: u32) -> Self {
         let mut rgb = Vec::with_capacity((width * height * 3) as usize);
         for _ in 0..width * height {
             rgb.extend_from_slice(&BACKGROUND);
@@ -81,22 +82,25 @@ impl Picture {
         [self.rgb[k], self.rgb[k + 1], self.rgb[k + 2]]
     }
 
-    fn put(&mut self, x: u32, y: u32, c: [u8; 3]) {
+    /// Sets pixel (x, y); pixels outside the picture are ignored.
+    pub fn put(&mut self, x: u32, y: u32, c: [u8; 3]) {
         if x < self.width && y < self.height {
             let k = ((y * self.width + x) * 3) as usize;
             self.rgb[k..k + 3].copy_from_slice(&c);
         }
     }
 
-    fn fill_rect(&mut self, x: u32, y: u32, w: u32, h: u32, c: [u8; 3]) {
-        for yy in y..y + h {
-            for xx in x..x + w {
+    /// Fills `w` x `h` pixels from (x, y) (clipped to the picture).
+    pub fn fill_rect(&mut self, x: u32, y: u32, w: u32, h: u32, c: [u8; 3]) {
+        for yy in y..y.saturating_add(h).min(self.height) {
+            for xx in x..x.saturating_add(w).min(self.width) {
                 self.put(xx, yy, c);
             }
         }
     }
 
-    fn text(&mut self, x: u32, y: u32, s: &str) {
+    /// Writes `s` in black with its top-left corner at (x, y), 8 x 8 pixels a character.
+    pub fn text(&mut self, x: u32, y: u32, s: &str) {
         for (n, ch) in s.chars().enumerate() {
             let glyph = font8x8::BASIC_FONTS
                 .get(ch)
@@ -108,6 +112,71 @@ impl Picture {
                         self.put(x + n as u32 * 8 + col, y + row as u32, INK);
                     }
                 }
+            }
+        }
+    }
+
+    /// A line from `a` to `b` (pixel coordinates, x right, y down) of half width `r` pixels:
+    /// squares of side `2 r + 1` at every step of one pixel; parts outside are clipped.
+    pub fn line(&mut self, a: (f64, f64), b: (f64, f64), r: u32, c: [u8; 3]) {
+        if ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
+            return;
+        }
+        // clip the segment to the picture grown by the half width (Liang-Barsky), so a
+        // far-away end costs no more steps than the picture has pixels
+        let pad = f64::from(r) + 1.0;
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (p, q) in [
+            (-dx, a.0 + pad),
+            (dx, f64::from(self.width) + pad - a.0),
+            (-dy, a.1 + pad),
+            (dy, f64::from(self.height) + pad - a.1),
+        ] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return;
+                }
+            } else if p < 0.0 {
+                t0 = t0.max(q / p);
+            } else {
+                t1 = t1.min(q / p);
+            }
+        }
+        if t0 > t1 {
+            return;
+        }
+        let (a, b) = (
+            (a.0 + dx * t0, a.1 + dy * t0),
+            (a.0 + dx * t1, a.1 + dy * t1),
+        );
+        let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+        let r = i64::from(r);
+        for k in 0..=steps {
+            let t = k as f64 / steps as f64;
+            let x = (a.0 + (b.0 - a.0) * t).round() as i64;
+            let y = (a.1 + (b.1 - a.1) * t).round() as i64;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (px, py) = (x + dx, y + dy);
+                    if px >= 0 && py >= 0 && px <= i64::from(u32::MAX) && py <= i64::from(u32::MAX)
+                    {
+                        self.put(px as u32, py as u32, c);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Copies `other` with its top-left corner at (x, y) (clipped to the picture).
+    pub fn paste(&mut self, other: &Picture, x: u32, y: u32) {
+        for yy in 0..other.height {
+            for xx in 0..other.width {
+                self.put(
+                    x.saturating_add(xx),
+                    y.saturating_add(yy),
+                    other.pixel(xx, yy),
+                );
             }
         }
     }
@@ -249,6 +318,25 @@ mod tests {
             u32::from_be_bytes([png[20], png[21], png[22], png[23]]),
             pic.height
         );
+    }
+
+    #[test]
+    fn lines_and_pastes_are_clipped() {
+        let mut p = Picture::new(5, 4);
+        p.line((0.0, 1.0), (9.0, 1.0), 0, INK);
+        assert!((0..5).all(|x| p.pixel(x, 1) == INK));
+        assert!((0..5).all(|x| p.pixel(x, 0) == BACKGROUND && p.pixel(x, 2) == BACKGROUND));
+        p.line((2.0, -3.0), (2.0, 1e12), 1, NO_DATA);
+        assert!((0..4).all(|y| p.pixel(1, y) == NO_DATA && p.pixel(3, y) == NO_DATA));
+        assert_eq!(p.pixel(0, 3), BACKGROUND);
+        p.line((f64::NAN, 0.0), (1.0, 1.0), 0, BACKGROUND);
+        let mut small = Picture::new(2, 2);
+        small.fill_rect(0, 0, 9, 9, VIRIDIS[8]);
+        let mut q = Picture::new(3, 3);
+        q.paste(&small, 2, 2);
+        assert_eq!(q.pixel(2, 2), VIRIDIS[8]);
+        assert_eq!(q.pixel(1, 2), BACKGROUND);
+        q.paste(&small, u32::MAX, 0);
     }
 
     #[test]

@@ -16,11 +16,13 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use topograsp_grid::dataset::GridDataset;
 use topograsp_grid::flip::flip_cells;
+use topograsp_grid::picture::Picture;
 use topograsp_grid::{build_grid_transformed, Fill, Flip, GridConfig, HeightGrid};
 
 use crate::error::{ImportError, Result};
 use crate::files::{read_text, MAX_TEXT_BYTES};
 use crate::geometry::{grasp_geometry, pixels_under, GraspGeometry};
+use crate::picture::{picture_name, rectangle_picture};
 use crate::pixels::{read_pixel_cloud, PixelMapping};
 use crate::rect::{rotated_negatives, Corners, Negatives, RectEntry, RectFormat, RectSkip};
 use crate::report::{write_rectangles, Problem, RectRecord, Report};
@@ -67,6 +69,7 @@ pub struct ImageJob {
 /// | `up` | `0,0,1` | the table normal's side when the points under the rectangles do not tell |
 /// | `negatives` | [`Negatives::Rotated`] | the negatives of positives-only (Jacquard) files |
 /// | `chunks` | 5 (the thesis's) | folds of objects, 1..=255 |
+/// | `pictures` | none | the sources (`01/pcd0100cpos.txt#2`) to draw ([`crate::picture`]) |
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImportOptions {
     /// The grid.
@@ -87,6 +90,8 @@ pub struct ImportOptions {
     pub negatives: Negatives,
     /// Folds of objects.
     pub chunks: usize,
+    /// The rectangles to draw, by source name (as `index.csv` names them).
+    pub pictures: Vec<String>,
 }
 
 impl Default for ImportOptions {
@@ -101,6 +106,7 @@ impl Default for ImportOptions {
             up: [0.0, 0.0, 1.0],
             negatives: Negatives::Rotated,
             chunks: 5,
+            pictures: Vec::new(),
         }
     }
 }
@@ -143,15 +149,26 @@ pub struct Imported {
     pub report: Report,
     /// The fill of empty cells (recorded in `meta.json`).
     pub fill: Fill,
+    /// The pictures asked for ([`ImportOptions::pictures`]), by source, in dataset order.
+    pub pictures: Vec<(String, Picture)>,
 }
 
 impl Imported {
     /// Writes the grid dataset (`grids.npy`, `index.csv`, `meta.json`) and `rectangles.csv`
-    /// into `dir`, each file atomically.
+    /// into `dir`, and the pictures as `dir/pictures/NAME.png` ([`picture_name`]), each file
+    /// atomically.
     pub fn write(&self, dir: &Path) -> Result<()> {
         self.dataset.write_with_fill(dir, Some(self.fill))?;
         let p = dir.join("rectangles.csv");
-        write_rectangles(&p, &self.rectangles).map_err(|e| ImportError::io(p, e))
+        write_rectangles(&p, &self.rectangles).map_err(|e| ImportError::io(p, e))?;
+        if !self.pictures.is_empty() {
+            let d = dir.join("pictures");
+            std::fs::create_dir_all(&d).map_err(|e| ImportError::io(&d, e))?;
+            for (source, pic) in &self.pictures {
+                pic.write_png(&d.join(picture_name(source)))?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -162,6 +179,8 @@ struct Done {
     geometry: GraspGeometry,
     /// The original's cells, then its mirrors' when flipping.
     cells: Vec<f32>,
+    /// Its picture, when asked for.
+    picture: Option<Picture>,
 }
 
 #[derive(Default)]
@@ -320,6 +339,17 @@ fn process(job: &ImageJob, opts: &ImportOptions) -> Outcome {
             Ok(geometry) => {
                 let g =
                     build_grid_transformed(&cloud.points_m, &geometry.grid_from_cloud, &opts.grid);
+                let picture = opts.pictures.contains(&t.source).then(|| {
+                    let title = format!(
+                        "{}: label {:+}, roll {:.1} deg, opening {:.1} cm, height {:.1} cm",
+                        t.source,
+                        t.label,
+                        geometry.roll_rad.to_degrees(),
+                        geometry.opening_m * 100.0,
+                        geometry.height_m * 100.0
+                    );
+                    rectangle_picture(&cloud, &table_from_cloud, &shape, &geometry, &g, &title)
+                });
                 let cells = if opts.flips {
                     let mut all = vec![0f32; 4 * n];
                     for (k, f) in Flip::ALL.into_iter().enumerate() {
@@ -334,6 +364,7 @@ fn process(job: &ImageJob, opts: &ImportOptions) -> Outcome {
                     source: t.source,
                     geometry,
                     cells,
+                    picture,
                 });
             }
             Err((reason, why)) => out.skipped.push((
@@ -402,6 +433,7 @@ pub fn import_images(
         ..Report::default()
     };
     let mut rectangles = Vec::new();
+    let mut pictures = Vec::new();
     let flips: &[Flip] = if opts.flips {
         &Flip::ALL
     } else {
@@ -430,6 +462,9 @@ pub fn import_images(
                 ds.push_in_chunk(&grid, d.label, j.image, Some(chunk), &d.source, f)?;
             }
             report.used += 1;
+            if let Some(p) = d.picture {
+                pictures.push((d.source.clone(), p));
+            }
             rectangles.push(RectRecord {
                 row,
                 image: j.image,
@@ -444,11 +479,20 @@ pub fn import_images(
     if ds.is_empty() {
         ds.chunks = None;
     }
+    for want in &opts.pictures {
+        if !pictures.iter().any(|(s, _)| s == want) {
+            report.warnings.push(format!(
+                "no picture of {want}: no rectangle of that name became a grid (names are \
+                 index.csv's sources, e.g. 01/pcd0100cpos.txt#1)"
+            ));
+        }
+    }
     Ok(Imported {
         dataset: ds,
         rectangles,
         report,
         fill: cfg.fill,
+        pictures,
     })
 }
 

@@ -3,7 +3,8 @@
 //! of the 640 x 480 image) with `pcdNNNNcpos.txt` (+1) and `pcdNNNNcneg.txt` (-1) rectangle
 //! files, and `z.txt`, which gives each image's object.
 //!
-//! `z.txt` (from the dataset's processed data) has one line per rectangle,
+//! `z.txt` (in the dataset's `processedData.zip`, so `DIR/processedData/z.txt` once unpacked
+//! beside the folders; `DIR/z.txt` is looked for first) has one line per rectangle,
 //! `image object description background` (e.g. `0100 5 bowl pcdb_0002`): the first two values
 //! are read, the image id matched by number (`0100` = image 100).
 
@@ -19,7 +20,8 @@ use crate::report::Problem;
 /// Where each image's object comes from.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum Objects {
-    /// `DIR/z.txt`; its absence is an error saying what to do.
+    /// `DIR/z.txt`, else `DIR/processedData/z.txt`; the absence of both is an error saying
+    /// what to do.
     #[default]
     InFolder,
     /// This mapping file.
@@ -176,17 +178,19 @@ pub fn cornell_jobs(
         Objects::PerImage => None,
         Objects::File(p) => Some((read_objects(p)?, p.clone())),
         Objects::InFolder => {
-            let p = dir.join("z.txt");
-            if !p.is_file() {
+            let Some(p) = [dir.join("z.txt"), dir.join("processedData").join("z.txt")]
+                .into_iter()
+                .find(|p| p.is_file())
+            else {
                 return Err(ImportError::Layout {
                     dir: dir.to_path_buf(),
-                    reason: "no z.txt: object-wise splits need each image's object (z.txt from \
+                    reason: "no z.txt (nor processedData/z.txt): object-wise splits need each image's object (z.txt from \
                              the dataset's processed data: one line `image object description \
                              background` per rectangle); put it there, give another mapping \
                              file, or make each image its own object (image-wise chunks)"
                         .into(),
                 });
-            }
+            };
             Some((read_objects(&p)?, p))
         }
     };

@@ -12,7 +12,8 @@
 //! panic.
 //!
 //! Rooms, lowest first: `error`, `files` (bounded reads), `pixels` (clouds whose points know
-//! their pixel), `rect` (rectangles and their files), `table`, `geometry`, `report`, `batch`
+//! their pixel), `rect` (rectangles and their files), `table`, `geometry`, `picture` (one
+//! rectangle, its patch and its grid drawn side by side), `report`, `batch`
 //! (the import of any list of images), then the two sources `cornell` and `generic`.
 //!
 //! ```
@@ -30,6 +31,7 @@ mod error;
 pub mod files;
 pub mod generic;
 pub mod geometry;
+pub mod picture;
 pub mod pixels;
 pub mod rect;
 pub mod report;

@@ -285,9 +285,22 @@ fn bad_folders_and_clouds_are_reported() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains(": no z.txt: object-wise splits need each image's object"),
+        e.contains(
+            ": no z.txt (nor processedData/z.txt): object-wise splits need each image's object"
+        ),
         "{e}"
     );
+    // where the dataset's processedData.zip unpacks it
+    std::fs::create_dir(dir.path().join("processedData")).unwrap();
+    std::fs::write(
+        dir.path().join("processedData/z.txt"),
+        "0100 1 a x\n0101 1 a x\n0102 2 b x\n0103 2 b x\n0104 2 b x\n",
+    )
+    .unwrap();
+    let out = import(dir.path(), &Objects::InFolder, &ImportOptions::default());
+    assert_eq!(out.report.images_used, 5);
+    assert_eq!(out.dataset.chunks.as_ref().unwrap().iter().max(), Some(&2));
+    std::fs::remove_dir_all(dir.path().join("processedData")).unwrap();
     // a mapping that misses an image, and a cloud with another header
     let z = dir.path().join("objects.txt");
     let mut text = String::new();
@@ -318,4 +331,60 @@ fn bad_folders_and_clouds_are_reported() {
     );
     assert_eq!(out.report.skipped_files.len(), 3);
     assert_eq!(out.dataset.len(), 32);
+}
+
+#[test]
+fn a_picture_shows_the_rectangle_its_patch_and_its_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    write_cornell_fixture(dir.path(), Corners::OpeningFirst).unwrap();
+    let source = "01/pcd0103cpos.txt#1";
+    let opts = ImportOptions {
+        pictures: vec![source.into(), "01/nope.txt#1".into()],
+        ..ImportOptions::default()
+    };
+    let out = import(dir.path(), &Objects::InFolder, &opts);
+    assert_eq!(out.pictures.len(), 1);
+    let (name, pic) = &out.pictures[0];
+    assert_eq!(name, source);
+    assert!(out.report.warnings.iter().any(|w| w
+        == "no picture of 01/nope.txt#1: no rectangle of that name became a grid (names are \
+            index.csv's sources, e.g. 01/pcd0100cpos.txt#1)"));
+    let row = out
+        .dataset
+        .sources
+        .iter()
+        .position(|s| s == source)
+        .unwrap();
+    let grid = out.dataset.grid(row);
+    // the grid panel is `topograsp show`'s height map of that grid, pasted whole
+    let map = topograsp_grid::picture::height_map(
+        &grid,
+        &topograsp_grid::picture::PictureOptions {
+            title: "grid 14 x 14".into(),
+            cell_px: Some(16),
+        },
+    );
+    let (gx, gy) = (10 + 224 + 16 + 224 + 16 - 10, 10 + 12 + 4);
+    for y in 0..map.height {
+        for x in 0..map.width {
+            assert_eq!(pic.pixel(gx + x, gy + y), map.pixel(x, y), "({x}, {y})");
+        }
+    }
+    // the image panel's centre is the rectangle's centre, on the box top (the grid's highest
+    // colour); its finger plates are red
+    let (ax, ay) = (10, 2 * (10 + 12 + 4));
+    let top = topograsp_grid::picture::colour(1.0);
+    assert_eq!(pic.pixel(ax + 112, ay + 112), top);
+    let red = (0..224)
+        .flat_map(|y| (0..224).map(move |x| (x, y)))
+        .filter(|&(x, y)| pic.pixel(ax + x, ay + y) == [230, 20, 20])
+        .count();
+    assert!(red > 40, "{red} red pixels");
+    // the patch panel's centre: a bright point of the box top, under the rectangle
+    assert_eq!(pic.pixel(10 + 224 + 16 + 112, ay + 112), top);
+    // written as a PNG beside the dataset
+    let grids = dir.path().join("grids");
+    out.write(&grids).unwrap();
+    let png = std::fs::read(grids.join("pictures/01_pcd0103cpos.txt_1.png")).unwrap();
+    assert_eq!(png, pic.encode_png());
 }

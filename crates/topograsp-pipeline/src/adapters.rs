@@ -90,8 +90,8 @@ pub fn cornell_images(dir: &Path) -> usize {
 }
 
 /// Imports a Cornell folder as `topograsp import cornell DIR` does with its defaults (objects
-/// from `DIR/z.txt`, 5 object folds as chunks, opening-first corners, millimetres), with the
-/// experiment's grid; `tick(1)` per image. The skipped files come back as (file, why), as for
+/// from `DIR/z.txt` or `DIR/processedData/z.txt`, 5 object folds as chunks, opening-first
+/// corners, millimetres), with the experiment's grid; `tick(1)` per image. The skipped files come back as (file, why), as for
 /// clouds (they make `topograsp run` exit 1, as `topograsp import` does); the rectangles left
 /// out (NaN corners, outside the image, over missing pixels: facts of the dataset, not
 /// failures) and the readers' warnings come back as notes to show.

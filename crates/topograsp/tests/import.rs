@@ -147,7 +147,7 @@ fn import_cornell_refuses_what_is_not_cornell() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(
-        stderr.contains("give --objects FILE or --per-image when there is no DIR/z.txt"),
+        stderr.contains("give --objects FILE or --per-image when there is no DIR/z.txt or DIR/processedData/z.txt"),
         "{stderr}"
     );
     // a bad option names itself

@@ -58,7 +58,7 @@ pub enum Source {
         dir: PathBuf,
     },
     /// The Cornell grasping dataset's folder, imported by `topograsp_import` with its defaults
-    /// (`DIR/z.txt` for the objects, 5 object folds as chunks).
+    /// (`DIR/z.txt` or `DIR/processedData/z.txt` for the objects, 5 object folds as chunks).
     Cornell {
         /// The folder (holding 01 ... 10 and z.txt).
         dir: PathBuf,

@@ -61,6 +61,11 @@ pub struct CommonImport {
     /// above it).
     #[arg(long, value_parser = vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub up: Option<[f64; 3]>,
+    /// Draw this rectangle (its source as index.csv names it, e.g. 01/pcd0100cpos.txt#1):
+    /// the image around it, its patch in the grasp frame and its grid, side by side, into
+    /// DATASET/pictures/. Repeat for more.
+    #[arg(long = "picture", value_name = "SOURCE")]
+    pub pictures: Vec<String>,
 }
 
 /// Arguments of `topograsp import cornell`.
@@ -82,7 +87,8 @@ pub struct CornellArgs {
     /// The dataset's folder (holding 01 ... 10 and z.txt).
     pub dir: PathBuf,
     /// The image -> object mapping (z.txt's format: `image object description background`);
-    /// default DIR/z.txt.
+    /// default DIR/z.txt, else DIR/processedData/z.txt (where the dataset's processedData.zip
+    /// unpacks it).
     #[arg(long, value_name = "FILE", conflicts_with = "per_image")]
     pub objects: Option<PathBuf>,
     /// No mapping: each image is its own object (chunks are then folds of images, so
@@ -162,6 +168,7 @@ fn options(
         },
         up: c.up.unwrap_or(up),
         chunks: c.chunks,
+        pictures: c.pictures.clone(),
         ..ImportOptions::default()
     };
     opts.validate()?;
@@ -191,7 +198,7 @@ pub fn import(c: ImportCommand) -> Result<ExitCode> {
                         if matches!(objects, Objects::InFolder) =>
                     {
                         anyhow::Error::new(e).context(
-                            "give --objects FILE or --per-image when there is no DIR/z.txt",
+                            "give --objects FILE or --per-image when there is no DIR/z.txt or DIR/processedData/z.txt",
                         )
                     }
                     e => anyhow::Error::new(e),
@@ -272,6 +279,15 @@ fn finish(
         if out.report.skipped_files.len() == 1 { "1 file".to_string() } else { format!("{} files", out.report.skipped_files.len()) },
         started.elapsed().as_secs_f64()
     );
+    for (source, _) in &out.pictures {
+        eprintln!(
+            "picture of {source}: {}",
+            output
+                .join("pictures")
+                .join(topograsp_import::picture::picture_name(source))
+                .display()
+        );
+    }
     Ok(if out.report.skipped_files.is_empty() {
         ExitCode::SUCCESS
     } else {
