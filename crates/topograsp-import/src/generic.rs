@@ -128,12 +128,14 @@ pub fn read_pairs(list: &Path) -> Result<Vec<ImageJob>> {
             jobs.len() - 1
         });
         if jobs[k].object != object {
+            let shown = |o: Option<u64>| o.map_or("none".to_string(), |o| o.to_string());
             return Err(err(
                 n,
                 format!(
-                    "object {:?} for {cloud}, but an earlier line gives it {:?}: expected one \
+                    "object {} for {cloud}, but an earlier line gives it {}: expected one \
                      object per cloud",
-                    object, jobs[k].object
+                    shown(object),
+                    shown(jobs[k].object)
                 ),
             ));
         }
@@ -209,6 +211,12 @@ mod tests {
         )
         .unwrap();
         let e = read_pairs(&list).unwrap_err().to_string();
-        assert!(e.contains(": line 3: object Some(2) for a.pcd"), "{e}");
+        assert!(
+            e.ends_with(
+                ": line 3: object 2 for a.pcd, but an earlier line gives it 1: expected one \
+                 object per cloud"
+            ),
+            "{e}"
+        );
     }
 }

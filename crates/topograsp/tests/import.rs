@@ -258,3 +258,109 @@ fn run_on_data_cornell_splits_by_object() {
     };
     assert_eq!(scores(&v), scores(&g));
 }
+
+/// `import rectangles`: an organised cloud with a Jacquard file (its turned negative made), the
+/// dataset equal to the library's; the pixel-mapping flags are checked.
+#[test]
+fn import_rectangles_takes_organised_clouds_and_jacquard_files() {
+    let dir = tempfile::tempdir().unwrap();
+    // a camera 1 m above a table looking down (optical frame), a 4 x 8 cm box 5 cm high
+    let (w, h, f) = (80usize, 60usize, 500.0f64);
+    let mut data = String::new();
+    for r in 0..h {
+        for c in 0..w {
+            let (u, v) = (c as f64 - 40.0, r as f64 - 30.0);
+            let z = if u.abs() <= 10.0 && v.abs() <= 20.0 {
+                0.95
+            } else {
+                1.0
+            };
+            data.push_str(&format!("{} {} {}\n", u * z / f, v * z / f, z));
+        }
+    }
+    std::fs::write(
+        dir.path().join("scene.pcd"),
+        format!(
+            "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH {w}\nHEIGHT {h}\nPOINTS {}\nDATA ascii\n{data}",
+            w * h
+        ),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("g.txt"), "40;30;0;30;8\n").unwrap();
+    let list = dir.path().join("pairs.csv");
+    std::fs::write(&list, "cloud,rectangles,object\nscene.pcd,g.txt,7\n").unwrap();
+    let out_dir = dir.path().join("grids");
+    let out = bin()
+        .args(["import", "rectangles"])
+        .arg(&list)
+        .arg("-o")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains(
+            "of 1 image (2 rectangles): 2 rectangles used; no rectangle skipped; 0 files skipped"
+        ),
+        "{stderr}"
+    );
+    let written = GridDataset::read(&out_dir).unwrap();
+    assert_eq!(written.labels, vec![1, -1]);
+    assert_eq!(written.sources, vec!["g.txt#1", "g.txt#1-turned"]);
+    let lib = topograsp_import::import_pairs(
+        &list,
+        &ImportOptions {
+            mapping: topograsp_import::PixelMapping::Organised,
+            metres_per_unit: 1.0,
+            ..ImportOptions::default()
+        },
+        &|| {},
+    )
+    .unwrap();
+    assert_eq!(written, lib.dataset);
+    // --negatives none keeps the positive only; --image alone is refused with the way out
+    let none = dir.path().join("none");
+    bin()
+        .args(["import", "rectangles", "--negatives", "none"])
+        .arg(&list)
+        .arg("-o")
+        .arg(&none)
+        .assert()
+        .success();
+    assert_eq!(GridDataset::read(&none).unwrap().labels, vec![1]);
+    let out = bin()
+        .args(["import", "rectangles", "--image", "80x60"])
+        .arg(&list)
+        .arg("-o")
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.contains("--image is for --index-field or --intrinsics"),
+        "{stderr}"
+    );
+    let out = bin()
+        .args([
+            "import",
+            "rectangles",
+            "--intrinsics",
+            "0,500,40,30",
+            "--image",
+            "80x60",
+        ])
+        .arg(&list)
+        .arg("-o")
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.contains("expected focal lengths FX, FY > 0 pixels"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("x").exists());
+}
