@@ -39,7 +39,8 @@ pub struct CommonImport {
     #[arg(long, default_value = "opening-first", value_name = "ORDER",
           value_parser = clap::builder::PossibleValuesParser::new(Corners::NAMES))]
     pub corners: String,
-    /// The clouds' unit: mm, cm, m, or metres per unit as a number.
+    /// The clouds' unit: mm, cm, m, or metres per unit as a number [default: mm for
+    /// `import cornell` (the dataset's), m for `import rectangles`].
     #[arg(long, value_name = "UNIT")]
     pub units: Option<String>,
     /// Folds of objects (the dataset's chunks, for leave-one-chunk-out): 1..=255.
