@@ -36,7 +36,8 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-fn plural(k: usize, one: &str, many: &str) -> String {
+/// `1 image`, `2 images`: a count with its noun (for messages about imports).
+pub fn plural(k: usize, one: &str, many: &str) -> String {
     if k == 1 {
         format!("{k} {one}")
     } else {

@@ -264,20 +264,25 @@ fn finish(
     out.write(output)
         .with_context(|| format!("writing the grid dataset {}", output.display()))?;
     let meta = out.dataset.meta(Some(out.fill));
+    let n = |k: usize, one: &str, many: &str| topograsp_import::report::plural(k, one, many);
     println!(
-        "{}: {} grids of {}x{} ({} rectangles of {} images{}), {} positive, {} negative, {} groups, {} chunks; {} skipped; {:.2} s",
+        "{}: {} of {}x{} ({} of {}{}), {} positive, {} negative, {}, {}; {} skipped; {:.2} s",
         output.display(),
-        meta.count,
+        n(meta.count, "grid", "grids"),
         meta.rows,
         meta.cols,
-        out.report.used,
-        out.report.images_used,
-        if meta.count > out.report.used { " x 4 flips" } else { "" },
+        n(out.report.used, "rectangle", "rectangles"),
+        n(out.report.images_used, "image", "images"),
+        if meta.count > out.report.used {
+            " x 4 flips"
+        } else {
+            ""
+        },
         meta.positives,
         meta.negatives,
-        meta.groups,
-        meta.chunks.unwrap_or(0),
-        if out.report.skipped_files.len() == 1 { "1 file".to_string() } else { format!("{} files", out.report.skipped_files.len()) },
+        n(meta.groups, "group", "groups"),
+        n(meta.chunks.unwrap_or(0), "chunk", "chunks"),
+        n(out.report.skipped_files.len(), "file", "files"),
         started.elapsed().as_secs_f64()
     );
     for (source, _) in &out.pictures {
