@@ -74,6 +74,58 @@ fn shared(out: &Out, dir: &Path) {
     }
 }
 
+/// A Cornell-style image small enough for a seed: a 16 x 16 pixel window of a table 0.7 m
+/// below the robot base (2 mm a pixel, millimetres, `FIELDS x y z rgb index`, no VERSION) with
+/// a 8 x 4 pixel box 5 cm high, and rectangles across and along it.
+fn cornell(out: &Out) {
+    let mut points = String::new();
+    let mut n = 0;
+    for row in 232..248usize {
+        for col in 312..328usize {
+            let on_box = (316..324).contains(&col) && (238..242).contains(&row);
+            let z = if on_box { -650.0 } else { -700.0 };
+            let (x, y) = (1000.0 + (row as f64 - 240.0) * 2.0, -(col as f64 - 320.0) * 2.0);
+            points.push_str(&format!("{x} {y} {z} 0 {}\n", row * 640 + col));
+            n += 1;
+        }
+    }
+    let cloud = format!(
+        "# .PCD v.7 - Point Cloud Data file format\nFIELDS x y z rgb index\nSIZE 4 4 4 4 4\n\
+         TYPE F F F F U\nCOUNT 1 1 1 1 1\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n\
+         POINTS {n}\nDATA ascii\n{points}"
+    );
+    out.put("cornell_cloud", "pcd_window", cloud.as_bytes());
+    let rects = "314 240\n326 240\n326 243\n314 243\nNaN NaN\n320 236\n322 236\nNaN NaN\n";
+    let jacquard = "320;240;0;12;3\n320;240;90.5;10;3\n";
+    let mut image = cloud.into_bytes();
+    image.extend_from_slice(topograsp_fuzz::SPLIT);
+    image.extend_from_slice(rects.as_bytes());
+    out.put("cornell_image", "box", &image);
+    let mut jimage = image[..image.len() - rects.len()].to_vec();
+    jimage.extend_from_slice(jacquard.as_bytes());
+    out.put("cornell_image", "box_jacquard", &jimage);
+    let with_kind = |k: u8, text: &str| {
+        let mut b = vec![k];
+        b.extend_from_slice(text.as_bytes());
+        b
+    };
+    out.put("rect_files", "cornell", &with_kind(0, rects));
+    out.put("rect_files", "jacquard", &with_kind(1, jacquard));
+    out.put(
+        "rect_files",
+        "z_txt",
+        &with_kind(2, "0100 5 bowl pcdb_0002\n0100 5 bowl pcdb_0002\n0101 7 mug pcdb_0002\n"),
+    );
+    out.put(
+        "rect_files",
+        "pairs",
+        &with_kind(
+            3,
+            "cloud,rectangles,label,object\na.pcd,a_grasps.txt,,3\na.pcd,a_cneg.txt,-1,3\nb.pcd,b.txt,,\n",
+        ),
+    );
+}
+
 fn cloud() -> Cloud {
     Cloud::from_points(vec![
         [0.0, 0.0, 0.1],
@@ -102,6 +154,7 @@ fn own(out: &Out) {
     features(out);
     grids(out);
     models(out);
+    cornell(out);
     let tmp = tempfile::tempdir().unwrap();
     // A synth split of two scenes.
     let mut cfg = topograsp_synth::Preset::Small.config();
