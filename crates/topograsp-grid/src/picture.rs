@@ -55,6 +55,15 @@ const VIRIDIS: [[u8; 3]; 9] = [
     [253, 231, 37],
 ];
 
+/// The 8 x 8 bitmap of `ch` (row 0 on top; bit `k` of a row is column `k`), `?` for a
+/// character the font lacks: the one text face of every picture topograsp draws.
+pub fn glyph(ch: char) -> [u8; 8] {
+    font8x8::BASIC_FONTS
+        .get(ch)
+        .or_else(|| font8x8::BASIC_FONTS.get('?'))
+        .unwrap_or([0; 8])
+}
+
 /// The colour of `t` in 0..=1 (clamped) on the viridis ramp.
 pub fn colour(t: f32) -> [u8; 3] {
     let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
@@ -102,11 +111,7 @@ impl Picture {
     /// Writes `s` in black with its top-left corner at (x, y), 8 x 8 pixels a character.
     pub fn text(&mut self, x: u32, y: u32, s: &str) {
         for (n, ch) in s.chars().enumerate() {
-            let glyph = font8x8::BASIC_FONTS
-                .get(ch)
-                .or_else(|| font8x8::BASIC_FONTS.get('?'))
-                .unwrap_or([0; 8]);
-            for (row, bits) in glyph.iter().enumerate() {
+            for (row, bits) in glyph(ch).iter().enumerate() {
                 for col in 0..8u32 {
                     if bits & (1 << col) != 0 {
                         self.put(x + n as u32 * 8 + col, y + row as u32, INK);

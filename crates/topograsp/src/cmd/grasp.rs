@@ -280,7 +280,16 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
         n = found.grid_side,
     );
     if let Some(p) = &a.picture {
-        let pic = draw_grasps(&planner, points, &found.grasps, 8);
+        let title = format!(
+            "{}: {} grasp{}",
+            a.cloud
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            found.grasps.len(),
+            if found.grasps.len() == 1 { "" } else { "s" }
+        );
+        let pic = draw_grasps(&planner, points, &found.grasps, &title);
         topograsp_io::write_bytes_atomic(p, &pic.encode_png())
             .with_context(|| format!("writing {}", p.display()))?;
     }
