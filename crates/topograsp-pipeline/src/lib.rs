@@ -10,6 +10,8 @@
 //!   warnings, and is asked between work units whether to stop: then the run returns
 //!   [`PipelineError::Cancelled`], every finished artifact stays valid in the cache and the
 //!   next run resumes.
+//! * [`evaluate::evaluate_files`] scores a saved model on a labelled feature file
+//!   (`topograsp evaluate`; the web page's mode 4).
 //! * Protocols, folds and fold summaries are `topograsp_learn::protocol`'s, the same as
 //!   `topograsp cv`'s; [`scenes`] gives the labelled scenes of a source.
 //!
@@ -30,6 +32,7 @@ pub mod cache;
 pub mod config;
 pub mod engine;
 pub mod error;
+pub mod evaluate;
 pub mod report;
 pub mod results;
 pub mod scenes;

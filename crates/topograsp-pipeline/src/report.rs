@@ -134,6 +134,37 @@ pub fn render(results: &Results) -> String {
     h
 }
 
+/// The report's plots as standalone SVG, for other front ends (the web page's result board).
+///
+/// `roc:LEARNER` (that learner's curves across feature sets), `roc-run:RUN ID` (one run's
+/// curve), `accuracy` or `f1` (bars by feature set and learner); `None` for an unknown plot or
+/// a learner or run that is not in `results`.
+pub fn plot_svg(results: &Results, plot: &str) -> Option<String> {
+    if let Some(learner) = plot.strip_prefix("roc:") {
+        let runs: Vec<&RunResult> = results.runs.iter().filter(|r| r.label == learner).collect();
+        return (!runs.is_empty()).then(|| roc_chart(learner, &runs));
+    }
+    if let Some(id) = plot.strip_prefix("roc-run:") {
+        let run = results.runs.iter().find(|r| r.id == id)?;
+        return Some(roc_chart(&run.id, &[run]));
+    }
+    match plot {
+        "accuracy" => Some(bar_chart("Accuracy", &results.runs, |r| r.scores.accuracy)),
+        "f1" => Some(bar_chart("F1", &results.runs, |r| r.scores.f1)),
+        _ => None,
+    }
+}
+
+/// The names [`plot_svg`] draws for `results`: `accuracy`, `f1`, then `roc:LEARNER` per
+/// learner label in matrix order.
+pub fn plot_names(results: &Results) -> Vec<String> {
+    let mut names = vec!["accuracy".to_string(), "f1".to_string()];
+    for l in distinct(results.runs.iter().map(|r| r.label.as_str())) {
+        names.push(format!("roc:{l}"));
+    }
+    names
+}
+
 /// The best run and the planner pick, with the pick's rule.
 fn picks(results: &Results) -> String {
     let mut h = String::from("<p class=\"pick\">");

@@ -183,6 +183,10 @@ pub struct GraspView {
     pub palette: Vec<[u8; 3]>,
     /// The colour of cells without points.
     pub no_data: [u8; 3],
+    /// Where a map position is in the cloud's frame: the point at `[row, col]` (grasp-frame
+    /// height 0) is `a + row * b + col * c` for `[a, b, c]`, metres (a click on the map becomes
+    /// a search centre this way).
+    pub cell_to_input_m: [[f64; 3]; 3],
 }
 
 impl GraspView {
@@ -240,7 +244,21 @@ impl GraspView {
                 }
             })
             .collect();
+        let to_input = planner.frame(0.0).input_from_grasp();
+        let o = [
+            (r0 as f64 - g.rows as f64 / 2.0) * res,
+            (c0 as f64 - g.cols as f64 / 2.0) * res,
+        ];
+        let a = to_input.apply([o[0], o[1], 0.0]);
+        let b = to_input.apply([o[0] + res, o[1], 0.0]);
+        let c = to_input.apply([o[0], o[1] + res, 0.0]);
+        let cell_to_input_m = [a, [b[0] - a[0], b[1] - a[1], b[2] - a[2]], [
+            c[0] - a[0],
+            c[1] - a[1],
+            c[2] - a[2],
+        ]];
         GraspView {
+            cell_to_input_m,
             rows,
             cols,
             cell_cm: res * 100.0,
@@ -270,6 +288,13 @@ impl GraspView {
             0.0
         };
         colour(t as f32)
+    }
+
+    /// The cloud-frame point, metres, at map position `[row, col]` (see
+    /// [`GraspView::cell_to_input_m`]).
+    pub fn input_at(&self, row: f64, col: f64) -> [f64; 3] {
+        let [a, b, c] = self.cell_to_input_m;
+        [0, 1, 2].map(|k| a[k] + row * b[k] + col * c[k])
     }
 
     /// Pixels per cell so the map is about [`MAP_WIDTH_PX`] wide (8 to 32).
@@ -456,6 +481,12 @@ mod tests {
         assert_eq!(v.palette[0], colour(0.0));
         assert_eq!(v.palette[PALETTE_STOPS - 1], colour(1.0));
         assert_eq!(v.colour_of(5.0), v.palette[PALETTE_STOPS - 1]);
+        // The map's corner is (-0.12, -0.18) m in the cloud (the frame is the cloud's, moved
+        // to the centre 0); the best grasp's centre cell maps back to its centre.
+        let corner = v.input_at(0.0, 0.0);
+        assert!((corner[0] + 0.12).abs() < 1e-12 && (corner[1] + 0.18).abs() < 1e-12);
+        let c = v.input_at(m.centre[0], m.centre[1]);
+        assert!((c[0] - 0.05).abs() < 1e-9 && (c[1] + 0.03).abs() < 1e-9, "{c:?}");
     }
 
     #[test]

@@ -60,6 +60,8 @@ enum Command {
     Demo(cmd::run::DemoArgs),
     /// Find the best grasps in a scene's point cloud.
     Grasp(cmd::grasp::GraspArgs),
+    /// Serve the Grasp Evaluator, a local web page for experiments and grasps.
+    Serve(cmd::serve::ServeArgs),
     /// Benchmarks: `bench grasps`, the grasp-success benchmark on simulated tables.
     #[command(subcommand)]
     Bench(cmd::bench::BenchCommand),
@@ -83,6 +85,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(a) => cmd::run::run(a),
         Command::Demo(a) => cmd::run::demo(a),
         Command::Grasp(a) => cmd::grasp::grasp(a),
+        Command::Serve(a) => cmd::serve::serve(a),
         Command::Bench(c) => cmd::bench::bench(c),
     }
 }

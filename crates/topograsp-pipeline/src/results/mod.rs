@@ -12,7 +12,10 @@ use serde::{Deserialize, Serialize};
 use topograsp_learn::metrics::Metrics;
 pub use topograsp_learn::protocol::FoldSummary;
 
+mod past;
 mod pick;
+
+pub use past::{find_past_runs, PastRun};
 
 pub use pick::{
     planner_pick_index, window_cost_seconds, PlannerPick, PICK_AUROC_TOLERANCE, PICK_F1_TOLERANCE,

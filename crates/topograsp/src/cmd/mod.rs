@@ -10,4 +10,5 @@ pub mod import;
 pub mod judge;
 pub mod learners;
 pub mod run;
+pub mod serve;
 pub mod synth;

@@ -6,7 +6,6 @@ use anyhow::Result;
 use serde_json::{json, Value};
 use topograsp_learn::learners::LearnerSpec;
 use topograsp_learn::metrics::{Metrics, Summary};
-use topograsp_learn::model_file::ModelFile;
 use topograsp_learn::protocol::{FoldResult, FoldSummary, Protocol, STD_CONVENTION};
 use topograsp_learn::Dataset;
 
@@ -29,28 +28,6 @@ pub(super) fn write_stdout(text: &str) -> Result<()> {
 
 pub(super) fn fmt_opt(v: Option<f64>) -> String {
     v.map_or("undefined".to_string(), |v| format!("{v:.4}"))
-}
-
-/// The JSON object of one evaluation.
-pub(super) fn evaluation_json(m: &Metrics, mf: &ModelFile, predict_seconds: f64) -> Value {
-    let n = m.n_instances.max(1) as f64;
-    json!({
-        "precision": m.precision,
-        "recall": m.recall,
-        "f1": m.f1,
-        "accuracy": m.accuracy,
-        "auroc": m.auroc,
-        "confusion_matrix": m.confusion_matrix,
-        "roc": m.roc,
-        "n_instances": m.n_instances,
-        "predict_seconds": predict_seconds,
-        "predict_seconds_per_instance": predict_seconds / n,
-        "build_seconds": mf.build_seconds,
-        "learner": mf.learner,
-        "params": params_object(&mf.params),
-        "scaling": mf.scaler.describe(),
-        "zero_division": m.zero_division,
-    })
 }
 
 pub(super) fn metrics_text(m: &Metrics) -> String {

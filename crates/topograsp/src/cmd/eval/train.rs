@@ -2,20 +2,19 @@
 
 use std::path::Path;
 use std::process::ExitCode;
-use std::time::Instant;
-
-use anyhow::{bail, Context, Result};
-use topograsp_features::files::{read_feature_rows, read_features, FeatureFile, Format};
+use anyhow::{Context, Result};
+use topograsp_features::files::{read_feature_rows, read_features, FeatureFile};
 use topograsp_learn::learners::LearnerSpec;
 use topograsp_learn::metrics::Metrics;
 use topograsp_learn::model_file::ModelFile;
 use topograsp_learn::params::split_pair;
 use topograsp_learn::protocol::{self, labels_of};
 use topograsp_learn::scale;
-use topograsp_learn::{Dataset, MatRef, Model};
+use topograsp_learn::Dataset;
+use topograsp_pipeline::evaluate::{self, evaluation_json};
 
 use super::args::{EvaluateArgs, OutFormat, PredictArgs, TrainArgs};
-use super::render::{evaluation_json, metrics_text, write_stdout};
+use super::render::{metrics_text, write_stdout};
 
 pub(super) fn parse_pairs(params: &[String]) -> Result<Vec<(String, String)>> {
     params
@@ -32,80 +31,13 @@ pub(super) fn load_model(path: &Path) -> Result<ModelFile> {
     ModelFile::load(path).with_context(|| format!("reading model {}", path.display()))
 }
 
-/// The model's scores on a scaled copy of `data`, with the scoring time.
+/// The model's scores on a scaled copy of `data`, with the scoring time (warnings to stderr).
 pub(super) fn score(mf: &ModelFile, data: &Dataset, what: &Path) -> Result<(Vec<f64>, f64)> {
-    score_rows(
-        mf,
-        data.features().data,
-        data.n_features(),
-        &data.feature_names,
-        what,
-    )
-}
-
-/// The model's scores on a scaled copy of the row-major `x` (`n_features` columns named
-/// `names`), with the scoring time.
-///
-/// An svmlight file without sidecar names no width: its rows are as wide as its highest index,
-/// so trailing zero attributes are missing. Such rows are padded with zeros to the model's
-/// width, as libsvm reads them; any other width mismatch is an error.
-fn score_rows(
-    mf: &ModelFile,
-    x: &[f64],
-    n_features: usize,
-    names: &[String],
-    what: &Path,
-) -> Result<(Vec<f64>, f64)> {
-    let expected = mf.model.n_features();
-    // A file without names (svmlight or .npy without sidecar) reads as f1, f2, ...
-    let unnamed = names
-        .iter()
-        .enumerate()
-        .all(|(k, n)| *n == format!("f{}", k + 1));
-    let svmlight = Format::from_path(what) == Format::Svmlight;
-    let mut x = x.to_vec();
-    if unnamed && svmlight && n_features < expected && n_features > 0 {
-        x = x
-            .chunks_exact(n_features)
-            .flat_map(|row| {
-                row.iter()
-                    .copied()
-                    .chain(std::iter::repeat_n(0.0, expected - n_features))
-            })
-            .collect();
-    } else if n_features != expected {
-        bail!(
-            "{} has {} features but the model was trained on {expected} ({})",
-            what.display(),
-            n_features,
-            if mf.feature_spec.is_empty() {
-                "unknown spec".to_string()
-            } else {
-                format!("feature spec {:?}", mf.feature_spec)
-            }
-        );
+    let s = evaluate::score(mf, data, what)?;
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
     }
-    let n_features = expected;
-    if !unnamed && mf.feature_names.len() == n_features && mf.feature_names != names {
-        let k = mf
-            .feature_names
-            .iter()
-            .zip(names)
-            .position(|(a, b)| a != b)
-            .unwrap_or(0);
-        eprintln!(
-            "warning: {}: feature {} is named {:?} but the model's is {:?}",
-            what.display(),
-            k + 1,
-            names[k],
-            mf.feature_names[k]
-        );
-    }
-    mf.scaler.check_features(n_features)?;
-    mf.scaler.transform_in_place(&mut x, n_features);
-    let t0 = Instant::now();
-    let scores = mf.model.decision_function(MatRef::new(&x, n_features)?)?;
-    Ok((scores, t0.elapsed().as_secs_f64()))
+    Ok((s.scores, s.predict_seconds))
 }
 
 /// `train`: fit scaling and learner, save the model file.
@@ -179,13 +111,17 @@ pub fn predict(a: PredictArgs) -> Result<ExitCode> {
     let mf = load_model(&a.model)?;
     let rows = read_feature_rows(&a.features)
         .with_context(|| format!("reading feature file {}", a.features.display()))?;
-    let (scores, _) = score_rows(
+    let scored = evaluate::score_rows(
         &mf,
         &rows.x,
         rows.n_features,
         &rows.feature_names,
         &a.features,
     )?;
+    for w in &scored.warnings {
+        eprintln!("warning: {w}");
+    }
+    let scores = scored.scores;
     let mut out = String::with_capacity(scores.len() * 24);
     for (s, t) in scores.iter().zip(&rows.labels) {
         let label = if *s > 0.0 { "+1" } else { "-1" };
