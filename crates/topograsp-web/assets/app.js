@@ -346,6 +346,22 @@ async function loadEarlierRun() {
   formChanged();
 }
 
+// A page that reattaches to a run shows that run's experiment in the form.
+async function restoreForm(info) {
+  if (!info.toml) return;
+  try {
+    const r = await api("/api/experiments/check", { json: { toml: info.toml, path: info.path } });
+    $("#save-path").value = info.path;
+    fillForm(r, false);
+    if (info.from === "features") {
+      $("input[name=mode][value=features]").checked = true;
+      $("#features-out").value = info.output;
+      modeChanged();
+      await loadEarlierRun();
+    }
+  } catch (_) { /* the form keeps its defaults */ }
+}
+
 // ---------- checking and running ----------
 function experimentBody() {
   const m = mode();
@@ -674,10 +690,10 @@ async function init() {
   }
   state.root = state.info.root;
   $("#server-meta").textContent = `topograsp ${state.info.version} · root ${state.root}`;
-  $("#synth-preset").innerHTML = state.options.presets.map((p) => `<option${p === "small" ? " selected" : ""}>${p}</option>`).join("");
+  $("#synth-preset").innerHTML = state.options.presets.map((p) => `<option value="${esc(p)}"${p === "small" ? " selected" : ""}>${esc(p)}</option>`).join("");
   $("#feature-sets").innerHTML = state.options.feature_sets.map((s) => `<label class="check"><input type="checkbox" value="${s}"${s === "cf" || s === "bcf" ? " checked" : ""}> ${s.toUpperCase()}</label>`).join("");
-  $("#protocol").innerHTML = state.options.protocols.map((p) => `<option${p === "kfold" ? " selected" : ""}>${p}</option>`).join("");
-  $("#scale").innerHTML = state.options.scalings.map((s) => `<option>${s}</option>`).join("");
+  $("#protocol").innerHTML = state.options.protocols.map((p) => `<option value="${esc(p)}"${p === "kfold" ? " selected" : ""}>${esc(p)}</option>`).join("");
+  $("#scale").innerHTML = state.options.scalings.map((s) => `<option value="${esc(s)}">${esc(s)}</option>`).join("");
   $("#add-learner").innerHTML = state.learners.map((l) => `<option value="${l.name}">${l.name}: ${esc(l.summary).slice(0, 60)}</option>`).join("");
   $("#add-learner-btn").addEventListener("click", () => addLearner($("#add-learner").value));
   $$("input[name=mode]").forEach((r) => r.addEventListener("change", modeChanged));
@@ -701,7 +717,11 @@ async function init() {
     const runs = await api("/api/runs");
     const mine = +sessionStorage.getItem("tg-run");
     const live = runs.find((r) => r.id === mine) || runs.find((r) => r.status === "running" || r.status === "queued");
-    if (live) { showProgress(live); if (!["done", "failed", "cancelled"].includes(live.status)) attach(live.id); }
+    if (live) {
+      await restoreForm(live);
+      showProgress(live);
+      if (!["done", "failed", "cancelled"].includes(live.status)) attach(live.id);
+    }
   } catch (_) { /* the form works without */ }
   document.body.dataset.ready = "1";
 }

@@ -42,16 +42,22 @@ fn forbidden(error: &str, detail: String) -> Response {
 
 /// Compares without stopping at the first difference.
 fn same(a: &str, b: &str) -> bool {
-    a.len() == b.len() && a.bytes().zip(b.bytes()).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+    a.len() == b.len()
+        && a.bytes()
+            .zip(b.bytes())
+            .fold(0u8, |acc, (x, y)| acc | (x ^ y))
+            == 0
 }
 
 fn query_token(query: &str) -> Option<&str> {
-    query
-        .split('&')
-        .find_map(|kv| kv.strip_prefix("token="))
+    query.split('&').find_map(|kv| kv.strip_prefix("token="))
 }
 
-pub(crate) async fn guard(State(state): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+pub(crate) async fn guard(
+    State(state): State<Arc<AppState>>,
+    req: Request,
+    next: Next,
+) -> Response {
     let headers = req.headers();
     let host = headers
         .get(header::HOST)
@@ -125,10 +131,24 @@ mod tests {
 
     #[test]
     fn loopback_hosts() {
-        for h in ["localhost", "localhost:8080", "127.0.0.1:1", "127.3.4.5", "[::1]:80", "LOCALHOST:9"] {
+        for h in [
+            "localhost",
+            "localhost:8080",
+            "127.0.0.1:1",
+            "127.3.4.5",
+            "[::1]:80",
+            "LOCALHOST:9",
+        ] {
             assert!(is_loopback_host(h), "{h}");
         }
-        for h in ["evil.example", "evil.example:8080", "10.0.0.1:80", "[::2]:80", "localhost.evil:80", ""] {
+        for h in [
+            "evil.example",
+            "evil.example:8080",
+            "10.0.0.1:80",
+            "[::2]:80",
+            "localhost.evil:80",
+            "",
+        ] {
             assert!(!is_loopback_host(h), "{h}");
         }
         assert!(same("abc", "abc") && !same("abc", "abd") && !same("abc", "ab"));

@@ -70,7 +70,10 @@ impl Root {
             if self.contains_lexically(&full) {
                 ApiError::not_found(format!("{given:?}: {e}"))
             } else {
-                outside(given, &format!("not inside the root {}", self.path.display()))
+                outside(
+                    given,
+                    &format!("not inside the root {}", self.path.display()),
+                )
             }
         })?;
         self.inside(given, &real)?;
@@ -155,10 +158,7 @@ mod tests {
         std::fs::create_dir(dir.path().join("data")).unwrap();
         std::fs::write(dir.path().join("data/a.pcd"), b"x").unwrap();
         let root = Root::new(&dir.path().join("data")).unwrap();
-        assert_eq!(
-            root.existing("a.pcd").unwrap(),
-            root.path().join("a.pcd")
-        );
+        assert_eq!(root.existing("a.pcd").unwrap(), root.path().join("a.pcd"));
         let e = root.existing("../data/a.pcd").unwrap_err();
         assert_eq!(e.status, StatusCode::FORBIDDEN);
         assert_eq!(e.detail, "\"../data/a.pcd\": `..` is not allowed in paths");

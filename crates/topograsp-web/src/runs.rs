@@ -77,6 +77,10 @@ pub(crate) struct RunInfo {
     pub(crate) warning_count: usize,
     /// Why it failed (the CLI's message).
     pub(crate) error: Option<serde_json::Value>,
+    /// The experiment file's text it was started with, and where that file is (relative to
+    /// the root): a page that reattaches shows the form of the run.
+    pub(crate) toml: String,
+    pub(crate) path: String,
     /// Runs ahead of it for its output folder.
     pub(crate) waiting_for: Option<u64>,
 }
@@ -120,7 +124,11 @@ impl Progress for Observer {
         self.0.update(|s| {
             s.stage = Some(name.to_string());
             let first = name.split_whitespace().next().unwrap_or(name);
+            // Generating a simulated dataset is how the clouds stage gets its clouds.
+            let first = if first == "synth" { "clouds" } else { first };
             s.stage_number = STAGES.iter().position(|x| *x == first).map_or(0, |k| k + 1);
+            // Until the engine names an item, the stage and its count say where it is.
+            s.item = format!("{name}: 0 / {total}");
             s.total = total;
             s.done = 0;
             s.percent = 0.0;
@@ -214,6 +222,7 @@ impl Runs {
         exp: Experiment,
         from: Entry,
         output: String,
+        (toml, path): (String, String),
     ) -> Result<RunInfo, ApiError> {
         let run = {
             let mut list = self.list.lock().expect("run list");
@@ -260,6 +269,8 @@ impl Runs {
                 warnings: Vec::new(),
                 warning_count: 0,
                 error: None,
+                toml,
+                path,
                 waiting_for: (ahead > 0).then_some(ahead),
             };
             let (tx, _) = watch::channel(info);

@@ -40,7 +40,9 @@ pub(crate) async fn options() -> Json<Value> {
 /// `GET /api/learners`: `topograsp learners --format json`.
 pub(crate) async fn learners() -> AppResult<Json<Value>> {
     let table = learner_table::<&str>(&[]).map_err(|e| ApiError::failed("learners", &e))?;
-    Ok(Json(serde_json::to_value(table).expect("the table serialises")))
+    Ok(Json(
+        serde_json::to_value(table).expect("the table serialises"),
+    ))
 }
 
 #[derive(Debug, Deserialize)]
@@ -209,9 +211,11 @@ pub(crate) async fn start_run(
             ))
         })?,
     };
-    let (exp, _) = checked(&s.root, &body)?;
+    let (exp, file) = checked(&s.root, &body)?;
     let output = s.root.relative(&exp.output);
-    let info = s.runs.submit(exp, from, output)?;
+    let info = s
+        .runs
+        .submit(exp, from, output, (body.toml, s.root.relative(&file)))?;
     Ok((StatusCode::ACCEPTED, Json(info)))
 }
 
@@ -244,22 +248,23 @@ pub(crate) async fn events(
     UrlPath(id): UrlPath<u64>,
 ) -> AppResult<Sse<impl Stream<Item = Result<Event, Infallible>>>> {
     let rx = s.runs.get(id)?.subscribe();
-    let stream = futures_util::stream::unfold((rx, true, false), |(mut rx, first, ended)| async move {
-        if ended {
-            return None;
-        }
-        if !first {
-            rx.changed().await.ok()?;
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-        let info = rx.borrow_and_update().clone();
-        let finished = info.status.finished();
-        let event = Event::default()
-            .event("progress")
-            .json_data(&info)
-            .expect("run info serialises");
-        Some((Ok(event), (rx, false, finished)))
-    });
+    let stream =
+        futures_util::stream::unfold((rx, true, false), |(mut rx, first, ended)| async move {
+            if ended {
+                return None;
+            }
+            if !first {
+                rx.changed().await.ok()?;
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+            let info = rx.borrow_and_update().clone();
+            let finished = info.status.finished();
+            let event = Event::default()
+                .event("progress")
+                .json_data(&info)
+                .expect("run info serialises");
+            Some((Ok(event), (rx, false, finished)))
+        });
     Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
 }
 
@@ -280,12 +285,11 @@ pub(crate) async fn evaluate(
     let model = s.root.existing(&b.model)?;
     let features = s.root.existing(&b.features)?;
     let (m, f) = (model.clone(), features.clone());
-    let ev = tokio::task::spawn_blocking(move || {
-        topograsp_pipeline::evaluate::evaluate_files(&m, &f)
-    })
-    .await
-    .map_err(|e| ApiError::failed("evaluation failed", &e))?
-    .map_err(|e| ApiError::invalid("evaluation failed", &e))?;
+    let ev =
+        tokio::task::spawn_blocking(move || topograsp_pipeline::evaluate::evaluate_files(&m, &f))
+            .await
+            .map_err(|e| ApiError::failed("evaluation failed", &e))?
+            .map_err(|e| ApiError::invalid("evaluation failed", &e))?;
     let mut out = ev.to_json();
     out["model_file"] = json!(s.root.relative(&model));
     out["test_set"] = json!(s.root.relative(&features));

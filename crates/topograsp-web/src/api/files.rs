@@ -73,8 +73,7 @@ pub(crate) async fn list(
     if !dir.is_dir() {
         return Err(ApiError::bad_request(format!("{given:?} is not a folder")));
     }
-    let rd = std::fs::read_dir(&dir)
-        .map_err(|e| ApiError::failed("cannot list", &e))?;
+    let rd = std::fs::read_dir(&dir).map_err(|e| ApiError::failed("cannot list", &e))?;
     let mut entries = Vec::new();
     for e in rd.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
@@ -104,15 +103,21 @@ pub(crate) async fn list(
         }
     }
     entries.sort_by(|a, b| {
-        (!a["dir"].as_bool().unwrap_or(false), a["name"].as_str().unwrap_or(""))
-            .cmp(&(!b["dir"].as_bool().unwrap_or(false), b["name"].as_str().unwrap_or("")))
+        (
+            !a["dir"].as_bool().unwrap_or(false),
+            a["name"].as_str().unwrap_or(""),
+        )
+            .cmp(&(
+                !b["dir"].as_bool().unwrap_or(false),
+                b["name"].as_str().unwrap_or(""),
+            ))
     });
     let rel = s.root.relative(&dir);
-    let parent = (dir != s.root.path()).then(|| {
-        s.root
-            .relative(dir.parent().unwrap_or(s.root.path()))
-    });
-    Ok(Json(json!({ "path": rel, "parent": parent, "kind": kind_of(&dir, true), "entries": entries })))
+    let parent =
+        (dir != s.root.path()).then(|| s.root.relative(dir.parent().unwrap_or(s.root.path())));
+    Ok(Json(
+        json!({ "path": rel, "parent": parent, "kind": kind_of(&dir, true), "entries": entries }),
+    ))
 }
 
 fn content_type(path: &Path) -> &'static str {
@@ -148,7 +153,10 @@ pub(crate) async fn download(
         return Err(ApiError::new(
             StatusCode::PAYLOAD_TOO_LARGE,
             "file too large",
-            format!("{given:?} has {} bytes; the limit is {MAX_DOWNLOAD}", meta.len()),
+            format!(
+                "{given:?} has {} bytes; the limit is {MAX_DOWNLOAD}",
+                meta.len()
+            ),
         ));
     }
     let bytes = tokio::fs::read(&path)
@@ -202,7 +210,9 @@ pub(crate) async fn save(
     }
     topograsp_io::write_bytes_atomic(&path, text.as_bytes())
         .map_err(|e| ApiError::failed("cannot save", &e))?;
-    Ok(Json(json!({ "path": s.root.relative(&path), "bytes": text.len() })))
+    Ok(Json(
+        json!({ "path": s.root.relative(&path), "bytes": text.len() }),
+    ))
 }
 
 /// Keeps letters, digits, `.`, `-` and `_` of an uploaded file's name.
@@ -210,7 +220,13 @@ fn clean_name(name: &str) -> String {
     let base = name.rsplit(['/', '\\']).next().unwrap_or("");
     let s: String = base
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     s.trim_start_matches('.').chars().take(100).collect()
 }
@@ -284,7 +300,12 @@ pub(crate) async fn results(
         .ok_or_else(|| ApiError::bad_request("missing query parameter `dir`"))?;
     let (dir, r) = read_results(&s, &given)?;
     let mut files = Vec::new();
-    for name in ["results.json", "results.csv", "report.html", "planner-model.tgm"] {
+    for name in [
+        "results.json",
+        "results.csv",
+        "report.html",
+        "planner-model.tgm",
+    ] {
         let p = dir.join(name);
         if p.is_file() {
             files.push(json!({ "name": name, "path": s.root.relative(&p) }));

@@ -95,7 +95,11 @@ pub(crate) struct GraspBody {
 }
 
 fn field(name: &str, detail: String) -> ApiError {
-    ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, "bad grasp option", format!("{name}: {detail}"))
+    ApiError::new(
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "bad grasp option",
+        format!("{name}: {detail}"),
+    )
 }
 
 fn load_model(root: &crate::Root, given: Option<&str>) -> AppResult<(GraspModel, String)> {
@@ -134,13 +138,19 @@ fn plan_blocking(root: crate::Root, scene: PathBuf, b: GraspBody) -> AppResult<V
     let mut cfg = PlannerConfig::default();
     if let Some([x, y]) = b.area_cm {
         if !(x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 && x <= 200.0 && y <= 200.0) {
-            return Err(field("area_cm", format!("[{x}, {y}]: expected two sizes in (0, 200] cm")));
+            return Err(field(
+                "area_cm",
+                format!("[{x}, {y}]: expected two sizes in (0, 200] cm"),
+            ));
         }
         cfg.area_m = [x / 100.0, y / 100.0];
     }
     if let Some(r) = b.roll_step_deg {
         if !(r.is_finite() && r > 0.0 && r <= 180.0) {
-            return Err(field("roll_step_deg", format!("{r}: expected degrees in (0, 180]")));
+            return Err(field(
+                "roll_step_deg",
+                format!("{r}: expected degrees in (0, 180]"),
+            ));
         }
         cfg.roll_step_rad = r.to_radians();
     }
@@ -152,13 +162,19 @@ fn plan_blocking(root: crate::Root, scene: PathBuf, b: GraspBody) -> AppResult<V
     }
     if let Some(o) = b.max_opening_cm {
         if !(o.is_finite() && o > 0.0) {
-            return Err(field("max_opening_cm", format!("{o}: expected centimetres > 0")));
+            return Err(field(
+                "max_opening_cm",
+                format!("{o}: expected centimetres > 0"),
+            ));
         }
         cfg.max_opening_m = Some(o / 100.0);
     }
     if let Some(d) = b.min_distance_cm {
         if !(d.is_finite() && d >= 0.0) {
-            return Err(field("min_distance_cm", format!("{d}: expected centimetres >= 0")));
+            return Err(field(
+                "min_distance_cm",
+                format!("{d}: expected centimetres >= 0"),
+            ));
         }
         cfg.nms_distance_m = d / 100.0;
     }
@@ -175,8 +191,8 @@ fn plan_blocking(root: crate::Root, scene: PathBuf, b: GraspBody) -> AppResult<V
         },
     };
     let description = model.description().to_string();
-    let planner = Planner::new(model, cfg)
-        .map_err(|e| ApiError::invalid("bad grasp option", &e))?;
+    let planner =
+        Planner::new(model, cfg).map_err(|e| ApiError::invalid("bad grasp option", &e))?;
     let start = Instant::now();
     let found = planner
         .plan(points)
@@ -210,7 +226,10 @@ pub(crate) async fn plan(
 ) -> AppResult<Json<Value>> {
     let scene = s.root.existing(&b.scene)?;
     if !Path::new(&scene).is_file() {
-        return Err(ApiError::bad_request(format!("{:?} is not a file", b.scene)));
+        return Err(ApiError::bad_request(format!(
+            "{:?} is not a file",
+            b.scene
+        )));
     }
     let root = s.root.clone();
     let v = tokio::task::spawn_blocking(move || plan_blocking(root, scene, b))

@@ -30,7 +30,10 @@ pub(crate) fn router(state: Arc<AppState>) -> Router {
         .route("/api/learners/check", post(experiment::check_learner))
         .route("/api/protocol", get(experiment::protocol))
         .route("/api/experiments/check", post(experiment::check))
-        .route("/api/runs", get(experiment::list_runs).post(experiment::start_run))
+        .route(
+            "/api/runs",
+            get(experiment::list_runs).post(experiment::start_run),
+        )
         .route("/api/runs/{id}", get(experiment::get_run))
         .route("/api/runs/{id}/cancel", post(experiment::cancel_run))
         .route("/api/runs/{id}/events", get(experiment::events))

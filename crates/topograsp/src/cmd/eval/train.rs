@@ -1,8 +1,8 @@
 //! `train`, `evaluate` and `predict`: one model, fitted on a feature file or scoring one.
 
+use anyhow::{Context, Result};
 use std::path::Path;
 use std::process::ExitCode;
-use anyhow::{Context, Result};
 use topograsp_features::files::{read_feature_rows, read_features, FeatureFile};
 use topograsp_learn::learners::LearnerSpec;
 use topograsp_learn::metrics::Metrics;
