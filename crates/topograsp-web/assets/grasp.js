@@ -13,7 +13,7 @@
     loaded = true;
     try {
       const m = await window.tg.api("/api/models");
-      $("#g-model").innerHTML = `<option value="builtin">built-in: ${window.tg.esc(m.builtin.description)}</option>` +
+      $("#g-model").innerHTML = `<option value="builtin">${window.tg.esc(m.builtin.description)}</option>` +
         m.files.map((f) => `<option value="${window.tg.esc(f)}">${window.tg.esc(f)}</option>`).join("");
     } catch (e) { msg(e.detail || e.message, "error"); }
     draw(null);
@@ -51,6 +51,8 @@
     if (cx !== null && cy !== null) body.center = [cx, cy, num("#g-cz") || 0];
     const mo = num("#g-maxopen");
     if (mo !== null) body.max_opening_cm = mo;
+    const md = num("#g-mindist");
+    if (md !== null) body.min_distance_cm = md;
     msg("searching …");
     $("#g-plan").disabled = true;
     try {

@@ -172,8 +172,11 @@ impl Server {
 }
 
 /// Binds, calls `ready` with the bound server (to print its URL), and serves until Ctrl-C, on
-/// a runtime of its own: what `topograsp serve` calls.
+/// a runtime of its own: what `topograsp serve` calls. On Ctrl-C, runs going on are cancelled
+/// (their finished stages stay cached, so starting them again resumes) and open connections get
+/// a few seconds to close.
 pub fn serve_blocking(config: Config, ready: impl FnOnce(&Server)) -> Result<(), WebError> {
+    const GRACE: std::time::Duration = std::time::Duration::from_secs(10);
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -181,13 +184,25 @@ pub fn serve_blocking(config: Config, ready: impl FnOnce(&Server)) -> Result<(),
             addr: SocketAddr::new(config.bind, config.port),
             source,
         })?;
-    rt.block_on(async move {
+    let outcome = rt.block_on(async move {
         let server = Server::bind(config).await?;
         ready(&server);
-        server
-            .serve_until(async {
-                let _ = tokio::signal::ctrl_c().await;
-            })
-            .await
-    })
+        let state = server.state.clone();
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let serving = server.serve_until(async move {
+            let _ = stopped.await;
+        });
+        tokio::pin!(serving);
+        tokio::select! {
+            r = &mut serving => return r,
+            _ = tokio::signal::ctrl_c() => {}
+        }
+        state.runs.cancel_all();
+        let _ = stop.send(());
+        // Progress streams end when their runs have stopped; past the grace time the
+        // remaining connections are dropped.
+        tokio::time::timeout(GRACE, serving).await.unwrap_or(Ok(()))
+    });
+    rt.shutdown_timeout(GRACE);
+    outcome
 }

@@ -356,6 +356,16 @@ impl Runs {
         Ok(info)
     }
 
+    /// Asks every unfinished run to stop (the server is shutting down).
+    pub(crate) fn cancel_all(&self) {
+        let list = self.list.lock().expect("run list").clone();
+        for run in list {
+            if !run.info().status.finished() {
+                run.cancel.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
     /// Asks run `id` to stop (a queued run does not start).
     pub(crate) fn cancel(&self, id: u64) -> Result<RunInfo, ApiError> {
         let run = self.get(id)?;

@@ -442,6 +442,20 @@ async fn the_grasp_page_on_a_real_haf_scene() {
         b.js("const c = document.querySelector('#g-canvas'); const r = c.getBoundingClientRect(); c.dispatchEvent(new MouseEvent('click', {clientX: r.left + 40, clientY: r.top + 40, bubbles: true}));", vec![]).await;
         let after = b.js("return [document.querySelector('#g-cx').value, document.querySelector('#g-cy').value];", vec![]).await;
         assert_ne!(before, after);
+        b.wait("document.querySelector('#g-message').textContent.includes('grasp') && !document.querySelector('#g-plan').disabled", 60, "the search around the clicked point").await;
+        // An uploaded cloud goes under the root's uploads folder and is searched.
+        let file = b.client.find(fantoccini::Locator::Css("#g-upload")).await.unwrap();
+        file.send_keys(common::haf_dir().join("pcd1.pcd").canonicalize().unwrap().to_str().unwrap()).await.unwrap();
+        b.wait("document.querySelector('#g-message').textContent.startsWith('uploaded to')", 20, "the upload").await;
+        let scene = b.js("return document.querySelector('#g-scene').value;", vec![]).await;
+        let scene = scene.as_str().unwrap().to_string();
+        assert!(scene.starts_with(".topograsp-uploads/") && scene.ends_with("-pcd1.pcd"), "{scene}");
+        assert_eq!(std::fs::read(server.path(&scene)).unwrap(), std::fs::read(common::haf_dir().join("pcd1.pcd")).unwrap());
+        b.fill("#g-cx", "").await;
+        b.fill("#g-cy", "").await;
+        b.click("#g-plan").await;
+        let title = format!("document.querySelector('#g-title').textContent.startsWith({scene:?})");
+        b.wait(&title, 60, "the grasps on the upload").await;
         b
     })
     .await;
