@@ -16,7 +16,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use axum::http::StatusCode;
 use serde::Serialize;
 use tokio::sync::watch;
-use topograsp_pipeline::engine::{self, Entry, Progress};
+use topograsp_pipeline::engine::{self, fmt_count, Entry, Progress};
 use topograsp_pipeline::{Experiment, PipelineError};
 
 use crate::error::chain;
@@ -97,6 +97,8 @@ pub(crate) struct Run {
     pub(crate) id: u64,
     pub(crate) output: PathBuf,
     cancel: AtomicBool,
+    /// The stage's item text is ours (`stage: done / total`) until the engine names one.
+    auto_item: AtomicBool,
     tx: watch::Sender<RunInfo>,
     stage_started: Mutex<Instant>,
 }
@@ -121,6 +123,7 @@ struct Observer(Arc<Run>);
 impl Progress for Observer {
     fn stage(&self, name: &str, total: u64) {
         *self.0.stage_started.lock().expect("stage clock") = Instant::now();
+        self.0.auto_item.store(true, Ordering::Relaxed);
         self.0.update(|s| {
             s.stage = Some(name.to_string());
             let first = name.split_whitespace().next().unwrap_or(name);
@@ -128,7 +131,7 @@ impl Progress for Observer {
             let first = if first == "synth" { "clouds" } else { first };
             s.stage_number = STAGES.iter().position(|x| *x == first).map_or(0, |k| k + 1);
             // Until the engine names an item, the stage and its count say where it is.
-            s.item = format!("{name}: 0 / {total}");
+            s.item = format!("{name}: 0 / {}", fmt_count(total));
             s.total = total;
             s.done = 0;
             s.percent = 0.0;
@@ -144,8 +147,14 @@ impl Progress for Observer {
             .expect("stage clock")
             .elapsed()
             .as_secs_f64();
+        let auto_item = self.0.auto_item.load(Ordering::Relaxed);
         self.0.update(|s| {
             s.done += n;
+            if auto_item {
+                if let Some(stage) = &s.stage {
+                    s.item = format!("{stage}: {} / {}", fmt_count(s.done), fmt_count(s.total));
+                }
+            }
             if s.total > 0 {
                 s.percent = (100.0 * s.done as f64 / s.total as f64).min(100.0);
                 s.eta_seconds = (s.done > 0)
@@ -155,6 +164,7 @@ impl Progress for Observer {
     }
 
     fn item(&self, text: &str) {
+        self.0.auto_item.store(false, Ordering::Relaxed);
         self.0.update(|s| s.item = text.to_string());
     }
 
@@ -278,6 +288,7 @@ impl Runs {
                 id,
                 output: exp.output.clone(),
                 cancel: AtomicBool::new(false),
+                auto_item: AtomicBool::new(false),
                 tx,
                 stage_started: Mutex::new(Instant::now()),
             });
@@ -374,5 +385,81 @@ impl Runs {
             run.update(|s| s.item = format!("{} (cancelling)", s.item));
         }
         Ok(run.info())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run() -> Arc<Run> {
+        let info = RunInfo {
+            id: 1,
+            status: Status::Running,
+            output: "out".into(),
+            from: "pcd".into(),
+            matrix: 1,
+            queued_unix_ms: 0,
+            started_unix_ms: None,
+            ended_unix_ms: None,
+            stage: None,
+            stage_number: 0,
+            stages: STAGES.len(),
+            done: 0,
+            total: 0,
+            percent: 0.0,
+            eta_seconds: None,
+            item: String::new(),
+            warnings: Vec::new(),
+            warning_count: 0,
+            error: None,
+            toml: String::new(),
+            path: String::new(),
+            waiting_for: None,
+        };
+        Arc::new(Run {
+            id: 1,
+            output: PathBuf::from("out"),
+            cancel: AtomicBool::new(false),
+            auto_item: AtomicBool::new(false),
+            tx: watch::channel(info).0,
+            stage_started: Mutex::new(Instant::now()),
+        })
+    }
+
+    #[test]
+    fn the_observer_turns_engine_calls_into_the_runs_state() {
+        let r = run();
+        let o = Observer(r.clone());
+        o.stage("synth", 1200);
+        assert_eq!(
+            (r.info().stage_number, r.info().item.as_str()),
+            (1, "synth: 0 / 1,200")
+        );
+        o.tick(600);
+        let i = r.info();
+        assert_eq!(
+            (i.done, i.percent, i.item.as_str()),
+            (600, 50.0, "synth: 600 / 1,200")
+        );
+        assert!(i.eta_seconds.is_some());
+        o.stage("grids train", 4);
+        o.item("grids train: 1 / 4 clouds");
+        o.tick(1);
+        let i = r.info();
+        assert_eq!(
+            (i.stage_number, i.item.as_str(), i.done),
+            (2, "grids train: 1 / 4 clouds", 1)
+        );
+        o.warn("skipped a.pcd: bad header");
+        o.stage_done();
+        let i = r.info();
+        assert_eq!(
+            (i.percent, i.warnings.len(), i.warning_count),
+            (100.0, 1, 1)
+        );
+        assert!(!o.cancelled());
+        r.cancel.store(true, Ordering::Relaxed);
+        assert!(o.cancelled());
     }
 }

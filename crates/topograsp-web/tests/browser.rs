@@ -67,6 +67,12 @@ async fn open_board(b: &Browser) {
 async fn mode_1_from_pcd_files_with_haf_and_synth_clouds() {
     let server = TestServer::start().await;
     let (npos, nneg) = write_mode1_clouds(server.root.path(), 10);
+    // A cloud that cannot be read: skipped, and said on the page as it happens.
+    std::fs::write(
+        server.path("negative/broken.pcd"),
+        "FIELDS x y z\nDATA ascii\n",
+    )
+    .unwrap();
     with_browser(|b| async {
         b.open(&server.base).await;
         // Mode 1 is the default; the folder browser picks the positive folder.
@@ -86,6 +92,9 @@ async fn mode_1_from_pcd_files_with_haf_and_synth_clouds() {
         start_and_finish(&b, 240).await;
         let r = results(&server, "mode1");
         assert_eq!(r["train"]["instances"], (npos + nneg) as u64, "{}", r["train"]);
+        assert_eq!(r["train"]["skipped"], 1);
+        let warning = b.text("#warnings li").await;
+        assert!(warning.starts_with("skipped ") && warning.contains("broken.pcd"), "{warning}");
         assert_eq!(r["runs"].as_array().unwrap().len(), 1);
         open_board(&b).await;
         let rows = board_table(&b).await;
