@@ -356,6 +356,18 @@ async fn a_simulated_dataset_saved_as_an_experiment_file_and_loaded_back() {
         start_and_finish(&b, 300).await;
         open_board(&b).await;
         assert_eq!(board_table(&b).await.len(), 5);
+        // Filtered by learner, sorted by a click on a column (descending, then ascending).
+        b.fill("#res-filter", "knn").await;
+        let rows = board_table(&b).await;
+        assert_eq!(rows.len(), 3);
+        assert!(rows[1..].iter().all(|r| r[2] == "knn"), "{rows:?}");
+        b.fill("#res-filter", "").await;
+        b.click("#results-table th[data-key=f1]").await;
+        b.click("#results-table th[data-key=f1]").await;
+        let rows = board_table(&b).await;
+        let f1: Vec<f64> = rows[1..].iter().map(|r| r[5].parse().unwrap()).collect();
+        assert!(f1.windows(2).all(|w| w[0] <= w[1]), "{f1:?}");
+        assert!(rows[0][5].ends_with('▲'), "{:?}", rows[0]);
         // The board's plots and McNemar table.
         b.wait("[...document.querySelectorAll('#plots img')].length > 0 && [...document.querySelectorAll('#plots img')].every(i => i.complete && i.naturalWidth > 0)", 20, "the plots").await;
         b.click("#results-table tbody tr").await;
@@ -468,4 +480,59 @@ async fn the_grasp_page_on_a_real_haf_scene() {
         b
     })
     .await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_a_token_the_page_works_from_its_url_and_not_without() {
+    let token = topograsp_web::generate_token();
+    let t = token.clone();
+    let server = TestServer::start_with(move |c| c.token = Some(t)).await;
+    run_via_api_with_token(&server, &token).await;
+    with_browser(|b| async {
+        b.goto(&server.base).await;
+        b.wait("document.querySelector('body > .message.error')", 20, "the refusal").await;
+        let msg = b.text("body > .message.error").await;
+        assert!(msg.starts_with("this server needs its token"), "{msg}");
+        // The printed URL carries the token; the page keeps it for every call, its event
+        // streams, plots and downloads.
+        b.open(&format!("{}/?token={token}", server.base)).await;
+        b.click("#tab-results").await;
+        b.wait("document.querySelector('#past-runs li[data-dir=tok]')", 20, "the past runs").await;
+        b.click("#past-runs li[data-dir=tok]").await;
+        b.wait("document.querySelector('#results-table tbody tr') && [...document.querySelectorAll('#plots img')].length > 0 && [...document.querySelectorAll('#plots img')].every(i => i.complete && i.naturalWidth > 0)", 20, "the board and its plots").await;
+        let href = b.js("return document.querySelector('.downloads a').getAttribute('href');", vec![]).await;
+        assert!(href.as_str().unwrap().ends_with(&format!("&token={token}")), "{href}");
+        b
+    })
+    .await;
+}
+
+async fn run_via_api_with_token(server: &TestServer, token: &str) {
+    let client = reqwest::Client::new();
+    let toml = synth_toml("tok", 8, "\"cf\"", "[[learner]]\nname = \"knn\"\n");
+    let r = client
+        .post(server.url("/api/runs"))
+        .bearer_auth(token)
+        .json(&serde_json::json!({ "toml": toml }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    for _ in 0..600 {
+        let v: Value = client
+            .get(server.url("/api/runs/1"))
+            .bearer_auth(token)
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if v["status"] == "done" {
+            return;
+        }
+        assert!(v["status"] == "running" || v["status"] == "queued", "{v}");
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+    panic!("the run did not finish");
 }

@@ -61,6 +61,14 @@ enum Command {
     /// Find the best grasps in a scene's point cloud.
     Grasp(cmd::grasp::GraspArgs),
     /// Serve the Grasp Evaluator, a local web page for experiments and grasps.
+    ///
+    /// The thesis's four modes (from PCD files, height grids, feature vectors, testing a saved
+    /// model) plus simulated data and experiment files, a learner panel generated from
+    /// `topograsp learners`, live progress, a result board with the report's plots, and a grasp
+    /// page. Everything is compiled into topograsp; nothing is fetched from the internet. The URL
+    /// goes alone to stdout; Ctrl-C stops (runs going on are cancelled, their finished stages
+    /// cached). From another machine, forward the port: `ssh -L 8765:localhost:8765 HOST`, then
+    /// open http://localhost:8765/ there. The API and safety rules: docs/serve.md.
     Serve(cmd::serve::ServeArgs),
     /// Benchmarks: `bench grasps`, the grasp-success benchmark on simulated tables.
     #[command(subcommand)]

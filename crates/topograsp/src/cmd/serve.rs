@@ -7,14 +7,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use topograsp_web::{generate_token, serve_blocking, Config};
 
-/// Arguments of `topograsp serve`.
-///
-/// Serves a local web page for exploring experiments: the thesis's four modes (from PCD files,
-/// height grids, feature vectors, testing a saved model) plus simulated data and experiment
-/// files, a learner panel generated from `topograsp learners`, live progress, a result board
-/// with the report's plots, and a grasp page. Everything is compiled into topograsp; nothing
-/// is fetched from the internet. From another machine, forward the port:
-/// `ssh -L 8765:localhost:8765 HOST`, then open http://localhost:8765/ there.
+/// Arguments of `topograsp serve` (its help is the subcommand's doc comment in main.rs).
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
     /// Port to listen on (0 = any free port; the URL printed says which).
