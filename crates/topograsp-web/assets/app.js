@@ -621,13 +621,15 @@ function showRun(id) {
   const folds = r.folds;
   const fold = folds ? `<tr><th>Folds</th><td>${folds.folds}: accuracy ${fmt(folds.accuracy.mean)} ± ${fmt(folds.accuracy.std)}, F1 ${fmt(folds.f1.mean)} ± ${fmt(folds.f1.std)} <span class="hint">(${esc(folds.std_convention)})</span></td></tr>` : "";
   const e = d.results.experiment;
-  const portion = e && e.protocol && e.protocol.p !== undefined ? e.protocol.p : null;
+  const pr = e && e.protocol;
+  const portion = !pr ? null : pr.p !== undefined ? `portion of test set ${pr.p}`
+    : pr.k ? `${pr.k} folds, portion of test set 1/${pr.k} = ${fmt(1 / pr.k, 3)}` : null;
   const models = d.models.filter((m) => m.run === id);
   box.innerHTML = `<h2>${esc(r.learner)} learner on ${esc(r.feature_set)} <span class="hint">${esc(r.id)}</span></h2>
     <div class="sheet"><div>
       <table class="kv">
         <tr><th># Instances</th><td>${(r.n_train + (d.results.test ? r.n_test : 0)).toLocaleString("en")}</td></tr>
-        <tr><th>Protocol</th><td>${esc(r.protocol)}${portion !== null ? ` (portion of test set ${portion})` : ""}</td></tr>
+        <tr><th>Protocol</th><td>${esc(r.protocol)}${portion !== null ? ` (${esc(portion)})` : ""}</td></tr>
         <tr><th># Training set</th><td>${r.n_train.toLocaleString("en")}</td></tr>
         <tr><th># Test set</th><td>${r.n_test.toLocaleString("en")}</td></tr>
         <tr><th>Precision</th><td>${fmt(r.scores.precision)}</td></tr>

@@ -106,6 +106,11 @@ async fn mode_1_from_pcd_files_with_haf_and_synth_clouds() {
         assert_eq!(rows[1][6], format!("{acc:.4}"));
         let inst = b.text("#board table.kv td").await;
         assert!(inst.starts_with(&format!("{} (", npos + nneg)), "{inst}");
+        // A row's details: the thesis's sheet with the protocol's fold count and test portion.
+        b.click("#results-table tbody tr").await;
+        b.wait("document.querySelector('#run-detail table.cm')", 10, "the run's details").await;
+        let detail = b.text("#run-detail").await;
+        assert!(detail.contains("(4 folds, portion of test set 1/4 = 0.250)"), "{detail}");
         b
     })
     .await;
