@@ -252,11 +252,11 @@ impl GraspView {
         let a = to_input.apply([o[0], o[1], 0.0]);
         let b = to_input.apply([o[0] + res, o[1], 0.0]);
         let c = to_input.apply([o[0], o[1] + res, 0.0]);
-        let cell_to_input_m = [a, [b[0] - a[0], b[1] - a[1], b[2] - a[2]], [
-            c[0] - a[0],
-            c[1] - a[1],
-            c[2] - a[2],
-        ]];
+        let cell_to_input_m = [
+            a,
+            [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+            [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+        ];
         GraspView {
             cell_to_input_m,
             rows,
@@ -351,15 +351,15 @@ pub fn render(view: &GraspView, title: &str) -> Picture {
             pic.fill_rect(x0 + j as i64 * cell, y0 + i as i64 * cell, cell, cell, c);
         }
     }
-    let to_px = |p: [f64; 2]| (x0 as f64 + p[1] * cell as f64, y0 as f64 + p[0] * cell as f64);
+    let to_px = |p: [f64; 2]| {
+        (
+            x0 as f64 + p[1] * cell as f64,
+            y0 as f64 + p[0] * cell as f64,
+        )
+    };
     // The search rectangle, 2 pixels wide, outlined.
     let [a, b] = view.search;
-    let corners = [
-        to_px(a),
-        to_px([a[0], b[1]]),
-        to_px(b),
-        to_px([b[0], a[1]]),
-    ];
+    let corners = [to_px(a), to_px([a[0], b[1]]), to_px(b), to_px([b[0], a[1]])];
     for k in 0..4 {
         pic.line(corners[k], corners[(k + 1) % 4], 1, FRAME);
     }
@@ -396,7 +396,13 @@ pub fn render(view: &GraspView, title: &str) -> Picture {
         // Tick k is at fraction k/4 from the bottom.
         let y = y0 + bar_h - 1 - (bar_h - 1) * k as i64 / 4;
         pic.fill_rect(bar_x + bar_w, y, 4, 1, OUTLINE);
-        pic.text(bar_x + bar_w + 6, (y - 4).clamp(y0, y0 + bar_h - 8), l, 1, OUTLINE);
+        pic.text(
+            bar_x + bar_w + 6,
+            (y - 4).clamp(y0, y0 + bar_h - 8),
+            l,
+            1,
+            OUTLINE,
+        );
     }
     // Scale bar: 5 cm.
     let sy = y0 + map_h.max(120) + 16;
@@ -486,7 +492,10 @@ mod tests {
         let corner = v.input_at(0.0, 0.0);
         assert!((corner[0] + 0.12).abs() < 1e-12 && (corner[1] + 0.18).abs() < 1e-12);
         let c = v.input_at(m.centre[0], m.centre[1]);
-        assert!((c[0] - 0.05).abs() < 1e-9 && (c[1] + 0.03).abs() < 1e-9, "{c:?}");
+        assert!(
+            (c[0] - 0.05).abs() < 1e-9 && (c[1] + 0.03).abs() < 1e-9,
+            "{c:?}"
+        );
     }
 
     #[test]

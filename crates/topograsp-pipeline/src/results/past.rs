@@ -53,9 +53,11 @@ pub fn find_past_runs(root: &Path, max_depth: usize, limit: usize) -> Vec<PastRu
                     .ok()
                     .and_then(|t| t.duration_since(UNIX_EPOCH).ok())
                     .map_or(0, |d| d.as_secs());
-                let best = r.mcnemar.as_ref().map(|m| m.best.clone()).or_else(|| {
-                    (r.runs.len() == 1).then(|| r.runs[0].id.clone())
-                });
+                let best = r
+                    .mcnemar
+                    .as_ref()
+                    .map(|m| m.best.clone())
+                    .or_else(|| (r.runs.len() == 1).then(|| r.runs[0].id.clone()));
                 let best_accuracy = best.as_ref().and_then(|b| {
                     r.runs
                         .iter()
@@ -66,7 +68,11 @@ pub fn find_past_runs(root: &Path, max_depth: usize, limit: usize) -> Vec<PastRu
                     dir: dir.clone(),
                     modified_unix_s,
                     runs: r.runs.len(),
-                    protocol: r.runs.first().map(|x| x.protocol.clone()).unwrap_or_default(),
+                    protocol: r
+                        .runs
+                        .first()
+                        .map(|x| x.protocol.clone())
+                        .unwrap_or_default(),
                     from: r.from.clone(),
                     best,
                     best_accuracy,
