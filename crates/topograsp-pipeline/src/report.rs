@@ -536,4 +536,22 @@ mod tests {
         assert!(html.contains(&format!("points=\"{:.1},{:.1} ", ML, MT + PH)));
         assert!(html.contains(&format!(" {:.1},{:.1}\"", ML + PW, MT)));
     }
+
+    #[test]
+    fn plots_by_name_for_other_front_ends() {
+        let r = sample();
+        assert_eq!(plot_names(&r), ["accuracy", "f1", "roc:knn", "roc:tree"]);
+        for name in plot_names(&r) {
+            let svg = plot_svg(&r, &name).unwrap();
+            assert!(
+                svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+                "{name}"
+            );
+        }
+        let one = plot_svg(&r, "roc-run:HAF/knn").unwrap();
+        assert_eq!(one.matches("<polyline").count(), 1);
+        assert_eq!(plot_svg(&r, "roc:forest"), None);
+        assert_eq!(plot_svg(&r, "roc-run:nope"), None);
+        assert_eq!(plot_svg(&r, "pie"), None);
+    }
 }

@@ -104,3 +104,38 @@ pub fn find_past_runs(root: &Path, max_depth: usize, limit: usize) -> Vec<PastRu
     found.truncate(limit);
     found
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::tests::sample;
+
+    #[test]
+    fn past_runs_are_found_to_the_depth_skipping_caches_hidden_and_broken_ones() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path();
+        let r = sample();
+        for d in ["a", "b/c", "b/c/d/e", "cache/x", ".hidden"] {
+            std::fs::create_dir_all(root.join(d)).unwrap();
+            r.write_json(&root.join(d).join("results.json")).unwrap();
+        }
+        std::fs::create_dir_all(root.join("broken")).unwrap();
+        std::fs::write(root.join("broken/results.json"), "{").unwrap();
+        let found = find_past_runs(root, 2, 100);
+        let mut dirs: Vec<PathBuf> = found.iter().map(|p| p.dir.clone()).collect();
+        dirs.sort();
+        // b/c/d/e is 4 levels down; cache/ and .hidden/ are never searched.
+        assert_eq!(dirs, [root.join("a"), root.join("b/c")]);
+        let a = found.iter().find(|p| p.dir == root.join("a")).unwrap();
+        assert_eq!(
+            (a.runs, a.protocol.as_str(), a.from.as_str()),
+            (2, "separate", "pcd")
+        );
+        assert_eq!(
+            (a.best.as_deref(), a.best_accuracy),
+            (Some("CF/tree"), None)
+        );
+        assert_eq!(find_past_runs(root, 4, 1).len(), 1);
+        assert_eq!(find_past_runs(root, 4, 100).len(), 3);
+    }
+}
