@@ -74,8 +74,38 @@ fn ros1(a: Ros1Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// roslaunch's special arguments: `__name:=N` (the node's name) and `__log:=F` (ignored: the
+/// node logs on stderr) are taken out of the command line; a remapping `a:=b` is refused.
+fn ros_args(args: Vec<String>) -> Result<(Vec<String>, Option<String>)> {
+    let mut name = None;
+    let mut rest = Vec::new();
+    for a in args {
+        match a.split_once(":=") {
+            Some(("__name", n)) => name = Some(n.to_string()),
+            Some((k, _)) if k.starts_with("__") => {}
+            Some(_) => anyhow::bail!("{a}: topic remapping is not supported by topograsp-ros"),
+            None => rest.push(a),
+        }
+    }
+    Ok((rest, name))
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let (args, ros_name) = match ros_args(std::env::args().collect()) {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut cli = Cli::parse_from(args);
+    if let (Some(n), Command::Ros1(a)) = (ros_name, &mut cli.command) {
+        a.node_name = if n.starts_with('/') {
+            n
+        } else {
+            format!("/{n}")
+        };
+    }
     let out = match cli.command {
         Command::Ros1(a) => ros1(a),
     };
@@ -85,5 +115,33 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn roslaunch_arguments_are_taken_out() {
+        let (rest, name) = ros_args(v(&[
+            "topograsp-ros",
+            "ros1",
+            "--ignore-goal-frame",
+            "__name:=grasper",
+            "__log:=/tmp/x.log",
+        ]))
+        .unwrap();
+        assert_eq!(rest, v(&["topograsp-ros", "ros1", "--ignore-goal-frame"]));
+        assert_eq!(name.as_deref(), Some("grasper"));
+        let err = ros_args(v(&["topograsp-ros", "ros1", "cloud:=/camera/points"])).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "cloud:=/camera/points: topic remapping is not supported by topograsp-ros"
+        );
     }
 }
