@@ -266,6 +266,17 @@ impl PlannerConfig {
         }
     }
 
+    /// The grasp frame of roll `roll_rad`: minus the search centre, the approach rotation,
+    /// `z_offset_m`, then the roll.
+    pub fn grasp_frame(&self, roll_rad: f64) -> topograsp_cloud::frames::GraspFrame {
+        topograsp_cloud::frames::GraspFrame {
+            centre_m: self.centre_m,
+            approach: self.approach,
+            z_offset_m: self.z_offset_m,
+            roll_rad,
+        }
+    }
+
     /// Checks the ranges of the table above; the error names the field.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(PlannerError::Config(m));

@@ -31,17 +31,20 @@
 //! assert!(best.opening_m > 0.04 && best.opening_m < 0.1);
 //! ```
 
+mod choice;
 mod compat;
 mod config;
 mod error;
 mod model;
 pub mod picture;
+mod planner;
 mod search;
 
+pub use choice::{Grasp, GraspCell, GraspSearch};
 pub use config::{EvalKernel, Evaluation, PlannerConfig, HAF_GRASPVAL_TOP, HAF_ROLL_MAX_DEG};
 pub use error::{PlannerError, Result};
 pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};
-pub use search::{Grasp, GraspCell, GraspSearch, Planner};
+pub use planner::Planner;
 
 #[cfg(test)]
 mod tests {

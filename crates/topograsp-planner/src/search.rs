@@ -1,5 +1,7 @@
-//! The search: every roll's grid, every non-empty window scored, the evaluation grid, the
-//! choice of the best grasp and the top-N distinct ones.
+//! The default search: every roll's grid, the windows worth scoring, their features, one
+//! scoring call for the whole search, and the grasp of a window (fingers fitted on the points).
+//! What happens once the windows are scored is [`crate::choice`], shared with haf_grasping's
+//! search.
 //!
 //! # Geometry
 //! For roll `θ` the cloud is moved into the grasp frame of `topograsp_cloud::GraspFrame`
@@ -13,147 +15,59 @@
 //! A window is scored when its centre, turned back by `-θ`, lies in the search rectangle
 //! (`|x| <= area_x/2`, `|y| <= area_y/2`) and the heights of the `2r x 2r` cells around its
 //! centre (`r = empty_radius_cells`) sum to more than `empty_min_sum_m`.
+//!
+//! # Work shared across rolls and windows (issue 21)
+//! The cloud is moved into the roll-0 grasp frame once per search ([`Near`]); each roll only
+//! turns it about the approach axis. The rows of all rolls are scaled and scored in one call,
+//! so the model's own parallel split and fixed costs are paid once, not twelve times. The
+//! finger fitting of a grasp reads only the points near its closing line, found through a
+//! bucket index of the roll-0 frame built once per search, instead of every point of the
+//! scene for every grasp. All of it gives the same numbers as the roll-by-roll search did
+//! (tests/bit_identical.rs).
 
 use rayon::prelude::*;
-use serde::Serialize;
-use topograsp_cloud::frames::GraspFrame;
 use topograsp_cloud::RigidTransform;
 use topograsp_features::WINDOW;
 use topograsp_grid::{build_grid_turned_into, GridConfig, HeightGrid, IntegralImage};
 use topograsp_learn::{MatRef, Model};
 
-use crate::compat::HafSearch;
-use crate::{Evaluation, GraspModel, PlannerConfig, PlannerError, Result};
+use crate::choice::{evaluate, missing_value, select, Grasp, GraspCell, GraspSearch, RollScores};
+use crate::{GraspModel, PlannerConfig, Result};
 
-/// One grasp, in the input frame.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Grasp {
-    /// The two finger contact points, metres (first on the -x side of the grasp frame).
-    pub finger_points: [[f64; 3]; 2],
-    /// Their midpoint, the grasp point, metres.
-    pub center: [f64; 3],
-    /// The approach vector (unit length).
-    pub approach: [f64; 3],
-    /// The gripper roll, degrees (0..180).
-    pub roll_deg: f64,
-    /// Distance between the finger points, metres.
-    pub opening_m: f64,
-    /// The evaluation value (see [`Evaluation`]).
-    pub score: f64,
-    /// Where it came from in the search: roll index and the window's top-left cell.
-    #[serde(skip)]
-    pub cell: GraspCell,
+/// The grid configuration of every roll.
+pub(crate) fn grid_config(cfg: &PlannerConfig) -> GridConfig {
+    GridConfig::square(cfg.grid_side(), cfg.resolution_m)
 }
 
-/// A position in the search: roll index, window top-left row and column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct GraspCell {
-    /// Index into [`PlannerConfig::rolls_rad`].
-    pub roll: usize,
-    /// Window top row.
-    pub top: usize,
-    /// Window left column.
-    pub left: usize,
+/// The points of a scene in the roll-0 grasp frame that can land in some roll's grid, and a
+/// bucket index of them for the finger fitting.
+pub(crate) struct Near {
+    /// The points, in the order of the input cloud.
+    pub(crate) points: Vec<[f32; 3]>,
+    /// `order[starts[b]..starts[b + 1]]`: the points (indices into `points`) of bucket `b`,
+    /// buckets row-major over `side x side` squares of `bucket_m` from `origin_m` in x and y.
+    order: Vec<u32>,
+    starts: Vec<u32>,
+    side: usize,
+    bucket_m: f64,
+    origin_m: f64,
 }
 
-/// The result of one search.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GraspSearch {
-    /// Grasps, best first (at most `top_n`, all above `min_score`).
-    pub grasps: Vec<Grasp>,
-    /// Windows scored by the model, over all rolls.
-    pub windows_scored: usize,
-    /// Rolls searched.
-    pub rolls: usize,
-    /// Cells per side of each roll's grid.
-    pub grid_side: usize,
-}
-
-/// Per-roll answers: the decision value of every window (`NaN` = not scored).
-pub(crate) struct RollScores {
-    pub(crate) grid: HeightGrid,
-    pub(crate) n_win: usize,
-    pub(crate) scores: Vec<f64>,
-    pub(crate) scored: usize,
-}
-
-/// The planner: a model and a configuration, checked once; [`Planner::plan`] is the one call.
-/// It is `Send + Sync`, does no file I/O and keeps no state between calls.
-#[derive(Debug, Clone)]
-pub struct Planner {
-    model: GraspModel,
-    config: PlannerConfig,
-    /// haf_grasping's exact search, when `config.haf_grasping_quirks`.
-    compat: Option<HafSearch>,
-}
-
-impl Planner {
-    /// Checks the configuration (and, for haf_grasping's exact search, that the model's
-    /// features are haf_grasping's kind).
-    pub fn new(model: GraspModel, config: PlannerConfig) -> Result<Self> {
-        config.validate()?;
-        let compat = if config.haf_grasping_quirks {
-            Some(HafSearch::new(&model, &config)?)
-        } else {
-            None
-        };
-        Ok(Planner {
-            model,
-            config,
-            compat,
-        })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &PlannerConfig {
-        &self.config
-    }
-
-    /// The model.
-    pub fn model(&self) -> &GraspModel {
-        &self.model
-    }
-
-    /// The grasp frame of roll `roll_rad`.
-    pub fn frame(&self, roll_rad: f64) -> GraspFrame {
-        GraspFrame {
-            centre_m: self.config.centre_m,
-            approach: self.config.approach,
-            z_offset_m: self.config.z_offset_m,
-            roll_rad,
-        }
-    }
-
-    /// The grid configuration of every roll.
-    pub fn grid_config(&self) -> GridConfig {
-        GridConfig::square(self.config.grid_side(), self.config.resolution_m)
-    }
-
-    /// The height grid of roll `roll_rad` (for pictures and inspection): the grid the search
-    /// scores at that roll.
-    pub fn roll_grid(&self, points: &[[f32; 3]], roll_rad: f64) -> HeightGrid {
-        if let Some(c) = &self.compat {
-            return c.roll_grid(self, points, roll_rad as f32);
-        }
-        let near = self.prepare(points);
-        let mut g = HeightGrid::zeros(0, 0, self.config.resolution_m);
-        build_grid_turned_into(&near, roll_rad, &self.grid_config(), &mut g);
-        g
-    }
-
-    /// The points in the roll-0 grasp frame, only those that can land in some roll's grid:
-    /// within the grid's half-diagonal of the approach axis, and finite. The grid of roll `θ`
-    /// is then that of these points turned by `θ` about the approach axis, because the roll is
-    /// the grasp frame's last rotation ([`GraspFrame::grasp_from_input`]). Transforming the
-    /// cloud once instead of per roll, and dropping the far points (most of a table scene),
-    /// make the per-roll grids several times cheaper.
-    fn prepare(&self, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
-        let t = self.frame(0.0).grasp_from_input();
-        let half = self.config.grid_side() as f64 * self.config.resolution_m / 2.0;
+impl Near {
+    /// The points of `points` (input frame) that can land in some roll's grid: within the
+    /// grid's half-diagonal of the approach axis, and finite, in the roll-0 grasp frame. The
+    /// grid of roll `θ` is then that of these points turned by `θ` about the approach axis,
+    /// because the roll is the grasp frame's last rotation
+    /// (`topograsp_cloud::frames::GraspFrame::grasp_from_input`). Transforming the cloud once
+    /// instead of per roll, and dropping the far points (most of a table scene), make the
+    /// per-roll grids several times cheaper.
+    pub(crate) fn new(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
+        let t = cfg.grasp_frame(0.0).grasp_from_input();
+        let half = cfg.grid_side() as f64 * cfg.resolution_m / 2.0;
         // A grid cell is strictly inside |x|, |y| < half; the margin only keeps points a
         // rounding away from a corner.
         let r2 = 2.0 * half * half * (1.0 + 1e-6);
-        points
+        let near: Vec<[f32; 3]> = points
             .par_iter()
             .with_min_len(4096)
             .filter_map(|p| {
@@ -161,287 +75,354 @@ impl Planner {
                 let (x, y) = (q[0] as f64, q[1] as f64);
                 (q[2].is_finite() && x * x + y * y <= r2).then_some(q)
             })
-            .collect()
-    }
-
-    /// Searches `points` (input frame, e.g. the robot's, z up) for grasps.
-    ///
-    /// Errors: an empty cloud, a cloud without a single finite point, or a model failure. A
-    /// cloud with nothing graspable gives `Ok` with no grasps.
-    pub fn plan(&self, points: &[[f32; 3]]) -> Result<GraspSearch> {
-        if points.is_empty() {
-            return Err(PlannerError::EmptyCloud);
-        }
-        if !points.iter().any(|p| p.iter().all(|v| v.is_finite())) {
-            return Err(PlannerError::NoFinitePoints { n: points.len() });
-        }
-        if let Some(c) = &self.compat {
-            return c.plan(self, points);
-        }
-        let cfg = &self.config;
-        let rolls = cfg.rolls_rad();
-        let gcfg = self.grid_config();
-        let n = gcfg.rows;
-        let near = self.prepare(points);
-        let per_roll: Vec<Result<RollScores>> = rolls
-            .par_iter()
-            .map(|&roll| self.score_roll(&near, roll, &gcfg))
             .collect();
-        let mut rs = Vec::with_capacity(rolls.len());
-        for r in per_roll {
-            rs.push(r?);
+        Near::index(near, r2.sqrt(), cfg.resolution_m)
+    }
+
+    /// Sorts `points` (all within `radius_m` of the origin in x, y) into buckets of
+    /// `bucket_m` (a counting sort: one pass to count, one to place).
+    fn index(points: Vec<[f32; 3]>, radius_m: f64, bucket_m: f64) -> Near {
+        let origin_m = -radius_m - bucket_m;
+        let side = ((2.0 * (radius_m + bucket_m) / bucket_m).ceil() as usize).clamp(1, 4096);
+        let bucket = |p: &[f32; 3]| -> usize {
+            let b = |v: f32| (((v as f64 - origin_m) / bucket_m) as usize).min(side - 1);
+            b(p[0]) * side + b(p[1])
+        };
+        let mut starts = vec![0u32; side * side + 1];
+        for p in &points {
+            starts[bucket(p) + 1] += 1;
         }
-        let windows_scored = rs.iter().map(|r| r.scored).sum();
-        let missing = missing_value(&rs, cfg);
-        let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
-        let grasps = self.select(&rs, &evals, &rolls, |cell, score| {
-            self.grasp_at(&near, &rs[cell.roll].grid, cell, rolls[cell.roll], score)
+        for b in 0..side * side {
+            starts[b + 1] += starts[b];
+        }
+        let mut fill = starts.clone();
+        let mut order = vec![0u32; points.len()];
+        for (i, p) in points.iter().enumerate() {
+            let b = bucket(p);
+            order[fill[b] as usize] = i as u32;
+            fill[b] += 1;
+        }
+        Near {
+            points,
+            order,
+            starts,
+            side,
+            bucket_m,
+            origin_m,
+        }
+    }
+
+    /// Calls `f` with every point whose x, y lie in `[x0, x1] x [y0, y1]` (roll-0 frame), and
+    /// with others of the buckets that box touches (`f` tests each point itself).
+    fn for_each_in(&self, [x0, x1, y0, y1]: [f64; 4], mut f: impl FnMut(&[f32; 3])) {
+        let b = |v: f64| {
+            let k = ((v - self.origin_m) / self.bucket_m).floor();
+            k.clamp(0.0, (self.side - 1) as f64) as usize
+        };
+        let (bx0, bx1, by0, by1) = (b(x0), b(x1), b(y0), b(y1));
+        for bx in bx0..=bx1 {
+            let row = bx * self.side;
+            let (lo, hi) = (
+                self.starts[row + by0] as usize,
+                self.starts[row + by1 + 1] as usize,
+            );
+            for &i in &self.order[lo..hi] {
+                f(&self.points[i as usize]);
+            }
+        }
+    }
+}
+
+/// The height grid of roll `roll_rad` of the points `near`.
+pub(crate) fn roll_grid(cfg: &PlannerConfig, near: &Near, roll_rad: f64) -> HeightGrid {
+    let mut g = HeightGrid::zeros(0, 0, cfg.resolution_m);
+    build_grid_turned_into(&near.points, roll_rad, &grid_config(cfg), &mut g);
+    g
+}
+
+/// One roll's grid with the windows to score and their features (unscaled).
+struct RollRows {
+    grid: HeightGrid,
+    n_win: usize,
+    windows: Vec<usize>,
+    features: Vec<f64>,
+}
+
+/// The search of [`crate::Planner::plan`] in the default mode; `points` holds a finite point.
+pub(crate) fn plan(
+    model: &GraspModel,
+    cfg: &PlannerConfig,
+    points: &[[f32; 3]],
+) -> Result<GraspSearch> {
+    let rolls = cfg.rolls_rad();
+    let gcfg = grid_config(cfg);
+    let n = gcfg.rows;
+    let near = Near::new(cfg, points);
+    let nf = model.features().len();
+    let per_roll: Vec<Result<RollRows>> = rolls
+        .par_iter()
+        .map(|&roll| roll_rows(model, cfg, &near, roll, &gcfg))
+        .collect();
+    let mut rows = Vec::with_capacity(rolls.len());
+    for r in per_roll {
+        rows.push(r?);
+    }
+    // Every roll's rows in one matrix, scaled and scored in one call.
+    let total: usize = rows.iter().map(|r| r.windows.len()).sum();
+    let mut x = Vec::with_capacity(total * nf);
+    for r in &mut rows {
+        x.append(&mut r.features);
+    }
+    let scores = if total > 0 {
+        let scaler = model.scaler();
+        x.par_chunks_mut(256 * nf)
+            .for_each(|c| scaler.transform_in_place(c, nf));
+        model.model().decision_function(MatRef::new(&x, nf)?)?
+    } else {
+        Vec::new()
+    };
+    let mut rs = Vec::with_capacity(rows.len());
+    let mut at = 0;
+    for r in rows {
+        let mut s = vec![f64::NAN; r.n_win * r.n_win];
+        for (&w, &d) in r.windows.iter().zip(&scores[at..at + r.windows.len()]) {
+            s[w] = if d.is_nan() { f64::NEG_INFINITY } else { d };
+        }
+        at += r.windows.len();
+        rs.push(RollScores {
+            grid: r.grid,
+            n_win: r.n_win,
+            scored: r.windows.len(),
+            scores: s,
         });
-        Ok(GraspSearch {
-            grasps,
-            windows_scored,
-            rolls: rolls.len(),
-            grid_side: n,
-        })
     }
+    let windows_scored = rs.iter().map(|r| r.scored).sum();
+    let missing = missing_value(&rs, cfg);
+    let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
+    let grasps = select(cfg, &rs, &evals, &rolls, |cell, score| {
+        grasp_at(
+            cfg,
+            &near,
+            &rs[cell.roll].grid,
+            cell,
+            rolls[cell.roll],
+            score,
+        )
+    });
+    Ok(GraspSearch {
+        grasps,
+        windows_scored,
+        rolls: rolls.len(),
+        grid_side: n,
+    })
+}
 
-    /// The best position (haf_grasping's tie-break) and the next distinct ones: `evals` of
-    /// the rolls `rolls_rad` (their windows), `grasp` the grasp of a position (`None`: passed
-    /// over).
-    pub(crate) fn select(
-        &self,
-        rs: &[RollScores],
-        evals: &[Vec<f64>],
-        rolls_rad: &[f64],
-        mut grasp: impl FnMut(GraspCell, f64) -> Option<Grasp>,
-    ) -> Vec<Grasp> {
-        let cfg = &self.config;
-        let n_win = rs.first().map_or(0, |r| r.n_win);
-        let ranked = rank(evals, n_win, cfg);
-        // Non-maximum suppression, best first: a candidate is kept when both its window centre
-        // and its fitted grasp's centre are at least `nms_distance_m` from those of every grasp
-        // kept (two windows a few cells apart along the closing line can fit the same fingers).
-        // The window test comes first, so only a bounded number of grasps is fitted.
-        let mut grasps: Vec<Grasp> = Vec::new();
-        let mut kept_windows: Vec<(f64, f64)> = Vec::new();
-        let d = cfg.nms_distance_m - 1e-12;
-        for (cell, score) in ranked {
-            if grasps.len() >= cfg.top_n {
-                break;
-            }
-            let w = window_centre_xy(&cell, n_win, cfg.resolution_m, rolls_rad[cell.roll]);
-            if kept_windows
-                .iter()
-                .any(|q| (w.0 - q.0).hypot(w.1 - q.1) < d)
-            {
+/// The grid, the windows that pass the area and emptiness tests, and their features, of one
+/// roll.
+fn roll_rows(
+    model: &GraspModel,
+    cfg: &PlannerConfig,
+    near: &Near,
+    roll: f64,
+    gcfg: &GridConfig,
+) -> Result<RollRows> {
+    let n = gcfg.rows;
+    let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
+    build_grid_turned_into(&near.points, roll, gcfg, &mut grid);
+    let n_win = n + 1 - WINDOW;
+    let keep = window_mask(cfg, &IntegralImage::new(&grid), roll, n);
+    let (windows, features) = if keep.iter().any(|&k| k) {
+        let f = model.features().extract_windows_masked(&grid, &keep)?;
+        (f.windows, f.data)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Ok(RollRows {
+        grid,
+        n_win,
+        windows,
+        features,
+    })
+}
+
+/// Every window the search would score, over all rolls, in search order (roll, row, column).
+pub(crate) fn candidate_windows(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Vec<GraspCell> {
+    let gcfg = grid_config(cfg);
+    let n = gcfg.rows;
+    let n_win = n + 1 - WINDOW;
+    let near = Near::new(cfg, points);
+    let mut out = Vec::new();
+    let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
+    for (roll, &angle) in cfg.rolls_rad().iter().enumerate() {
+        build_grid_turned_into(&near.points, angle, &gcfg, &mut grid);
+        let keep = window_mask(cfg, &IntegralImage::new(&grid), angle, n);
+        for (k, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
+            out.push(GraspCell {
+                roll,
+                top: k / n_win,
+                left: k % n_win,
+            });
+        }
+    }
+    out
+}
+
+/// The grasp the search would return for the window `cell` with `score`.
+pub(crate) fn grasp_at_window(
+    cfg: &PlannerConfig,
+    points: &[[f32; 3]],
+    cell: GraspCell,
+    score: f64,
+) -> Option<Grasp> {
+    let rolls = cfg.rolls_rad();
+    let roll = *rolls.get(cell.roll)?;
+    let gcfg = grid_config(cfg);
+    if cell.top + WINDOW > gcfg.rows || cell.left + WINDOW > gcfg.cols {
+        return None;
+    }
+    let near = Near::new(cfg, points);
+    let grid = roll_grid(cfg, &near, roll);
+    grasp_at(cfg, &near, &grid, cell, roll, score)
+}
+
+/// Which windows to score: centre inside the search rectangle and a non-empty
+/// neighbourhood.
+fn window_mask(cfg: &PlannerConfig, ii: &IntegralImage, roll: f64, n: usize) -> Vec<bool> {
+    let res = cfg.resolution_m;
+    let n_win = n + 1 - WINDOW;
+    let half = WINDOW / 2;
+    let (c, s) = (roll.cos(), roll.sin());
+    let (hx, hy) = (cfg.area_m[0] / 2.0 + 1e-9, cfg.area_m[1] / 2.0 + 1e-9);
+    let r = cfg.empty_radius_cells;
+    // (haf_grasping's own window range and off-centre square are in crate::compat.)
+    let (lo_off, hi_off) = (r, r);
+    let mut keep = vec![false; n_win * n_win];
+    for t in 0..n_win {
+        for l in 0..n_win {
+            let (i, j) = (t + half, l + half);
+            let x = (i as f64 - n as f64 / 2.0) * res;
+            let y = (j as f64 - n as f64 / 2.0) * res;
+            // Back to the roll-0 frame: rotate by -roll.
+            let (x0, y0) = (c * x + s * y, -s * x + c * y);
+            if x0.abs() > hx || y0.abs() > hy {
                 continue;
             }
-            let Some(g) = grasp(cell, score) else {
-                continue;
-            };
-            if grasps.iter().any(|o| dist3(o.center, g.center) < d) {
+            if i < lo_off || j < lo_off || i + hi_off > n || j + hi_off > n {
                 continue;
             }
-            kept_windows.push(w);
-            grasps.push(g);
-        }
-        grasps
-    }
-
-    /// Every window the search would score (centre in the search rectangle, non-empty
-    /// neighbourhood), over all rolls, in search order (roll, row, column): what a random
-    /// baseline draws from. Errors as [`Planner::plan`].
-    pub fn candidate_windows(&self, points: &[[f32; 3]]) -> Result<Vec<GraspCell>> {
-        if points.is_empty() {
-            return Err(PlannerError::EmptyCloud);
-        }
-        if let Some(c) = &self.compat {
-            return Ok(c.candidate_windows(self, points));
-        }
-        let gcfg = self.grid_config();
-        let n = gcfg.rows;
-        let n_win = n + 1 - WINDOW;
-        let near = self.prepare(points);
-        let mut out = Vec::new();
-        let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
-        for (roll, &angle) in self.config.rolls_rad().iter().enumerate() {
-            build_grid_turned_into(&near, angle, &gcfg, &mut grid);
-            let keep = self.window_mask(&IntegralImage::new(&grid), angle, n);
-            for (k, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
-                out.push(GraspCell {
-                    roll,
-                    top: k / n_win,
-                    left: k % n_win,
-                });
+            let sum = ii.rect_sum(i - lo_off, i + hi_off - 1, j - lo_off, j + hi_off - 1);
+            if sum > cfg.empty_min_sum_m {
+                keep[t * n_win + l] = true;
             }
         }
-        Ok(out)
     }
+    keep
+}
 
-    /// The grasp the search would return for the window `cell` with `score`: its fingers
-    /// fitted as for a searched window, or `None` when they cannot be (see [`Planner::plan`]).
-    pub fn grasp_at_window(
-        &self,
-        points: &[[f32; 3]],
-        cell: GraspCell,
-        score: f64,
-    ) -> Option<Grasp> {
-        if let Some(c) = &self.compat {
-            return c.grasp_at_window(self, points, cell, score);
+/// The grasp of the window at `cell` of roll grid `g`. With a fitted opening, `None` when the
+/// closing line crosses no object within a cell of the centre (the fingers would close on
+/// nothing), when the object runs past the window's edge along the closing line, or when the
+/// grasp is wider than `max_opening_m`.
+fn grasp_at(
+    cfg: &PlannerConfig,
+    near: &Near,
+    g: &HeightGrid,
+    cell: GraspCell,
+    roll: f64,
+    score: f64,
+) -> Option<Grasp> {
+    let n = g.rows;
+    let res = cfg.resolution_m;
+    let half = WINDOW / 2;
+    let (i, j) = (cell.top + half, cell.left + half);
+    let x = (i as f64 - n as f64 / 2.0) * res;
+    let y = (j as f64 - n as f64 / 2.0) * res;
+    // The highest cell of the 8 x 8 cells around the centre, minus the finger depth.
+    let mut top = f32::NEG_INFINITY;
+    for a in i.saturating_sub(4)..(i + 4).min(n) {
+        for b in j.saturating_sub(4)..(j + 4).min(n) {
+            top = top.max(g.get(a, b));
         }
-        let rolls = self.config.rolls_rad();
-        let roll = *rolls.get(cell.roll)?;
-        let gcfg = self.grid_config();
-        if cell.top + WINDOW > gcfg.rows || cell.left + WINDOW > gcfg.cols {
-            return None;
-        }
-        let near = self.prepare(points);
-        let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
-        build_grid_turned_into(&near, roll, &gcfg, &mut grid);
-        self.grasp_at(&near, &grid, cell, roll, score)
     }
-
-    /// Scores every window of one roll that passes the area and emptiness tests (`near`: the
-    /// points of [`Planner::prepare`]).
-    fn score_roll(&self, near: &[[f32; 3]], roll: f64, gcfg: &GridConfig) -> Result<RollScores> {
-        let n = gcfg.rows;
-        let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
-        build_grid_turned_into(near, roll, gcfg, &mut grid);
-        let n_win = n + 1 - WINDOW;
-        let ii = IntegralImage::new(&grid);
-        let keep = self.window_mask(&ii, roll, n);
-        let scored = keep.iter().filter(|&&k| k).count();
-        let mut scores = vec![f64::NAN; n_win * n_win];
-        if scored > 0 {
-            let fs = self.model.features();
-            let mut feats = fs.extract_windows_masked(&grid, &keep)?;
-            let nf = feats.n_features;
-            self.model.scaler().transform_in_place(&mut feats.data, nf);
-            let d = self
-                .model
-                .model()
-                .decision_function(MatRef::new(&feats.data, nf)?)?;
-            for (&w, &s) in feats.windows.iter().zip(&d) {
-                scores[w] = if s.is_nan() { f64::NEG_INFINITY } else { s };
-            }
-        }
-        Ok(RollScores {
-            grid,
-            n_win,
-            scores,
-            scored,
-        })
-    }
-
-    /// Which windows to score: centre inside the search rectangle and a non-empty
-    /// neighbourhood.
-    fn window_mask(&self, ii: &IntegralImage, roll: f64, n: usize) -> Vec<bool> {
-        let cfg = &self.config;
-        let res = cfg.resolution_m;
-        let n_win = n + 1 - WINDOW;
-        let half = WINDOW / 2;
-        let (c, s) = (roll.cos(), roll.sin());
-        let (hx, hy) = (cfg.area_m[0] / 2.0 + 1e-9, cfg.area_m[1] / 2.0 + 1e-9);
-        let r = cfg.empty_radius_cells;
-        // (haf_grasping's own window range and off-centre square are in crate::compat.)
-        let (lo_off, hi_off) = (r, r);
-        let mut keep = vec![false; n_win * n_win];
-        for t in 0..n_win {
-            for l in 0..n_win {
-                let (i, j) = (t + half, l + half);
-                let x = (i as f64 - n as f64 / 2.0) * res;
-                let y = (j as f64 - n as f64 / 2.0) * res;
-                // Back to the roll-0 frame: rotate by -roll.
-                let (x0, y0) = (c * x + s * y, -s * x + c * y);
-                if x0.abs() > hx || y0.abs() > hy {
-                    continue;
-                }
-                if i < lo_off || j < lo_off || i + hi_off > n || j + hi_off > n {
-                    continue;
-                }
-                let sum = ii.rect_sum(i - lo_off, i + hi_off - 1, j - lo_off, j + hi_off - 1);
-                if sum > cfg.empty_min_sum_m {
-                    keep[t * n_win + l] = true;
-                }
-            }
-        }
-        keep
-    }
-
-    /// The grasp of the window at `cell` of roll grid `g` (`near`: the points of
-    /// [`Planner::prepare`]). With a fitted opening, `None` when the closing line crosses no
-    /// object within a cell of the centre (the fingers would close on nothing), when the
-    /// object runs past the window's edge along the closing line, or when the grasp is wider
-    /// than `max_opening_m`.
-    fn grasp_at(
-        &self,
-        near: &[[f32; 3]],
-        g: &HeightGrid,
-        cell: GraspCell,
-        roll: f64,
-        score: f64,
-    ) -> Option<Grasp> {
-        let cfg = &self.config;
-        let n = g.rows;
-        let res = cfg.resolution_m;
-        let half = WINDOW / 2;
-        let (i, j) = (cell.top + half, cell.left + half);
-        let x = (i as f64 - n as f64 / 2.0) * res;
-        let y = (j as f64 - n as f64 / 2.0) * res;
-        // The highest cell of the 8 x 8 cells around the centre, minus the finger depth.
-        let mut top = f32::NEG_INFINITY;
-        for a in i.saturating_sub(4)..(i + 4).min(n) {
-            for b in j.saturating_sub(4)..(j + 4).min(n) {
-                top = top.max(g.get(a, b));
-            }
-        }
-        let z = if top.is_finite() { top as f64 } else { 0.0 } - cfg.finger_depth_m;
-        let back = self.frame(roll).input_from_grasp();
-        let (x1, x2) = match cfg.opening_m {
-            Some(o) => (x - o / 2.0, x + o / 2.0),
-            None => {
-                let (lo, hi, base) = fitted_fingers(g, i, j, cfg.object_min_height_m)?;
-                let cell_x = |r: f64| (r - n as f64 / 2.0) * res;
-                // Refined on the points: the object's points on the closing line (within a
-                // cell of it, in the object's rows) give its exact extent; each finger goes
-                // half a cell beyond it.
-                let to_grasp = RigidTransform::rot_z(roll);
-                let (edge_lo, edge_hi) = (cell_x(lo as f64 + 1.0), cell_x(hi as f64));
-                let min_z = base as f64 + cfg.object_min_height_m;
-                let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
-                for p in near {
+    let z = if top.is_finite() { top as f64 } else { 0.0 } - cfg.finger_depth_m;
+    let back = cfg.grasp_frame(roll).input_from_grasp();
+    let (x1, x2) = match cfg.opening_m {
+        Some(o) => (x - o / 2.0, x + o / 2.0),
+        None => {
+            let (lo, hi, base) = fitted_fingers(g, i, j, cfg.object_min_height_m)?;
+            let cell_x = |r: f64| (r - n as f64 / 2.0) * res;
+            // Refined on the points: the object's points on the closing line (within a
+            // cell of it, in the object's rows) give its exact extent; each finger goes
+            // half a cell beyond it.
+            let to_grasp = RigidTransform::rot_z(roll);
+            let (edge_lo, edge_hi) = (cell_x(lo as f64 + 1.0), cell_x(hi as f64));
+            let min_z = base as f64 + cfg.object_min_height_m;
+            let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            // Only points in the box around the strip `edge_lo <= x < edge_hi`,
+            // `|y' - y| <= res` (grasp frame) can pass the test, so only the buckets of its
+            // bounding box in the roll-0 frame are read (with a margin far above the `f32`
+            // rounding of the turn); min and max do not depend on the order.
+            near.for_each_in(
+                strip_box(roll, [edge_lo, edge_hi], [y - res, y + res], 1e-4),
+                |p| {
                     let q = to_grasp.apply_f32(*p);
                     let (qx, qy, qz) = (q[0] as f64, q[1] as f64, q[2] as f64);
                     if (qy - y).abs() <= res && qx >= edge_lo && qx < edge_hi && qz > min_z {
                         xmin = xmin.min(qx);
                         xmax = xmax.max(qx);
                     }
-                }
-                if xmin <= xmax {
-                    (xmin - res / 2.0, xmax + res / 2.0)
-                } else {
-                    (cell_x(lo as f64 + 0.5), cell_x(hi as f64 + 0.5))
-                }
+                },
+            );
+            if xmin <= xmax {
+                (xmin - res / 2.0, xmax + res / 2.0)
+            } else {
+                (cell_x(lo as f64 + 0.5), cell_x(hi as f64 + 0.5))
             }
-        };
-        let f1 = back.apply([x1, y, z]);
-        let f2 = back.apply([x2, y, z]);
-        let centre = back.apply([(x1 + x2) / 2.0, y, z]);
-        let a = cfg.approach;
-        let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        if cfg.opening_m.is_none() && cfg.max_opening_m.is_some_and(|m| x2 - x1 > m + 1e-12) {
-            return None;
         }
-        Some(Grasp {
-            finger_points: [f1, f2],
-            center: centre,
-            approach: [a[0] / norm, a[1] / norm, a[2] / norm],
-            roll_deg: roll.to_degrees(),
-            opening_m: x2 - x1,
-            score,
-            cell,
-        })
+    };
+    let f1 = back.apply([x1, y, z]);
+    let f2 = back.apply([x2, y, z]);
+    let centre = back.apply([(x1 + x2) / 2.0, y, z]);
+    let a = cfg.approach;
+    let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    if cfg.opening_m.is_none() && cfg.max_opening_m.is_some_and(|m| x2 - x1 > m + 1e-12) {
+        return None;
     }
+    Some(Grasp {
+        finger_points: [f1, f2],
+        center: centre,
+        approach: [a[0] / norm, a[1] / norm, a[2] / norm],
+        roll_deg: roll.to_degrees(),
+        opening_m: x2 - x1,
+        score,
+        cell,
+    })
+}
+
+/// The bounding box `[x0, x1, y0, y1]` in the roll-0 frame of the rectangle `xs x ys` of the
+/// frame turned by `roll` (a point `p` of the roll-0 frame is `R(roll) p` there), grown by
+/// `margin_m` on every side.
+fn strip_box(roll: f64, xs: [f64; 2], ys: [f64; 2], margin_m: f64) -> [f64; 4] {
+    // p = R(-roll) q.
+    let (c, s) = (roll.cos(), roll.sin());
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for qx in xs {
+        for qy in ys {
+            let (px, py) = (c * qx + s * qy, -s * qx + c * qy);
+            b = [b[0].min(px), b[1].max(px), b[2].min(py), b[3].max(py)];
+        }
+    }
+    [
+        b[0] - margin_m,
+        b[1] + margin_m,
+        b[2] - margin_m,
+        b[3] + margin_m,
+    ]
 }
 
 /// The rows of the two fingers for the window centred on corner (`i`, `j`), or `None` when
@@ -479,199 +460,9 @@ fn fitted_fingers(
     Some((lo, hi, base))
 }
 
-/// The value an unscored neighbour counts with: -1 for votes; for scores the lowest decision
-/// value of the search (at most 0), or -1 when nothing was scored.
-pub(crate) fn missing_value(rs: &[RollScores], cfg: &PlannerConfig) -> f64 {
-    match cfg.evaluation {
-        Evaluation::Votes => -1.0,
-        Evaluation::Scores => {
-            let lowest = rs
-                .iter()
-                .flat_map(|r| r.scores.iter().copied().filter(|v| !v.is_nan()))
-                .fold(f64::INFINITY, f64::min);
-            if lowest.is_finite() {
-                lowest.min(0.0)
-            } else {
-                -1.0
-            }
-        }
-    }
-}
-
-/// The evaluation grid of one roll (`NaN` where there is no candidate): positions whose own
-/// window says graspable, valued by the kernel over their neighbours.
-pub(crate) fn evaluate(r: &RollScores, cfg: &PlannerConfig, missing: f64) -> Vec<f64> {
-    let nw = r.n_win as i64;
-    let wsum = cfg.kernel.weight_sum();
-    let value = |s: f64| -> f64 {
-        match cfg.evaluation {
-            Evaluation::Votes => {
-                if s > 0.0 {
-                    1.0
-                } else {
-                    -1.0
-                }
-            }
-            Evaluation::Scores => s,
-        }
-    };
-    let mut out = vec![f64::NAN; r.scores.len()];
-    for t in 0..nw {
-        for l in 0..nw {
-            let s = r.scores[(t * nw + l) as usize];
-            if s.is_nan() || s <= 0.0 {
-                continue;
-            }
-            let mut e = 0.0;
-            for &(dr, dc, w) in &cfg.kernel.taps {
-                let (a, b) = (t + dr as i64, l + dc as i64);
-                let v = if a >= 0 && b >= 0 && a < nw && b < nw {
-                    let v = r.scores[(a * nw + b) as usize];
-                    if v.is_nan() {
-                        missing
-                    } else {
-                        value(v)
-                    }
-                } else {
-                    missing
-                };
-                e += w * v;
-            }
-            out[(t * nw + l) as usize] = match cfg.evaluation {
-                Evaluation::Votes => e,
-                Evaluation::Scores => e / wsum,
-            };
-        }
-    }
-    out
-}
-
-/// Every candidate above `min_score`, best first: the best position (haf_grasping's
-/// tie-break) then all others, highest value first, equal values in search order (roll, row,
-/// column). Empty when no value is above `min_score`.
-fn rank(evals: &[Vec<f64>], n_win: usize, cfg: &PlannerConfig) -> Vec<(GraspCell, f64)> {
-    let mut best: Option<(GraspCell, f64)> = None;
-    for (roll, ev) in evals.iter().enumerate() {
-        let top = ev
-            .iter()
-            .copied()
-            .filter(|v| !v.is_nan())
-            .fold(f64::NEG_INFINITY, f64::max);
-        if !(top.is_finite() && top > cfg.min_score) {
-            continue;
-        }
-        // A later roll wins only with a strictly higher value.
-        if best.is_some_and(|(_, b)| top <= b) {
-            continue;
-        }
-        // The middle of the longest run of equal best values along a row (first one wins).
-        let (mut longest, mut at) = (0usize, (0usize, 0usize));
-        for t in 0..n_win {
-            let mut run = 0usize;
-            for l in 0..n_win {
-                if ev[t * n_win + l] == top {
-                    run += 1;
-                    if run > longest {
-                        longest = run;
-                        at = (t, l - run / 2);
-                    }
-                } else {
-                    run = 0;
-                }
-            }
-        }
-        best = Some((
-            GraspCell {
-                roll,
-                top: at.0,
-                left: at.1,
-            },
-            top,
-        ));
-    }
-    let Some(first) = best else {
-        return Vec::new();
-    };
-    let mut all: Vec<(GraspCell, f64)> = vec![first];
-    for (roll, ev) in evals.iter().enumerate() {
-        for (k, &v) in ev.iter().enumerate() {
-            let cell = GraspCell {
-                roll,
-                top: k / n_win,
-                left: k % n_win,
-            };
-            if !v.is_nan() && v > cfg.min_score && cell != first.0 {
-                all.push((cell, v));
-            }
-        }
-    }
-    // Stable: equal values stay in search order, and the first stays first.
-    all[1..].sort_by(|a, b| b.1.total_cmp(&a.1));
-    all
-}
-
-/// A window's centre in the roll-0 frame (every roll's grid is centred on the search centre),
-/// for the window `c` of a roll `roll_rad` grid of `n_win` windows per side.
-fn window_centre_xy(c: &GraspCell, n_win: usize, resolution_m: f64, roll_rad: f64) -> (f64, f64) {
-    let half = (WINDOW / 2) as f64;
-    let n = n_win as f64 + WINDOW as f64 - 1.0;
-    let x = (c.top as f64 + half - n / 2.0) * resolution_m;
-    let y = (c.left as f64 + half - n / 2.0) * resolution_m;
-    let (co, si) = (roll_rad.cos(), roll_rad.sin());
-    (co * x + si * y, -si * x + co * y)
-}
-
-fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::EvalKernel;
-
-    fn cfg_votes() -> PlannerConfig {
-        PlannerConfig {
-            evaluation: Evaluation::Votes,
-            kernel: EvalKernel::single(),
-            top_n: 3,
-            nms_distance_m: 0.0,
-            ..PlannerConfig::default()
-        }
-    }
-
-    #[test]
-    fn tie_break_takes_the_middle_of_the_longest_run() {
-        // 5 x 5 windows; row 1 has a run of 2 best values, row 3 a run of 4 at columns 1..=4.
-        let n = 5;
-        let mut ev = vec![f64::NAN; n * n];
-        ev[n + 2] = 7.0;
-        ev[n + 3] = 7.0;
-        for l in 1..5 {
-            ev[3 * n + l] = 7.0;
-        }
-        ev[0] = 3.0;
-        let got = rank(&[ev], n, &cfg_votes());
-        // The run ends at column 4 with length 4: 4 - 4/2 = 2.
-        assert_eq!(
-            got[0].0,
-            GraspCell {
-                roll: 0,
-                top: 3,
-                left: 2
-            }
-        );
-        assert_eq!(got[0].1, 7.0);
-        // Then the other candidates, highest first, in search order.
-        assert_eq!(got.len(), 7);
-        let cells: Vec<(usize, usize)> = got.iter().map(|(c, _)| (c.top, c.left)).collect();
-        assert_eq!(
-            cells,
-            [(3, 2), (1, 2), (1, 3), (3, 1), (3, 3), (3, 4), (0, 0)]
-        );
-        assert_eq!(got[5].1, 7.0);
-        assert_eq!(got[6].1, 3.0);
-    }
 
     #[test]
     fn fitted_fingers_find_the_object_run_near_the_centre() {
@@ -717,46 +508,63 @@ mod tests {
     }
 
     #[test]
-    fn a_later_roll_needs_a_strictly_higher_value() {
-        let n = 2;
-        let a = vec![5.0, f64::NAN, f64::NAN, f64::NAN];
-        let b = vec![f64::NAN, 5.0, f64::NAN, f64::NAN];
-        let c = vec![f64::NAN, f64::NAN, 6.0, f64::NAN];
-        let cfg = cfg_votes();
-        assert_eq!(rank(&[a.clone(), b.clone()], n, &cfg)[0].0.roll, 0);
-        assert_eq!(rank(&[a, b, c], n, &cfg)[0].0.roll, 2);
-        // Nothing above min_score: nothing.
-        let z = vec![0.0, f64::NAN, f64::NAN, f64::NAN];
-        assert!(rank(&[z], n, &cfg).is_empty());
+    fn the_bucket_index_finds_every_point_of_a_box() {
+        // Points on a 3 mm lattice over the disc of radius 0.3 m; every box query returns a
+        // superset of the points inside the box, each point once.
+        let mut pts = Vec::new();
+        for a in -100..=100 {
+            for b in -100..=100 {
+                let (x, y) = (a as f32 * 0.003, b as f32 * 0.003);
+                if (x * x + y * y) as f64 <= 0.09 {
+                    pts.push([x, y, (a + b) as f32]);
+                }
+            }
+        }
+        let near = Near::index(pts.clone(), 0.3, 0.01);
+        assert_eq!(near.order.len(), pts.len());
+        for (k, bx) in [
+            [-0.05, 0.07, 0.01, 0.03],
+            [-0.35, 0.35, -0.35, 0.35],
+            [0.29, 0.4, -0.01, 0.01],
+            [-0.4, -0.31, 0.0, 0.1],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut seen = Vec::new();
+            near.for_each_in(bx, |p| seen.push(*p));
+            let inside = |p: &[f32; 3]| {
+                let (x, y) = (p[0] as f64, p[1] as f64);
+                x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3]
+            };
+            let want: Vec<_> = pts.iter().filter(|p| inside(p)).collect();
+            let got: Vec<_> = seen.iter().filter(|p| inside(p)).collect();
+            assert_eq!(got.len(), want.len(), "box {k}");
+            let mut dedup = seen.clone();
+            dedup.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            dedup.dedup();
+            assert_eq!(dedup.len(), seen.len(), "box {k}: a point twice");
+        }
     }
 
     #[test]
-    fn votes_follow_haf_grasping_weights() {
-        // 9 x 9 windows, all scored positive except one direct neighbour (-) and one
-        // unscored window at a diagonal: 123 - 2*4 - 2*3.
-        let n_win = 9;
-        let mut scores = vec![1.0; n_win * n_win];
-        scores[4 * n_win + 5] = -0.5;
-        scores[3 * n_win + 3] = f64::NAN;
-        let r = RollScores {
-            grid: HeightGrid::zeros(0, 0, 0.01),
-            n_win,
-            scores,
-            scored: 80,
-        };
-        let cfg = PlannerConfig::haf_grasping();
-        let ev = evaluate(&r, &cfg, -1.0);
-        assert_eq!(ev[4 * n_win + 4], 123.0 - 8.0 - 6.0);
-        // Not a candidate: its own window says no.
-        assert!(ev[4 * n_win + 5].is_nan());
-        // Scores mode: the weighted mean.
-        let cfg = PlannerConfig {
-            kernel: EvalKernel::parse("0:0:3,0:1:1").unwrap(),
-            ..PlannerConfig::default()
-        };
-        let ev = evaluate(&r, &cfg, -2.0);
-        assert_eq!(ev[4 * n_win + 4], (3.0 * 1.0 + 1.0 * -0.5) / 4.0);
-        // The last column's right neighbour is outside: it counts as missing.
-        assert_eq!(ev[4 * n_win + 8], (3.0 - 2.0) / 4.0);
+    fn the_strip_box_holds_the_turned_strip() {
+        // A strip of the frame turned by 30 degrees: its corners turned back lie in the box.
+        let roll = 30f64.to_radians();
+        let b = strip_box(roll, [0.01, 0.05], [-0.02, 0.0], 0.0);
+        let to_grasp = RigidTransform::rot_z(roll);
+        let back = RigidTransform::rot_z(-roll);
+        for q in [[0.01, -0.02, 0.0], [0.05, 0.0, 0.0], [0.03, -0.01, 0.0]] {
+            let p = back.apply(q);
+            assert!(p[0] >= b[0] - 1e-15 && p[0] <= b[1] + 1e-15, "{p:?} {b:?}");
+            assert!(p[1] >= b[2] - 1e-15 && p[1] <= b[3] + 1e-15, "{p:?} {b:?}");
+            let again = to_grasp.apply(p);
+            assert!((again[0] - q[0]).abs() < 1e-15 && (again[1] - q[1]).abs() < 1e-15);
+        }
+        // The box of the unturned strip is the strip.
+        assert_eq!(
+            strip_box(0.0, [0.01, 0.05], [-0.02, 0.0], 0.5),
+            [0.01 - 0.5, 0.05 + 0.5, -0.02 - 0.5, 0.0 + 0.5]
+        );
     }
 }

@@ -64,7 +64,13 @@ fn describe(p: &Planner, points: &[[f32; 3]]) -> String {
             bits(g.roll_deg),
             bits(g.opening_m)
         );
-        for v in g.finger_points.iter().flatten().chain(&g.center).chain(&g.approach) {
+        for v in g
+            .finger_points
+            .iter()
+            .flatten()
+            .chain(&g.center)
+            .chain(&g.approach)
+        {
             line += " ";
             line += &bits(*v);
         }
@@ -104,7 +110,12 @@ fn searches_equal_the_recorded_ones_bit_for_bit() {
         ("pcd3.pcd", Some([-0.001, 0.021, 0.0])),
     ];
     let models: Vec<(&str, GraspModel, bool, bool)> = vec![
-        ("builtin-forest-bcf", GraspModel::builtin().unwrap(), false, false),
+        (
+            "builtin-forest-bcf",
+            GraspModel::builtin().unwrap(),
+            false,
+            false,
+        ),
         (
             "builtin-svm-haf-shaf",
             GraspModel::builtin_haf_shaf_svm().unwrap(),

@@ -6,13 +6,12 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Known exceptions, each to be removed by the work that owns it: code that landed (issue 15's
-/// table scenes, issue 20's haf_grasping search) after this check was written. Imports among
-/// the rooms listed for a crate are ignored; every other import is checked. Nothing may be
-/// added here without an issue.
-const KNOWN_CIRCLES: &[(&str, &[&str])] = &[
-    ("topograsp-synth", &["dataset", "manifest", "table_set"]),
-    ("topograsp-planner", &["search", "compat"]),
-];
+/// table scenes) after this check was written. Imports among the rooms listed for a crate are
+/// ignored; every other import is checked. Nothing may be added here without an issue. (The
+/// planner's `search` / `compat` circle of issue 20 was broken by issue 21: both import the
+/// shared `choice`, and `planner` imports both.)
+const KNOWN_CIRCLES: &[(&str, &[&str])] =
+    &[("topograsp-synth", &["dataset", "manifest", "table_set"])];
 const KNOWN_LONG_FILES: &[&str] = &["crates/topograsp-synth/src/scene.rs"];
 
 fn workspace() -> PathBuf {

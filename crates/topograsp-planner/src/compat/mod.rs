@@ -48,8 +48,8 @@ use topograsp_grid::HeightGrid;
 use topograsp_learn::learners::AnyModel;
 use topograsp_learn::{MatRef, Model, Scaler};
 
+use crate::choice::{evaluate, missing_value, select, Grasp, GraspCell, GraspSearch, RollScores};
 use crate::config::{HAF_GRASPVAL_TOP, HAF_ROLL_MAX_DEG};
-use crate::search::{evaluate, missing_value, Grasp, GraspCell, GraspSearch, Planner, RollScores};
 use crate::{Evaluation, GraspModel, PlannerConfig, PlannerError, Result};
 
 /// What a haf_grasping search needs beyond the configuration: the compiled features and the
@@ -92,39 +92,37 @@ impl HafSearch {
         })
     }
 
-    fn transform(&self, planner: &Planner, roll_rad: f32) -> HafGraspTransform {
-        let cfg = planner.config();
+    fn transform(&self, cfg: &PlannerConfig, roll_rad: f32) -> HafGraspTransform {
         HafGraspTransform::new(cfg.centre_m, cfg.approach, cfg.z_offset_m as f32, roll_rad)
     }
 
     /// haf_grasping's grid of `points` at roll `roll_rad` (for pictures).
     pub(crate) fn roll_grid(
         &self,
-        planner: &Planner,
+        cfg: &PlannerConfig,
         points: &[[f32; 3]],
         roll_rad: f32,
     ) -> HeightGrid {
-        let near = near_points(planner, points);
+        let near = near_points(cfg, points);
         let mut g = HeightGrid::zeros(0, 0, 0.01);
-        build_haf_grid_into(&near, &self.transform(planner, roll_rad), &mut g);
+        build_haf_grid_into(&near, &self.transform(cfg, roll_rad), &mut g);
         g
     }
 
     /// Every window the search scores, over all rolls (every roll, whatever
-    /// `show_only_best_grasp`), in search order: [`Planner::candidate_windows`].
+    /// `show_only_best_grasp`), in search order: [`crate::Planner::candidate_windows`].
     pub(crate) fn candidate_windows(
         &self,
-        planner: &Planner,
+        cfg: &PlannerConfig,
         points: &[[f32; 3]],
     ) -> Vec<GraspCell> {
-        let cfg = planner.config();
-        let near = near_points(planner, points);
+        let near = near_points(cfg, points);
         let n_win = HAF_GRID_SIDE + 1 - WINDOW;
         let mut grid = HeightGrid::zeros(0, 0, 0.01);
         let mut out = Vec::new();
         for roll in 0..self.n_rolls {
             let angle = HafGraspTransform::roll_angle_rad(roll, self.step_deg);
-            build_haf_grid_into(&near, &self.transform(planner, angle), &mut grid);
+            build_haf_grid_into(&near, &self.transform(cfg, angle), &mut grid);
             let keep = self.window_mask(&HafIntegralImage::new(&grid), roll, cfg);
             for (k, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
                 out.push(GraspCell {
@@ -138,10 +136,10 @@ impl HafSearch {
     }
 
     /// The grasp of window `cell` with `score`, as the search reports it:
-    /// [`Planner::grasp_at_window`] (`None` for a roll or window outside the search).
+    /// [`crate::Planner::grasp_at_window`] (`None` for a roll or window outside the search).
     pub(crate) fn grasp_at_window(
         &self,
-        planner: &Planner,
+        cfg: &PlannerConfig,
         points: &[[f32; 3]],
         cell: GraspCell,
         score: f64,
@@ -150,11 +148,11 @@ impl HafSearch {
         if cell.roll >= self.n_rolls || cell.top >= n_win || cell.left >= n_win {
             return None;
         }
-        let near = near_points(planner, points);
+        let near = near_points(cfg, points);
         let angle = HafGraspTransform::roll_angle_rad(cell.roll, self.step_deg);
         let mut grid = HeightGrid::zeros(0, 0, 0.01);
-        build_haf_grid_into(&near, &self.transform(planner, angle), &mut grid);
-        Some(self.grasp_at(planner, &grid, cell, score))
+        build_haf_grid_into(&near, &self.transform(cfg, angle), &mut grid);
+        Some(self.grasp_at(cfg, &grid, cell, score))
     }
 
     fn window_mask(&self, ii: &HafIntegralImage, roll: usize, cfg: &PlannerConfig) -> Vec<bool> {
@@ -169,17 +167,21 @@ impl HafSearch {
     }
 
     /// The search (see the module docs). `points` holds at least one finite point.
-    pub(crate) fn plan(&self, planner: &Planner, points: &[[f32; 3]]) -> Result<GraspSearch> {
-        let cfg = planner.config();
-        let near = near_points(planner, points);
-        let score = |k: usize| self.score_roll(planner, &near, k);
+    pub(crate) fn plan(
+        &self,
+        model: &GraspModel,
+        cfg: &PlannerConfig,
+        points: &[[f32; 3]],
+    ) -> Result<GraspSearch> {
+        let near = near_points(cfg, points);
+        let score = |k: usize| self.score_roll(model, cfg, &near, k);
         let wave = rayon::current_num_threads().max(1);
         let (rs, evals) = roll_loop(self.n_rolls, wave, cfg, score)?;
         let rolls_rad: Vec<f64> = (0..rs.len())
             .map(|k| ((k as u32 * self.step_deg) as f64).to_radians())
             .collect();
-        let grasps = planner.select(&rs, &evals, &rolls_rad, |cell, score| {
-            Some(self.grasp_at(planner, &rs[cell.roll].grid, cell, score))
+        let grasps = select(cfg, &rs, &evals, &rolls_rad, |cell, score| {
+            Some(self.grasp_at(cfg, &rs[cell.roll].grid, cell, score))
         });
         Ok(GraspSearch {
             grasps,
@@ -191,11 +193,16 @@ impl HafSearch {
 
     /// Grid, windows, features, text round trips, scaling and the model's decisions of roll
     /// number `k`.
-    fn score_roll(&self, planner: &Planner, near: &[[f32; 3]], k: usize) -> Result<RollScores> {
-        let cfg = planner.config();
+    fn score_roll(
+        &self,
+        model: &GraspModel,
+        cfg: &PlannerConfig,
+        near: &[[f32; 3]],
+        k: usize,
+    ) -> Result<RollScores> {
         let roll = HafGraspTransform::roll_angle_rad(k, self.step_deg);
         let mut grid = HeightGrid::zeros(0, 0, 0.01);
-        build_haf_grid_into(near, &self.transform(planner, roll), &mut grid);
+        build_haf_grid_into(near, &self.transform(cfg, roll), &mut grid);
         let ii = HafIntegralImage::new(&grid);
         let keep = self.window_mask(&ii, k, cfg);
         let n_win = HAF_GRID_SIDE + 1 - WINDOW;
@@ -203,7 +210,7 @@ impl HafSearch {
         let mut scores = vec![f64::NAN; n_win * n_win];
         if scored > 0 {
             let feats = self.program.extract_masked(&ii, &keep)?;
-            let d = self.decisions(planner, &feats.data, feats.n_features)?;
+            let d = self.decisions(model, cfg, &feats.data, feats.n_features)?;
             for (&w, &s) in feats.windows.iter().zip(&d) {
                 scores[w] = if s.is_nan() { f64::NEG_INFINITY } else { s };
             }
@@ -225,8 +232,13 @@ impl HafSearch {
     /// the weights (see [`TextBound`]); a row whose decision without them is farther from 0
     /// than that keeps it, and only the others (a few percent) take the round trips. The
     /// votes are the same as with every row rounded (a test checks it on the shared scenes).
-    fn decisions(&self, planner: &Planner, data: &[f32], nf: usize) -> Result<Vec<f64>> {
-        let model = planner.model();
+    fn decisions(
+        &self,
+        model: &GraspModel,
+        cfg: &PlannerConfig,
+        data: &[f32],
+        nf: usize,
+    ) -> Result<Vec<f64>> {
         let rounded = |rows: &[f32]| -> Result<Vec<f64>> {
             // The feature file: `setprecision(4)`.
             let mut x: Vec<f64> = rows.iter().map(|&f| f as f64).collect();
@@ -241,7 +253,7 @@ impl HafSearch {
         let shortcut = self
             .text_bound
             .as_ref()
-            .filter(|_| planner.config().evaluation == Evaluation::Votes);
+            .filter(|_| cfg.evaluation == Evaluation::Votes);
         let Some(bound) = shortcut else {
             return rounded(data);
         };
@@ -269,8 +281,7 @@ impl HafSearch {
     }
 
     /// haf_grasping's grasp of the window at `cell` (see the module docs, step 5).
-    fn grasp_at(&self, planner: &Planner, g: &HeightGrid, cell: GraspCell, score: f64) -> Grasp {
-        let cfg = planner.config();
+    fn grasp_at(&self, cfg: &PlannerConfig, g: &HeightGrid, cell: GraspCell, score: f64) -> Grasp {
         let half = (HAF_GRID_SIDE / 2) as i64;
         let (r, c) = (cell.top + WINDOW / 2, cell.left + WINDOW / 2);
         // `x_gp_roll = -((float)(HEIGHT/2 - id_row)) / 100`
@@ -279,7 +290,7 @@ impl HafSearch {
         let z = haf_grasp_height(g, r, c, cfg.finger_depth_m);
         let d = (cfg.opening_m.unwrap_or(0.06) / 2.0) as f32;
         let roll = HafGraspTransform::roll_angle_rad(cell.roll, self.step_deg);
-        let t = self.transform(planner, roll);
+        let t = self.transform(cfg, roll);
         let f1 = t.input_from_grasp([x - d, y, z]);
         let f2 = t.input_from_grasp([x + d, y, z]);
         // `(gp1_wcs[0] + gp2_wcs[0]) / 2.0`: a float sum, halved in double.
@@ -412,8 +423,8 @@ where
 /// The points that can land in some roll's grid (haf_grasping's grid covers |x|, |y| < 0.28 m
 /// at every roll, so within 0.28 sqrt(2) m of the approach axis, plus a millimetre for the
 /// `f32` rounding), unchanged: each roll transforms them from the input frame in `f32`.
-fn near_points(planner: &Planner, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
-    let t = planner.frame(0.0).grasp_from_input();
+fn near_points(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    let t = cfg.grasp_frame(0.0).grasp_from_input();
     let r = 0.28 * std::f64::consts::SQRT_2 + 1e-3;
     points
         .par_iter()

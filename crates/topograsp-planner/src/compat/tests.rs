@@ -4,6 +4,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::*;
 use crate::config::HAF_GRASPVAL_TOP;
+use crate::Planner;
 
 /// A roll of 9 x 9 windows, all voting +1 except those listed (-1): the centre window (4, 4)
 /// is the only one with all 29 kernel neighbours inside, so it has the roll's best value.
@@ -318,11 +319,11 @@ fn skipping_the_text_round_trips_of_decided_rows_changes_no_vote_on_the_shared_s
             text_bound: None,
             ..fast.clone()
         };
-        let near = near_points(&p, &cloud.points);
+        let near = near_points(p.config(), &cloud.points);
         for k in 0..12 {
             let (a, b) = (
-                fast.score_roll(&p, &near, k).unwrap(),
-                all.score_roll(&p, &near, k).unwrap(),
+                fast.score_roll(p.model(), p.config(), &near, k).unwrap(),
+                all.score_roll(p.model(), p.config(), &near, k).unwrap(),
             );
             for (x, y) in a.scores.iter().zip(&b.scores) {
                 assert_eq!(x.is_nan(), y.is_nan());
