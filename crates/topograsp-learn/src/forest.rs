@@ -186,8 +186,7 @@ impl ForestModel {
 
     fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;
-        x.check_finite()?;
-        Ok(self.flat.get(&self.trees, self.n_features).mean_probas(x))
+        self.flat.get(&self.trees, self.n_features).mean_probas(x)
     }
 }
 

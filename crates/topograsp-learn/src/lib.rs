@@ -21,6 +21,7 @@ pub mod knn;
 pub mod learners;
 pub use learners::ensemble;
 pub mod libsvm_model;
+pub(crate) mod linear;
 pub mod logistic;
 pub mod metrics;
 pub mod model;

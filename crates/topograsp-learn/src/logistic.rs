@@ -26,10 +26,10 @@
 //! ```
 
 use crate::check;
+use crate::linear::{linear_decision, linear_scores};
 use crate::params;
 use crate::svm::dot;
 use crate::svm::platt::sigmoid;
-use crate::svm_linear::{linear_decision, linear_scores};
 use crate::{Dataset, LearnError, MatRef, Model, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

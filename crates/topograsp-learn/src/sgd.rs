@@ -36,10 +36,10 @@
 //! ```
 
 use crate::check;
+use crate::linear::linear_scores;
 use crate::params::{self, Params};
 use crate::simd;
 use crate::svm::dot;
-use crate::svm_linear::linear_scores;
 use crate::{Dataset, LearnError, MatRef, Model, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;

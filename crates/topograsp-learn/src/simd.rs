@@ -89,6 +89,19 @@ fn axpy_mixed_body(y: &mut [f64], a: f64, x: &[f32]) {
     }
 }
 
+/// Whether every value is finite, without a branch per value (so it vectorises).
+#[inline(always)]
+fn all_finite_body(v: &[f64]) -> bool {
+    let mut ok = true;
+    for c in v.chunks(64) {
+        ok &= c.iter().fold(true, |a, x| a & x.is_finite());
+        if !ok {
+            break;
+        }
+    }
+    ok
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     // SAFETY (all four): callable only where AVX2 is present; the callers check
@@ -105,6 +118,10 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub(super) fn axpy_f64(y: &mut [f64], a: f64, x: &[f64]) {
         super::axpy_f64_body(y, a, x)
+    }
+    #[target_feature(enable = "avx2")]
+    pub(super) fn all_finite(v: &[f64]) -> bool {
+        super::all_finite_body(v)
     }
     #[target_feature(enable = "avx2")]
     pub(super) fn axpy_mixed(y: &mut [f64], a: f64, x: &[f32]) {
@@ -154,6 +171,20 @@ pub(crate) fn axpy_mixed(y: &mut [f64], a: f64, x: &[f32]) {
         return unsafe { avx2::axpy_mixed(y, a, x) };
     }
     axpy_mixed_body(y, a, x)
+}
+
+/// Whether every value of `v` is finite: the check of `MatRef::check_finite` as a yes or no,
+/// for the predict paths that check each block of rows where they score it (one pass over the
+/// data instead of two); on a no they call `check_finite` for its error, which names the first
+/// bad value.
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if have_avx2() {
+        // SAFETY: AVX2 is present (checked just above).
+        return unsafe { avx2::all_finite(v) };
+    }
+    all_finite_body(v)
 }
 
 /// Asks the CPU to start loading `row` into the caches (a hint; no effect on results).
@@ -219,6 +250,24 @@ mod tests {
             axpy_mixed(&mut y, -2.5, &xf);
             assert_eq!(y, want);
         }
+    }
+
+    #[test]
+    fn all_finite_finds_any_bad_value() {
+        let mut v: Vec<f64> = (0..1000).map(|k| k as f64 * 0.5 - 3.0).collect();
+        assert!(all_finite(&v) && all_finite_body(&v) && all_finite(&[]));
+        for (at, bad) in [
+            (0, f64::NAN),
+            (63, f64::INFINITY),
+            (64, f64::NEG_INFINITY),
+            (999, f64::NAN),
+        ] {
+            let keep = v[at];
+            v[at] = bad;
+            assert!(!all_finite(&v) && !all_finite_body(&v), "{at}");
+            v[at] = keep;
+        }
+        assert!(all_finite(&[f64::MAX, f64::MIN_POSITIVE, -0.0, 5e-324]));
     }
 
     #[test]

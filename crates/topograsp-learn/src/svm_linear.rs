@@ -79,14 +79,14 @@
 //! ```
 
 use crate::check;
+use crate::linear::linear_scores;
 use crate::params::{self, Params};
 use crate::simd;
-use crate::svm::{dot, platt, smo};
-use crate::{Dataset, LearnError, MatRef, Model, Result};
+use crate::svm::{platt, smo};
+use crate::{Dataset, MatRef, Model, Result};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 const LEARNER: &str = "svm-linear";
@@ -434,31 +434,6 @@ impl SvmLinearModel {
     pub fn check(&self) -> std::result::Result<(), String> {
         check::linear(&self.w, self.intercept)?;
         check::platt(self.prob_ab)
-    }
-}
-
-/// `w . x + b` for every row of `x` after checking its columns and values: the decision
-/// function of every linear learner.
-pub(crate) fn linear_scores(w: &[f64], b: f64, x: MatRef<'_>) -> Result<Vec<f64>> {
-    x.check_cols(w.len())?;
-    x.check_finite()?;
-    let scores = linear_decision(w, b, x);
-    // Finite features and weights can still overflow (1e300 x 1e10): say so, never a NaN.
-    if let Some(row) = scores.iter().position(|s| !s.is_finite()) {
-        return Err(LearnError::ScoreOverflow {
-            row,
-            value: scores[row],
-        });
-    }
-    Ok(scores)
-}
-
-/// `w . x + b` for every row, in parallel for large inputs.
-pub(crate) fn linear_decision(w: &[f64], b: f64, x: MatRef<'_>) -> Vec<f64> {
-    if x.data.len() >= 1 << 16 {
-        x.data.par_chunks(x.n_cols).map(|r| dot(w, r) + b).collect()
-    } else {
-        x.rows().map(|r| dot(w, r) + b).collect()
     }
 }
 

@@ -98,21 +98,36 @@ impl FlatTrees {
         }
     }
 
-    /// The mean leaf probability of every row of `x` (checked by the caller: width and finite
-    /// values).
-    pub(crate) fn mean_probas(&self, x: MatRef<'_>) -> Vec<f64> {
+    /// The mean leaf probability of every row of `x` (width checked by the caller), or the
+    /// error of [`MatRef::check_finite`] when a value is not finite. Each task checks its rows
+    /// where it walks them (one pass over the data, on every core); a small batch stays on the
+    /// calling thread.
+    pub(crate) fn mean_probas(&self, x: MatRef<'_>) -> crate::Result<Vec<f64>> {
         let nf = x.n_cols;
         debug_assert_eq!(nf, self.n_features);
         let n_rows = x.data.len().checked_div(nf).unwrap_or(0);
         let mut out = vec![0.0; n_rows];
-        out.par_chunks_mut(ROWS_PER_TASK)
-            .zip(x.data.par_chunks((ROWS_PER_TASK * nf).max(1)))
-            .for_each(|(o, rows)| {
-                for (ob, rb) in o.chunks_mut(BLOCK).zip(rows.chunks(BLOCK * nf)) {
-                    self.block(rb, nf, ob);
-                }
-            });
-        out
+        let task = |o: &mut [f64], rows: &[f64]| -> bool {
+            if !crate::simd::all_finite(rows) {
+                return false;
+            }
+            for (ob, rb) in o.chunks_mut(BLOCK).zip(rows.chunks(BLOCK * nf)) {
+                self.block(rb, nf, ob);
+            }
+            true
+        };
+        let finite = if n_rows <= ROWS_PER_TASK {
+            task(&mut out, x.data)
+        } else {
+            out.par_chunks_mut(ROWS_PER_TASK)
+                .zip(x.data.par_chunks((ROWS_PER_TASK * nf).max(1)))
+                .map(|(o, rows)| task(o, rows))
+                .reduce(|| true, |a, b| a & b)
+        };
+        if !finite {
+            x.check_finite()?;
+        }
+        Ok(out)
     }
 
     /// One block of at most [`BLOCK`] rows. Each value is turned into float32 where a node

@@ -419,11 +419,9 @@ impl TreeModel {
 
     fn probas(&self, x: MatRef<'_>) -> Result<Vec<f64>> {
         x.check_cols(self.n_features)?;
-        x.check_finite()?;
-        Ok(self
-            .flat
+        self.flat
             .get(std::slice::from_ref(self), self.n_features)
-            .mean_probas(x))
+            .mean_probas(x)
     }
 }
 
