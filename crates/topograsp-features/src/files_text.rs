@@ -1,42 +1,36 @@
 //! The text readers of feature files (svmlight and csv) behind [`crate::files`]: labels,
 //! values and the bounds on what a file may claim (`topograsp_io::limits`), with errors naming
 //! the file and line.
+//!
+//! They read at the speed of the bytes (issue 21): the file is read in blocks (streaming,
+//! never whole in memory as text), each line is split and its numbers parsed straight from
+//! the bytes, with no allocation per line or token. They accept exactly what the `str`-based
+//! readers before them accepted (kept as the tests' reference, `files_text/reference.rs`) and
+//! give the same values and the same error texts:
+//! * a number whose text is a plain decimal (`[+-]digits[.digits][e[+-]digits]`, or
+//!   `[+-].digits...`) is parsed by `fast-float2` (correctly rounded, so the same `f64` as
+//!   `str::parse`); any other text (`inf`, `NaN`, garbage) goes to `str::parse`, which decides;
+//! * an index is a run of at most 18 digits; anything else goes to `str::parse::<usize>`;
+//! * a line holding a byte outside ASCII (where `split_whitespace` and `trim` know more
+//!   whitespace than ASCII's) is read by the `str` code itself;
+//! * as `read_to_string` did, a file that is not UTF-8 is an I/O error, even when an earlier
+//!   line has an error of its own: after a bad line the rest of the file is still checked.
+//!
+//! Hand-written around `fast-float2` rather than taken from a crate: the svmlight readers on
+//! crates.io allocate per line or token and have their own error texts and rules (0-based
+//! indices, `qid` handling), and the errors here must stay those users already see.
 
+use std::io::Read;
 use std::path::Path;
 
 use topograsp_io::limits::{MAX_DENSE_VALUES, MAX_FEATURES};
 
 use crate::{FeatureError, Result};
 
-pub(crate) fn parse_label(tok: &str, place: &str) -> Result<i8> {
-    match tok.parse::<f64>() {
-        Ok(1.0) => Ok(1),
-        Ok(-1.0) => Ok(-1),
-        Ok(0.0) => Ok(0),
-        _ => Err(FeatureError::file(
-            place,
-            format!(
-                "label {tok:?} is not +1, -1 or 0 (expected +1 = grasp succeeds, -1 = fails, \
-                 0 = unlabelled)"
-            ),
-        )),
-    }
-}
-
-pub(crate) fn parse_value(tok: &str, place: &str, what: &str) -> Result<f64> {
-    match tok.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        // Every learner needs finite features: say where, not later "feature 3 of row 17".
-        Ok(_) => Err(FeatureError::file(
-            place,
-            format!("{what}: {tok:?} is not finite (features must be finite numbers)"),
-        )),
-        Err(_) => Err(FeatureError::file(
-            place,
-            format!("{what}: {tok:?} is not a number"),
-        )),
-    }
-}
+#[cfg(test)]
+mod reference;
+#[cfg(test)]
+mod tests;
 
 /// What a text reader found.
 pub(crate) struct Parsed {
@@ -48,23 +42,453 @@ pub(crate) struct Parsed {
     pub(crate) no_labels: Option<String>,
 }
 
-pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
-    let text = std::fs::read_to_string(path).map_err(|e| FeatureError::io(path, e))?;
-    let mut lines = text.lines().enumerate();
-    let header = loop {
-        match lines.next() {
-            Some((_, l)) if l.trim().is_empty() => continue,
-            Some((k, l)) => break (k, l),
-            None => {
-                return Err(FeatureError::file(
-                    name,
-                    "empty file (expected a header `label,<names>`)",
-                ))
+/// Bytes read from the file at a time.
+const BLOCK: usize = 1 << 20;
+
+/// The lines of a file, read in blocks: `each(line_number, bytes)` for every line (without its
+/// `\n`), as `str::lines` numbers them. The first error `each` returns stops the parsing, but
+/// the rest of the file is still read and checked to be UTF-8 (a file that is not is an I/O
+/// error, whatever else is wrong, as `read_to_string` made it).
+fn for_each_line(path: &Path, mut each: impl FnMut(usize, &[u8]) -> Result<()>) -> Result<()> {
+    let io = |e| FeatureError::io(path, e);
+    let mut f = std::fs::File::open(path).map_err(io)?;
+    let mut buf: Vec<u8> = Vec::with_capacity(BLOCK + 4096);
+    let mut line_no = 0usize;
+    let mut failed: Option<FeatureError> = None;
+    let mut valid_utf8 = true;
+    let mut eof = false;
+    while !eof {
+        let start = buf.len();
+        buf.resize(start + BLOCK, 0);
+        let got = loop {
+            match f.read(&mut buf[start..]) {
+                Ok(n) => break n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(io(e)),
+            }
+        };
+        buf.truncate(start + got);
+        eof = got == 0;
+        // Complete lines: up to the last `\n` (all of it at the end of the file).
+        let end = if eof {
+            buf.len()
+        } else {
+            match buf.iter().rposition(|&b| b == b'\n') {
+                Some(p) => p + 1,
+                None => continue,
+            }
+        };
+        let mut rest = &buf[..end];
+        while !rest.is_empty() {
+            let (line, next) = match rest.iter().position(|&b| b == b'\n') {
+                Some(p) => (&rest[..p], &rest[p + 1..]),
+                None => (rest, &rest[rest.len()..]),
+            };
+            rest = next;
+            if !line.is_ascii() && std::str::from_utf8(line).is_err() {
+                valid_utf8 = false;
+                break;
+            }
+            line_no += 1;
+            if failed.is_none() {
+                if let Err(e) = each(line_no, line) {
+                    failed = Some(e);
+                }
             }
         }
+        if !valid_utf8 {
+            break;
+        }
+        buf.drain(..end);
+    }
+    if !valid_utf8 {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        )));
+    }
+    failed.map_or(Ok(()), Err)
+}
+
+/// `str::lines` drops a `\r` before the `\n`; the ASCII paths treat `\r` as whitespace, the
+/// `str` paths get the line as `lines` gave it.
+fn as_str_line(line: &[u8]) -> &str {
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    // Checked by `for_each_line`.
+    std::str::from_utf8(line).unwrap_or("")
+}
+
+/// `char::is_whitespace` for ASCII bytes (which `u8::is_ascii_whitespace` is not: it leaves out
+/// the vertical tab).
+#[inline(always)]
+fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\x0b' | b'\x0c' | b'\r')
+}
+
+/// Whether `t` is a plain decimal number: `[+-]? (d+ (. d*)? | . d+) ([eE] [+-]? d+)?`.
+#[inline]
+fn is_plain_decimal(t: &[u8]) -> bool {
+    let mut i = usize::from(matches!(t.first(), Some(b'+' | b'-')));
+    let int_start = i;
+    while i < t.len() && t[i].is_ascii_digit() {
+        i += 1;
+    }
+    let mut digits = i - int_start;
+    if i < t.len() && t[i] == b'.' {
+        i += 1;
+        let frac_start = i;
+        while i < t.len() && t[i].is_ascii_digit() {
+            i += 1;
+        }
+        digits += i - frac_start;
+    }
+    if digits == 0 {
+        return false;
+    }
+    if i < t.len() && (t[i] | 0x20) == b'e' {
+        i += 1;
+        if i < t.len() && matches!(t[i], b'+' | b'-') {
+            i += 1;
+        }
+        let exp_start = i;
+        while i < t.len() && t[i].is_ascii_digit() {
+            i += 1;
+        }
+        if i == exp_start {
+            return false;
+        }
+    }
+    i == t.len()
+}
+
+/// `tok.parse::<f64>()` of an ASCII token, the plain decimals by `fast-float2`.
+#[inline]
+fn parse_f64(tok: &[u8]) -> Option<f64> {
+    if is_plain_decimal(tok) {
+        if let Ok(v) = fast_float2::parse::<f64, _>(tok) {
+            return Some(v);
+        }
+    }
+    std::str::from_utf8(tok).ok()?.parse::<f64>().ok()
+}
+
+/// `tok.parse::<usize>()` of an ASCII token.
+#[inline]
+fn parse_index(tok: &[u8]) -> Option<usize> {
+    if !tok.is_empty() && tok.len() <= 18 && tok.iter().all(u8::is_ascii_digit) {
+        return Some(
+            tok.iter()
+                .fold(0usize, |v, &d| v * 10 + usize::from(d - b'0')),
+        );
+    }
+    std::str::from_utf8(tok).ok()?.parse::<usize>().ok()
+}
+
+/// `str::trim` of an ASCII field.
+fn trim(f: &[u8]) -> &[u8] {
+    let s = f.iter().position(|&b| !is_space(b)).unwrap_or(f.len());
+    let e = f.iter().rposition(|&b| !is_space(b)).map_or(s, |e| e + 1);
+    &f[s..e.max(s)]
+}
+
+fn ascii(tok: &[u8]) -> &str {
+    // Only called on ASCII lines.
+    std::str::from_utf8(tok).unwrap_or("")
+}
+
+/// The label of a row: +1, -1 or 0 (unlabelled).
+pub(crate) fn parse_label(tok: &str, place: &str) -> Result<i8> {
+    label_of(tok.parse::<f64>().ok(), tok, place)
+}
+
+fn label_of(v: Option<f64>, tok: &str, place: &str) -> Result<i8> {
+    match v {
+        Some(1.0) => Ok(1),
+        Some(-1.0) => Ok(-1),
+        Some(0.0) => Ok(0),
+        _ => Err(FeatureError::file(
+            place,
+            format!(
+                "label {tok:?} is not +1, -1 or 0 (expected +1 = grasp succeeds, -1 = fails, \
+                 0 = unlabelled)"
+            ),
+        )),
+    }
+}
+
+/// A feature value: a finite number.
+pub(crate) fn parse_value(tok: &str, place: &str, what: &str) -> Result<f64> {
+    value_of(tok.parse::<f64>().ok(), tok, place, what)
+}
+
+/// The feature value `v` parsed from `tok` (`None`: not a number).
+#[inline]
+fn value_of(v: Option<f64>, tok: &str, place: &str, what: &str) -> Result<f64> {
+    match v {
+        Some(v) if v.is_finite() => Ok(v),
+        // Every learner needs finite features: say where, not later "feature 3 of row 17".
+        Some(_) => Err(FeatureError::file(
+            place,
+            format!("{what}: {tok:?} is not finite (features must be finite numbers)"),
+        )),
+        None => Err(FeatureError::file(
+            place,
+            format!("{what}: {tok:?} is not a number"),
+        )),
+    }
+}
+
+/// An svmlight file: `label index:value ...` per line, `#` comments, 1-based increasing
+/// indices (at most `n_features` when the sidecar names that many), zeros omitted.
+pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<Parsed> {
+    // (index, value) of every row, one after the other; an index is at most `MAX_FEATURES`.
+    let mut values: Vec<(u32, f64)> = Vec::new();
+    let mut row_ends: Vec<usize> = Vec::new();
+    let mut y = Vec::new();
+    let mut at = Vec::new();
+    let mut max_index = 0usize;
+    let place = |k: usize| format!("{name}:{k}");
+    for_each_line(path, |k, line| {
+        // `check_index` bounds the index by `MAX_FEATURES`, far below `u32::MAX`.
+        let mut push = |i: usize, v: f64| values.push((i as u32, v));
+        let last = if line.is_ascii() {
+            let line = match line.iter().position(|&b| b == b'#') {
+                Some(p) => &line[..p],
+                None => line,
+            };
+            let mut toks = line.split(|&b| is_space(b)).filter(|t| !t.is_empty());
+            let Some(label) = toks.next() else {
+                return Ok(());
+            };
+            let l = label_of(parse_f64(label), ascii(label), &place(k))?;
+            y.push(l);
+            at.push(k);
+            let mut last = 0usize;
+            for tok in toks {
+                let Some(c) = tok.iter().position(|&b| b == b':') else {
+                    return Err(FeatureError::file(
+                        place(k),
+                        format!("{:?} is not index:value", ascii(tok)),
+                    ));
+                };
+                let (i, v) = (&tok[..c], &tok[c + 1..]);
+                if i == b"qid" {
+                    continue;
+                }
+                let i = check_index(
+                    parse_index(i),
+                    ascii(i),
+                    ascii(tok),
+                    last,
+                    n_features,
+                    k,
+                    &place,
+                )?;
+                last = i;
+                let v = match parse_f64(v) {
+                    Some(x) if x.is_finite() => x,
+                    x => value_of(x, ascii(v), &place(k), &format!("value of index {i}"))?,
+                };
+                push(i, v);
+            }
+            last
+        } else {
+            let line = as_str_line(line);
+            let line = line.split('#').next().unwrap_or("");
+            let mut toks = line.split_whitespace();
+            let Some(label) = toks.next() else {
+                return Ok(());
+            };
+            y.push(parse_label(label, &place(k))?);
+            at.push(k);
+            let mut last = 0usize;
+            for tok in toks {
+                let (i, v) = tok.split_once(':').ok_or_else(|| {
+                    FeatureError::file(place(k), format!("{tok:?} is not index:value"))
+                })?;
+                if i == "qid" {
+                    continue;
+                }
+                let i = check_index(i.parse().ok(), i, tok, last, n_features, k, &place)?;
+                last = i;
+                push(
+                    i,
+                    parse_value(v, &place(k), &format!("value of index {i}"))?,
+                );
+            }
+            last
+        };
+        max_index = max_index.max(last);
+        row_ends.push(values.len());
+        Ok(())
+    })?;
+    let d = n_features.unwrap_or(max_index).max(1);
+    // Zeros are omitted, so a short file can describe a large matrix: bound it before
+    // allocating.
+    if row_ends
+        .len()
+        .checked_mul(d)
+        .is_none_or(|v| v > MAX_DENSE_VALUES)
+    {
+        return Err(FeatureError::file(
+            name,
+            format!(
+                "{} rows of {d} features are more than the limit of {MAX_DENSE_VALUES} values \
+                 for a sparse file",
+                row_ends.len()
+            ),
+        ));
+    }
+    let mut x = vec![0.0; row_ends.len() * d];
+    let mut start = 0;
+    for (r, &end) in row_ends.iter().enumerate() {
+        let row = &mut x[r * d..(r + 1) * d];
+        for &(i, v) in &values[start..end] {
+            row[i as usize - 1] = v;
+        }
+        start = end;
+    }
+    Ok(Parsed {
+        x,
+        n_features: d,
+        labels: y,
+        names: None,
+        lines: at,
+        no_labels: None,
+    })
+}
+
+/// An index `i` (parsed from text `text` of token `tok`) after the row's previous one `last`.
+fn check_index(
+    i: Option<usize>,
+    text: &str,
+    tok: &str,
+    last: usize,
+    n_features: Option<usize>,
+    k: usize,
+    place: &impl Fn(usize) -> String,
+) -> Result<usize> {
+    let Some(i) = i else {
+        return Err(FeatureError::file(
+            place(k),
+            format!("index {text:?} in {tok:?} is not a positive integer"),
+        ));
     };
-    let hplace = format!("{name}:{}", header.0 + 1);
-    let cols: Vec<String> = header.1.split(',').map(|s| s.trim().to_string()).collect();
+    if i <= last {
+        return Err(FeatureError::file(
+            place(k),
+            format!("index {i} after {last} (expected 1-based increasing indices)"),
+        ));
+    }
+    if i > MAX_FEATURES {
+        return Err(FeatureError::file(
+            place(k),
+            format!("index {i} is above the limit of {MAX_FEATURES} features"),
+        ));
+    }
+    if let Some(d) = n_features {
+        if i > d {
+            return Err(FeatureError::file(
+                place(k),
+                format!("index {i} is beyond the {d} attributes named in the sidecar"),
+            ));
+        }
+    }
+    Ok(i)
+}
+
+/// A csv file: a header `label,<names>` (or `<names>` for unlabelled rows), then one line of
+/// fields per row; blank lines are skipped.
+pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
+    let mut header: Option<(usize, Vec<String>, bool)> = None;
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    let mut at = Vec::new();
+    for_each_line(path, |k, line| {
+        let Some((_, names, labelled)) = &header else {
+            let l = as_str_line(line);
+            if l.trim().is_empty() {
+                return Ok(());
+            }
+            header = Some(csv_header(l, k, name)?);
+            return Ok(());
+        };
+        let (d, first_value) = (names.len(), usize::from(*labelled));
+        let place = || format!("{name}:{k}");
+        let wrong_count = |n: usize| {
+            let expected = if *labelled {
+                format!("{}: the label and {d} attributes", d + 1)
+            } else {
+                format!("{d} attributes, as the header without `label` names")
+            };
+            FeatureError::file(place(), format!("{n} fields (expected {expected})"))
+        };
+        let what = |c: usize| format!("column {} ({})", c + 1 + first_value, names[c]);
+        if line.is_ascii() {
+            if trim(line).is_empty() {
+                return Ok(());
+            }
+            // The count first (its error comes before any field's), then the fields.
+            let n = line.iter().filter(|&&b| b == b',').count() + 1;
+            if n != d + first_value {
+                return Err(wrong_count(n));
+            }
+            let mut fs = line.split(|&b| b == b',').map(trim);
+            let label = if *labelled {
+                let f = fs.next().unwrap_or_default();
+                label_of(parse_f64(f), ascii(f), &place())?
+            } else {
+                0
+            };
+            for (c, f) in fs.enumerate() {
+                let v = match parse_f64(f) {
+                    Some(v) if v.is_finite() => v,
+                    v => value_of(v, ascii(f), &place(), &what(c))?,
+                };
+                x.push(v);
+            }
+            y.push(label);
+        } else {
+            let l = as_str_line(line);
+            if l.trim().is_empty() {
+                return Ok(());
+            }
+            let fs: Vec<&str> = l.split(',').map(str::trim).collect();
+            if fs.len() != d + first_value {
+                return Err(wrong_count(fs.len()));
+            }
+            y.push(if *labelled {
+                parse_label(fs[0], &place())?
+            } else {
+                0
+            });
+            for (c, f) in fs[first_value..].iter().enumerate() {
+                x.push(parse_value(f, &place(), &what(c))?);
+            }
+        }
+        at.push(k);
+        Ok(())
+    })?;
+    let Some((_, names, labelled)) = header else {
+        return Err(FeatureError::file(
+            name,
+            "empty file (expected a header `label,<names>`)",
+        ));
+    };
+    Ok(Parsed {
+        x,
+        n_features: names.len(),
+        labels: y,
+        names: Some(names),
+        lines: at,
+        no_labels: (!labelled).then(|| "the csv header has no `label` column".to_string()),
+    })
+}
+
+/// The header line `line` (number `k`): the attribute names and whether a label comes first.
+fn csv_header(line: &str, k: usize, name: &str) -> Result<(usize, Vec<String>, bool)> {
+    let hplace = format!("{name}:{k}");
+    let cols: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
     // `label,<names>`: labelled (or label 0) rows; `<names>` alone: unlabelled rows, as
     // `write_unlabelled` writes them.
     let labelled = cols.first().map(String::as_str) == Some("label");
@@ -75,7 +499,7 @@ pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
             "the header must be `label,<attribute names>` with at least one attribute",
         ));
     }
-    if let Some(k) = names
+    if let Some(c) = names
         .iter()
         .position(|c| c.is_empty() || c.parse::<f64>().is_ok())
     {
@@ -84,8 +508,8 @@ pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
             format!(
                 "header field {} is {:?}, not an attribute name (expected a header \
                  `label,<attribute names>`, or `<attribute names>` for unlabelled rows)",
-                k + 1 + usize::from(labelled),
-                names[k]
+                c + 1 + usize::from(labelled),
+                names[c]
             ),
         ));
     }
@@ -96,133 +520,5 @@ pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
             format!("{d} attributes are above the limit of {MAX_FEATURES} features"),
         ));
     }
-    let first_value = usize::from(labelled);
-    let mut x = Vec::new();
-    let mut y = Vec::new();
-    let mut at = Vec::new();
-    for (k, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let place = format!("{name}:{}", k + 1);
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != d + first_value {
-            let expected = if labelled {
-                format!("{}: the label and {d} attributes", d + 1)
-            } else {
-                format!("{d} attributes, as the header without `label` names")
-            };
-            return Err(FeatureError::file(
-                place,
-                format!("{} fields (expected {expected})", fields.len()),
-            ));
-        }
-        y.push(if labelled {
-            parse_label(fields[0], &place)?
-        } else {
-            0
-        });
-        for (c, f) in fields[first_value..].iter().enumerate() {
-            x.push(parse_value(
-                f,
-                &place,
-                &format!("column {} ({})", c + 1 + first_value, names[c]),
-            )?);
-        }
-        at.push(k + 1);
-    }
-    Ok(Parsed {
-        x,
-        n_features: d,
-        labels: y,
-        names: Some(names.to_vec()),
-        lines: at,
-        no_labels: (!labelled).then(|| "the csv header has no `label` column".to_string()),
-    })
-}
-pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<Parsed> {
-    let text = std::fs::read_to_string(path).map_err(|e| FeatureError::io(path, e))?;
-    let mut rows: Vec<Vec<(usize, f64)>> = Vec::new();
-    let mut y = Vec::new();
-    let mut at = Vec::new();
-    let mut max_index = 0usize;
-    for (k, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("");
-        let mut toks = line.split_whitespace();
-        let Some(label) = toks.next() else { continue };
-        let place = format!("{name}:{}", k + 1);
-        y.push(parse_label(label, &place)?);
-        at.push(k + 1);
-        let mut row = Vec::new();
-        let mut last = 0usize;
-        for tok in toks {
-            let (i, v) = tok
-                .split_once(':')
-                .ok_or_else(|| FeatureError::file(&place, format!("{tok:?} is not index:value")))?;
-            if i == "qid" {
-                continue;
-            }
-            let i: usize = i.parse().map_err(|_| {
-                FeatureError::file(
-                    &place,
-                    format!("index {i:?} in {tok:?} is not a positive integer"),
-                )
-            })?;
-            if i <= last {
-                return Err(FeatureError::file(
-                    &place,
-                    format!("index {i} after {last} (expected 1-based increasing indices)"),
-                ));
-            }
-            if i > MAX_FEATURES {
-                return Err(FeatureError::file(
-                    &place,
-                    format!("index {i} is above the limit of {MAX_FEATURES} features"),
-                ));
-            }
-            if let Some(d) = n_features {
-                if i > d {
-                    return Err(FeatureError::file(
-                        &place,
-                        format!("index {i} is beyond the {d} attributes named in the sidecar"),
-                    ));
-                }
-            }
-            last = i;
-            row.push((i, parse_value(v, &place, &format!("value of index {i}"))?));
-        }
-        max_index = max_index.max(last);
-        rows.push(row);
-    }
-    let d = n_features.unwrap_or(max_index).max(1);
-    // Zeros are omitted, so a short file can describe a large matrix: bound it before
-    // allocating.
-    if rows
-        .len()
-        .checked_mul(d)
-        .is_none_or(|v| v > MAX_DENSE_VALUES)
-    {
-        return Err(FeatureError::file(
-            name,
-            format!(
-                "{} rows of {d} features are more than the limit of {MAX_DENSE_VALUES} values \
-                 for a sparse file",
-                rows.len()
-            ),
-        ));
-    }
-    let mut x = vec![0.0; rows.len() * d];
-    for (r, row) in rows.iter().enumerate() {
-        for &(i, v) in row {
-            x[r * d + i - 1] = v;
-        }
-    }
-    Ok(Parsed {
-        x,
-        n_features: d,
-        labels: y,
-        names: None,
-        lines: at,
-        no_labels: None,
-    })
+    Ok((k, names.to_vec(), labelled))
 }
