@@ -16,9 +16,10 @@
 //! * as `read_to_string` did, a file that is not UTF-8 is an I/O error, even when an earlier
 //!   line has an error of its own: after a bad line the rest of the file is still checked.
 //!
-//! Hand-written around `fast-float2` rather than taken from a crate: the svmlight readers on
-//! crates.io allocate per line or token and have their own error texts and rules (0-based
-//! indices, `qid` handling), and the errors here must stay those users already see.
+//! Hand-written around `fast-float2` (the numbers) and `memchr` (line ends, comments) rather
+//! than taken from a crate: the svmlight readers on crates.io allocate per line or token and
+//! have their own error texts and rules (0-based indices, `qid` handling), and the errors here
+//! must stay those users already see.
 
 use std::io::Read;
 use std::path::Path;
@@ -69,18 +70,19 @@ fn for_each_line(path: &Path, mut each: impl FnMut(usize, &[u8]) -> Result<()>) 
         };
         buf.truncate(start + got);
         eof = got == 0;
-        // Complete lines: up to the last `\n` (all of it at the end of the file).
+        // Complete lines: up to the last `\n` (all of it at the end of the file). What was
+        // left from the block before holds no `\n`.
         let end = if eof {
             buf.len()
         } else {
-            match buf.iter().rposition(|&b| b == b'\n') {
-                Some(p) => p + 1,
+            match memchr::memrchr(b'\n', &buf[start..]) {
+                Some(p) => start + p + 1,
                 None => continue,
             }
         };
         let mut rest = &buf[..end];
         while !rest.is_empty() {
-            let (line, next) = match rest.iter().position(|&b| b == b'\n') {
+            let (line, next) = match memchr::memchr(b'\n', rest) {
                 Some(p) => (&rest[..p], &rest[p + 1..]),
                 None => (rest, &rest[rest.len()..]),
             };
@@ -240,6 +242,8 @@ fn value_of(v: Option<f64>, tok: &str, place: &str, what: &str) -> Result<f64> {
 
 /// An svmlight file: `label index:value ...` per line, `#` comments, 1-based increasing
 /// indices (at most `n_features` when the sidecar names that many), zeros omitted.
+// A function of its own in profiles (callgrind figures in docs/benchmarks.md).
+#[inline(never)]
 pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) -> Result<Parsed> {
     // (index, value) of every row, one after the other; an index is at most `MAX_FEATURES`.
     let mut values: Vec<(u32, f64)> = Vec::new();
@@ -252,7 +256,7 @@ pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) 
         // `check_index` bounds the index by `MAX_FEATURES`, far below `u32::MAX`.
         let mut push = |i: usize, v: f64| values.push((i as u32, v));
         let last = if line.is_ascii() {
-            let line = match line.iter().position(|&b| b == b'#') {
+            let line = match memchr::memchr(b'#', line) {
                 Some(p) => &line[..p],
                 None => line,
             };
@@ -399,6 +403,8 @@ fn check_index(
 
 /// A csv file: a header `label,<names>` (or `<names>` for unlabelled rows), then one line of
 /// fields per row; blank lines are skipped.
+// A function of its own in profiles (callgrind figures in docs/benchmarks.md).
+#[inline(never)]
 pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
     let mut header: Option<(usize, Vec<String>, bool)> = None;
     let mut x = Vec::new();
