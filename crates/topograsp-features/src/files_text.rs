@@ -7,9 +7,10 @@
 //! the bytes, with no allocation per line or token. They accept exactly what the `str`-based
 //! readers before them accepted (kept as the tests' reference, `files_text/reference.rs`) and
 //! give the same values and the same error texts:
-//! * a number whose text is a plain decimal (`[+-]digits[.digits][e[+-]digits]`, or
-//!   `[+-].digits...`) is parsed by `fast-float2` (correctly rounded, so the same `f64` as
-//!   `str::parse`); any other text (`inf`, `NaN`, garbage) goes to `str::parse`, which decides;
+//! * a number that `fast-float2` reads whole to a finite value is a plain decimal
+//!   (`[+-]digits[.digits][e[+-]digits]`, or `[+-].digits...`: its grammar, which is
+//!   `str::parse`'s for decimals) and correctly rounded, so the same `f64` as `str::parse`
+//!   gives; any other text (`inf`, `NaN`, overflow, garbage) goes to `str::parse`, which decides;
 //! * an index is a run of at most 18 digits; anything else goes to `str::parse::<usize>`;
 //! * a line holding a byte outside ASCII (where `split_whitespace` and `trim` know more
 //!   whitespace than ASCII's) is read by the `str` code itself;
@@ -127,47 +128,14 @@ fn is_space(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\n' | b'\x0b' | b'\x0c' | b'\r')
 }
 
-/// Whether `t` is a plain decimal number: `[+-]? (d+ (. d*)? | . d+) ([eE] [+-]? d+)?`.
-#[inline]
-fn is_plain_decimal(t: &[u8]) -> bool {
-    let mut i = usize::from(matches!(t.first(), Some(b'+' | b'-')));
-    let int_start = i;
-    while i < t.len() && t[i].is_ascii_digit() {
-        i += 1;
-    }
-    let mut digits = i - int_start;
-    if i < t.len() && t[i] == b'.' {
-        i += 1;
-        let frac_start = i;
-        while i < t.len() && t[i].is_ascii_digit() {
-            i += 1;
-        }
-        digits += i - frac_start;
-    }
-    if digits == 0 {
-        return false;
-    }
-    if i < t.len() && (t[i] | 0x20) == b'e' {
-        i += 1;
-        if i < t.len() && matches!(t[i], b'+' | b'-') {
-            i += 1;
-        }
-        let exp_start = i;
-        while i < t.len() && t[i].is_ascii_digit() {
-            i += 1;
-        }
-        if i == exp_start {
-            return false;
-        }
-    }
-    i == t.len()
-}
-
 /// `tok.parse::<f64>()` of an ASCII token, the plain decimals by `fast-float2`.
 #[inline]
 fn parse_f64(tok: &[u8]) -> Option<f64> {
-    if is_plain_decimal(tok) {
-        if let Ok(v) = fast_float2::parse::<f64, _>(tok) {
+    // A finite value read from every byte came from fast-float2's decimal grammar (its
+    // `inf` / `nan` give no finite value), which accepts exactly the decimals `str::parse`
+    // does (tests/numbers_parse_to_the_bits_str_parse_gives).
+    if let Ok((v, used)) = fast_float2::parse_partial::<f64, _>(tok) {
+        if used == tok.len() && v.is_finite() {
             return Some(v);
         }
     }
@@ -193,8 +161,8 @@ fn trim(f: &[u8]) -> &[u8] {
     &f[s..e.max(s)]
 }
 
+/// The text of `tok`, which is ASCII or a slice of a `str` (so never `""` in fact).
 fn ascii(tok: &[u8]) -> &str {
-    // Only called on ASCII lines.
     std::str::from_utf8(tok).unwrap_or("")
 }
 
@@ -279,15 +247,7 @@ pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) 
                 if i == b"qid" {
                     continue;
                 }
-                let i = check_index(
-                    parse_index(i),
-                    ascii(i),
-                    ascii(tok),
-                    last,
-                    n_features,
-                    k,
-                    &place,
-                )?;
+                let i = check_index(parse_index(i), i, tok, last, n_features, k, &place)?;
                 last = i;
                 let v = match parse_f64(v) {
                     Some(x) if x.is_finite() => x,
@@ -313,7 +273,15 @@ pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) 
                 if i == "qid" {
                     continue;
                 }
-                let i = check_index(i.parse().ok(), i, tok, last, n_features, k, &place)?;
+                let i = check_index(
+                    i.parse().ok(),
+                    i.as_bytes(),
+                    tok.as_bytes(),
+                    last,
+                    n_features,
+                    k,
+                    &place,
+                )?;
                 last = i;
                 push(
                     i,
@@ -365,14 +333,16 @@ pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) 
 /// An index `i` (parsed from text `text` of token `tok`) after the row's previous one `last`.
 fn check_index(
     i: Option<usize>,
-    text: &str,
-    tok: &str,
+    text: &[u8],
+    tok: &[u8],
     last: usize,
     n_features: Option<usize>,
     k: usize,
     place: &impl Fn(usize) -> String,
 ) -> Result<usize> {
     let Some(i) = i else {
+        // Both are text (`str` slices, or ASCII), decoded only for the error.
+        let (text, tok) = (ascii(text), ascii(tok));
         return Err(FeatureError::file(
             place(k),
             format!("index {text:?} in {tok:?} is not a positive integer"),
