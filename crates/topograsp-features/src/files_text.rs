@@ -142,6 +142,53 @@ fn parse_f64(tok: &[u8]) -> Option<f64> {
     std::str::from_utf8(tok).ok()?.parse::<f64>().ok()
 }
 
+/// Drops the whitespace at the start of `rest`.
+#[inline]
+fn skip_spaces(rest: &mut &[u8]) {
+    let n = rest
+        .iter()
+        .position(|&b| !is_space(b))
+        .unwrap_or(rest.len());
+    *rest = &rest[n..];
+}
+
+/// The next whitespace-separated token of `rest` (as `split(is_space)` without the empty
+/// pieces would give it), and `rest` after it.
+#[inline]
+fn next_token<'a>(rest: &mut &'a [u8]) -> Option<&'a [u8]> {
+    skip_spaces(rest);
+    if rest.is_empty() {
+        return None;
+    }
+    let n = rest.iter().position(|&b| is_space(b)).unwrap_or(rest.len());
+    let tok = &rest[..n];
+    *rest = &rest[n..];
+    Some(tok)
+}
+
+/// A token `digits:decimal` at the start of `rest`, followed by whitespace or the end:
+/// (index, finite value, bytes used), exactly what `parse_index` and `parse_f64` give for its
+/// two halves; `None` for any other token (read by the general path).
+#[inline]
+fn index_value(rest: &[u8]) -> Option<(usize, f64, usize)> {
+    let digits = rest
+        .iter()
+        .take(19)
+        .take_while(|b| b.is_ascii_digit())
+        .count();
+    if digits == 0 || digits > 18 || rest.get(digits) != Some(&b':') {
+        return None;
+    }
+    let i = rest[..digits]
+        .iter()
+        .fold(0usize, |v, &d| v * 10 + usize::from(d - b'0'));
+    let value = &rest[digits + 1..];
+    let (v, used) = fast_float2::parse_partial::<f64, _>(value).ok()?;
+    // As in `parse_f64`: finite and up to a token end, so a plain decimal.
+    let end = digits + 1 + used;
+    (used > 0 && v.is_finite() && rest.get(end).is_none_or(|&b| is_space(b))).then_some((i, v, end))
+}
+
 /// `tok.parse::<usize>()` of an ASCII token.
 #[inline]
 fn parse_index(tok: &[u8]) -> Option<usize> {
@@ -228,16 +275,28 @@ pub(crate) fn read_svmlight(path: &Path, name: &str, n_features: Option<usize>) 
                 Some(p) => &line[..p],
                 None => line,
             };
-            let mut toks = line.split(|&b| is_space(b)).filter(|t| !t.is_empty());
-            let Some(label) = toks.next() else {
+            let mut rest = line;
+            let Some(label) = next_token(&mut rest) else {
                 return Ok(());
             };
             let l = label_of(parse_f64(label), ascii(label), &place(k))?;
             y.push(l);
             at.push(k);
             let mut last = 0usize;
-            for tok in toks {
-                let Some(c) = tok.iter().position(|&b| b == b':') else {
+            loop {
+                skip_spaces(&mut rest);
+                // The common token, `digits:decimal` then a space or the end, in one scan.
+                if let Some((i, v, used)) = index_value(rest) {
+                    let i = check_index(Some(i), b"", b"", last, n_features, k, &place)?;
+                    last = i;
+                    push(i, v);
+                    rest = &rest[used..];
+                    continue;
+                }
+                let Some(tok) = next_token(&mut rest) else {
+                    break;
+                };
+                let Some(c) = memchr::memchr(b':', tok) else {
                     return Err(FeatureError::file(
                         place(k),
                         format!("{:?} is not index:value", ascii(tok)),
