@@ -188,6 +188,47 @@ impl ModelFile {
         check_scaler(&self.scaler, d).map_err(|e| format!("the scaler is inconsistent: {e}"))
     }
 
+    /// The model's decision values on the rows of `x` (row-major, `n_features` columns,
+    /// unscaled): the file's scaling is applied to `x` in place, then the model scores it, as
+    /// `topograsp evaluate` and `predict` do. Errors name the feature count the model expects
+    /// (and its feature spec) when `n_features` differs, and non-finite values.
+    pub fn decision_function_scaled(&self, x: &mut [f64], n_features: usize) -> Result<Vec<f64>> {
+        self.scale_rows(x, n_features)?;
+        self.model
+            .decision_function(crate::MatRef::new(x, n_features)?)
+    }
+
+    /// The probability of +1 per row of `x` (scaled in place as for
+    /// [`ModelFile::decision_function_scaled`]), or `None` when the learner has no
+    /// probabilities.
+    pub fn predict_proba_scaled(
+        &self,
+        x: &mut [f64],
+        n_features: usize,
+    ) -> Result<Option<Vec<f64>>> {
+        self.scale_rows(x, n_features)?;
+        self.model.predict_proba(crate::MatRef::new(x, n_features)?)
+    }
+
+    fn scale_rows(&self, x: &mut [f64], n_features: usize) -> Result<()> {
+        let expected = self.model.n_features();
+        if n_features != expected {
+            let spec = if self.feature_spec.is_empty() {
+                "unknown spec".to_string()
+            } else {
+                format!("feature spec {:?}", self.feature_spec)
+            };
+            return Err(LearnError::Shape(format!(
+                "the rows have {n_features} features but the model was trained on {expected} \
+                 ({spec})"
+            )));
+        }
+        crate::MatRef::new(x, n_features)?.check_finite()?;
+        self.scaler.check_features(n_features)?;
+        self.scaler.transform_in_place(x, n_features);
+        Ok(())
+    }
+
     /// Writes the file atomically.
     pub fn save(&self, path: &Path) -> Result<()> {
         let bytes = self.to_bytes()?;

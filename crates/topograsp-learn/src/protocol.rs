@@ -363,6 +363,55 @@ pub fn evaluate_split(
     ))
 }
 
+/// Every fold of `protocol` on `data` (splits seeded by `seed`): `spec` trained and tested on
+/// each split with `scaling` ([`evaluate_split`]), `on_fold` called after each fold (a progress
+/// bar; an error from it stops the run), then the [`FoldSummary`]. What `topograsp cv` prints
+/// and what the Python package's `cross_validate` returns; `topograsp run` computes the same
+/// folds through its cache.
+pub fn cross_validate(
+    spec: &LearnerSpec,
+    scaling: &Scaling,
+    data: &Dataset,
+    protocol: &Protocol,
+    seed: u64,
+    mut on_fold: impl FnMut(&FoldResult) -> Result<()>,
+) -> Result<(Vec<FoldResult>, FoldSummary)> {
+    let splits = protocol.splits(&SplitRows::of(data), seed)?;
+    let mut folds = Vec::with_capacity(splits.len());
+    for (i, s) in splits.iter().enumerate() {
+        let (fold, _) = evaluate_split(spec, scaling, data, s, i + 1)?;
+        on_fold(&fold)?;
+        folds.push(fold);
+    }
+    let summary = FoldSummary::of(folds.iter().map(|f| &f.metrics))?;
+    Ok((folds, summary))
+}
+
+/// Dietterich's 5x2cv paired t-test of learners `a` and `b` on `data` ([`crate::stats`]): the
+/// error rate of each on the ten 2-fold splits (grouped when `grouped`, seeds `seed..seed +
+/// 5`), scaling fitted on each training half; `on_split` is called after each split. Returns
+/// the test and the differences (A minus B), as `topograsp compare --learner A --learner B`.
+pub fn five_by_two_cv(
+    a: &LearnerSpec,
+    b: &LearnerSpec,
+    scaling: &Scaling,
+    data: &Dataset,
+    grouped: bool,
+    seed: u64,
+    mut on_split: impl FnMut(),
+) -> Result<(crate::stats::TTest, [[f64; 2]; 5])> {
+    let groups = grouped.then_some(data.groups.as_slice());
+    crate::stats::five_by_two_cv(data.labels(), groups, seed, |s| {
+        let err = |spec: &LearnerSpec| -> Result<f64> {
+            let (fold, _) = evaluate_split(spec, scaling, data, s, 1)?;
+            Ok(1.0 - fold.metrics.accuracy)
+        };
+        let r = (err(a)?, err(b)?);
+        on_split();
+        Ok(r)
+    })
+}
+
 /// Mean and population standard deviation ([`STD_CONVENTION`]) of each metric over folds, and
 /// the folds' pooled confusion matrix.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

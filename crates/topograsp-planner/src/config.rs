@@ -225,6 +225,32 @@ pub const HAF_GRASPVAL_TOP: f64 = 119.0;
 /// haf_grasping's `ROLL_MAX_DEGREE`: it tests rolls `k * step` for `k < 190 / step`.
 pub const HAF_ROLL_MAX_DEG: u32 = 190;
 
+/// The default search centre of a scene (`topograsp grasp` without `--center`): the middle of
+/// the x-y extent of its points with finite coordinates, at z = 0; the origin when there is none.
+///
+/// ```
+/// let c = topograsp_planner::default_centre_m(&[[0.0, 1.0, 5.0], [0.5, -1.0, 0.0]]);
+/// assert_eq!(c, [0.25, 0.0, 0.0]);
+/// ```
+pub fn default_centre_m(points: &[[f32; 3]]) -> [f64; 3] {
+    let mut lo = [f32::INFINITY; 2];
+    let mut hi = [f32::NEG_INFINITY; 2];
+    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if lo[0] > hi[0] {
+        return [0.0; 3];
+    }
+    [
+        (lo[0] as f64 + hi[0] as f64) / 2.0,
+        (lo[1] as f64 + hi[1] as f64) / 2.0,
+        0.0,
+    ]
+}
+
 impl Default for PlannerConfig {
     fn default() -> Self {
         Self {

@@ -41,7 +41,9 @@ mod planner;
 mod search;
 
 pub use choice::{Grasp, GraspCell, GraspSearch};
-pub use config::{EvalKernel, Evaluation, PlannerConfig, HAF_GRASPVAL_TOP, HAF_ROLL_MAX_DEG};
+pub use config::{
+    default_centre_m, EvalKernel, Evaluation, PlannerConfig, HAF_GRASPVAL_TOP, HAF_ROLL_MAX_DEG,
+};
 pub use error::{PlannerError, Result};
 pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};
 pub use planner::Planner;

@@ -137,6 +137,52 @@ pub fn generate(
     Ok(Summary { splits })
 }
 
+/// Scene `index` of split `split_id` drawn for verdict `target` (one of [`targets`]), from its
+/// own random stream: its manifest record (chunk 0, for [`ChunkDealer`] to set) and its points
+/// in the camera frame, the same as [`generate_split`] writes, without a file. Front ends that
+/// want scenes in memory (the Python package's `synth.scenes`) call this in index order.
+pub fn split_scene(
+    cfg: &SynthConfig,
+    split_id: u64,
+    index: u64,
+    target: Cause,
+) -> (SceneRecord, Vec<[f32; 3]>, Cause) {
+    let mut rng = scene_rng(cfg.seed, split_id, index);
+    let g = generate_scene(&mut rng, target, cfg);
+    let label = g.verdict.label();
+    let record = SceneRecord {
+        index,
+        file: scene_file(label, index),
+        label,
+        chunk: 0,
+        camera: g.camera,
+        cause: g.verdict.cause.as_str().to_string(),
+        centre_object: g.verdict.centre_object,
+        width_m: g.verdict.width_m,
+        depth_m: g.verdict.depth_m,
+        points: g.points_in_camera.len(),
+        objects: g.scene.objects,
+    };
+    (record, g.points_in_camera, g.target)
+}
+
+/// Deals the cross-validation chunks 1-5: round robin within each label, in index order (call
+/// [`ChunkDealer::next`] once per scene, in index order).
+#[derive(Debug, Clone, Default)]
+pub struct ChunkDealer {
+    rank: [usize; 2],
+}
+
+impl ChunkDealer {
+    /// The chunk of the next scene, whose label is `label`.
+    pub fn next(&mut self, label: i8) -> u8 {
+        let k = usize::from(label > 0);
+        let chunk = (self.rank[k] % 5 + 1) as u8;
+        self.rank[k] += 1;
+        chunk
+    }
+}
+
 /// Generates one split of `n` scenes into `dir`.
 pub fn generate_split(
     cfg: &SynthConfig,
@@ -155,12 +201,9 @@ pub fn generate_split(
     let records: Vec<Result<(SceneRecord, Cause)>> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let mut rng = scene_rng(cfg.seed, split_id, i as u64);
-            let g = generate_scene(&mut rng, targets[i], cfg);
-            let label = g.verdict.label();
-            let file = scene_file(label, i as u64);
-            let path = dir.join(&file);
-            let cloud = Cloud::from_points(g.points_in_camera);
+            let (rec, points, target) = split_scene(cfg, split_id, i as u64, targets[i]);
+            let path = dir.join(&rec.file);
+            let cloud = Cloud::from_points(points);
             let bytes = try_encode_pcd(&cloud, PcdEncoding::BinaryCompressed).map_err(|e| {
                 SynthError::Cloud {
                     path: path.clone(),
@@ -169,37 +212,17 @@ pub fn generate_split(
             })?;
             write_scene_file(&path, &bytes).map_err(|source| SynthError::Io { path, source })?;
             progress();
-            Ok((
-                SceneRecord {
-                    index: i as u64,
-                    file,
-                    label,
-                    chunk: 0,
-                    camera: g.camera,
-                    cause: g.verdict.cause.as_str().to_string(),
-                    centre_object: g.verdict.centre_object,
-                    width_m: g.verdict.width_m,
-                    depth_m: g.verdict.depth_m,
-                    points: cloud.len(),
-                    objects: g.scene.objects,
-                },
-                g.target,
-            ))
+            Ok((rec, target))
         })
         .collect();
     let mut scenes = Vec::with_capacity(n);
     let mut off_target = 0;
+    let mut chunks = ChunkDealer::default();
     for r in records {
-        let (rec, target) = r?;
+        let (mut rec, target) = r?;
         off_target += usize::from(rec.cause != target.as_str());
+        rec.chunk = chunks.next(rec.label);
         scenes.push(rec);
-    }
-    // chunks: round robin within each label, in index order
-    let mut rank = [0usize; 2];
-    for s in &mut scenes {
-        let k = usize::from(s.label > 0);
-        s.chunk = (rank[k] % 5 + 1) as u8;
-        rank[k] += 1;
     }
     remove_stale(dir, &scenes)?;
     let manifest = Manifest::new(cfg.seed, name, *cfg, scenes);

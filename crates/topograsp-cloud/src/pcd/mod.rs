@@ -91,6 +91,41 @@ impl PcdCloud {
         )
     }
 
+    /// Every field other than `x`, `y` and `z`, for the points [`PcdCloud::cloud`] keeps (finite
+    /// x, y and z, in file order): its name, its count (values per point) and the values as
+    /// `f64`, point-major (`values[i * count + e]` is element `e` of point `i`). Empty when the
+    /// cloud has no x, y and z fields or `records` is not `points` records long.
+    pub fn extra_fields(&self) -> Vec<(String, usize, Vec<f64>)> {
+        let axes: Option<Vec<Vec<f64>>> = ["x", "y", "z"]
+            .iter()
+            .map(|a| self.field_values(a, 0))
+            .collect();
+        let Some(axes) = axes else {
+            return Vec::new();
+        };
+        let keep: Vec<usize> = (0..self.header.points)
+            .filter(|&i| axes.iter().all(|a| (a[i] as f32).is_finite()))
+            .collect();
+        let mut out = Vec::new();
+        for f in &self.header.fields {
+            if matches!(f.name.as_str(), "x" | "y" | "z") {
+                continue;
+            }
+            let columns: Vec<Vec<f64>> = (0..f.count)
+                .filter_map(|e| self.field_values(&f.name, e))
+                .collect();
+            if columns.len() != f.count {
+                continue;
+            }
+            let mut values = Vec::with_capacity(keep.len() * f.count);
+            for &i in &keep {
+                values.extend(columns.iter().map(|c| c[i]));
+            }
+            out.push((f.name.clone(), f.count, values));
+        }
+        out
+    }
+
     /// The file's bytes in `encoding`. Binary encodings reproduce every record bit for bit;
     /// ascii writes floats in their shortest form that reads back to the same bits (packed
     /// `rgb`/`rgba` floats as the integer of their bits, as PCL does; a NaN reads back as a

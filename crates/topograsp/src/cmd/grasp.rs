@@ -12,7 +12,9 @@ use topograsp_learn::model_file::ModelFile;
 use topograsp_learn::scale::read_range_file;
 use topograsp_learn::Scaler;
 use topograsp_planner::picture::draw_grasps;
-use topograsp_planner::{EvalKernel, Evaluation, GraspModel, Planner, PlannerConfig};
+use topograsp_planner::{
+    default_centre_m, EvalKernel, Evaluation, GraspModel, Planner, PlannerConfig,
+};
 
 use crate::cmd::common::vec3;
 
@@ -252,17 +254,7 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
         }
         cfg.max_opening_m = Some(o / 100.0);
     }
-    cfg.centre_m = match a.center {
-        Some(c) => c,
-        None => match loaded.cloud.bounds() {
-            Some((lo, hi)) => [
-                (lo[0] as f64 + hi[0] as f64) / 2.0,
-                (lo[1] as f64 + hi[1] as f64) / 2.0,
-                0.0,
-            ],
-            None => [0.0; 3],
-        },
-    };
+    cfg.centre_m = a.center.unwrap_or_else(|| default_centre_m(points));
     let planner = Planner::new(model, cfg).context("grasp search options")?;
     let start = Instant::now();
     let found = planner

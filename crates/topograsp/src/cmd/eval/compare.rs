@@ -75,17 +75,9 @@ pub fn compare(a: CompareArgs) -> Result<ExitCode> {
     let lb = LearnerSpec::parse_text(&a.learners[1])?;
     let data = load_features(&a.features)?.dataset;
     let scaling = Scaling::Fit(a.scale.0);
-    let groups = a.grouped.then_some(data.groups.as_slice());
     let pb = progress(10, "5x2cv");
-    let (t, diffs) = stats::five_by_two_cv(data.labels(), groups, a.seed, |s| {
-        let err = |spec: &LearnerSpec| -> topograsp_learn::Result<f64> {
-            let (fold, _) = protocol::evaluate_split(spec, &scaling, &data, s, 1)?;
-            Ok(1.0 - fold.metrics.accuracy)
-        };
-        let r = (err(&la)?, err(&lb)?);
-        pb.inc(1);
-        Ok(r)
-    })?;
+    let (t, diffs) =
+        protocol::five_by_two_cv(&la, &lb, &scaling, &data, a.grouped, a.seed, || pb.inc(1))?;
     pb.finish_and_clear();
     match a.format {
         OutFormat::Json => write_stdout(&format!(

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use topograsp_features::files::FeatureFile;
 use topograsp_learn::learners::LearnerSpec;
-use topograsp_learn::protocol::{self, FoldResult, FoldSummary, Protocol, SplitRows};
+use topograsp_learn::protocol::{self, Protocol, SplitRows};
 
 use super::args::{CvArgs, OutFormat};
 use super::render::{cv_json, cv_text, write_stdout};
@@ -117,18 +117,16 @@ pub fn cv(a: CvArgs) -> Result<ExitCode> {
         let path = a.chunks.as_ref().and_then(|p| p.as_deref());
         data.chunks = Some(read_chunks(path, &file)?);
     }
-    let splits = protocol.splits(&SplitRows::of(&data), a.seed)?;
+    let n_folds = protocol.splits(&SplitRows::of(&data), a.seed)?.len();
     let scaling = a.scale.scaling(data.n_features())?;
-    let pb = progress(splits.len() as u64, "folds");
-    let mut folds: Vec<FoldResult> = Vec::with_capacity(splits.len());
-    for (i, s) in splits.iter().enumerate() {
-        let (fold, _) = protocol::evaluate_split(&spec, &scaling, &data, s, i + 1)
-            .with_context(|| format!("fold {} of {}", i + 1, protocol.describe()))?;
-        folds.push(fold);
-        pb.inc(1);
-    }
+    let pb = progress(n_folds as u64, "folds");
+    let (folds, summary) =
+        protocol::cross_validate(&spec, &scaling, &data, &protocol, a.seed, |_| {
+            pb.inc(1);
+            Ok(())
+        })
+        .with_context(|| format!("cross-validating {} ({})", spec.name(), protocol.describe()))?;
     pb.finish_and_clear();
-    let summary = FoldSummary::of(folds.iter().map(|f| &f.metrics))?;
     let text = match a.format {
         OutFormat::Json => cv_json(
             &a,
