@@ -1,0 +1,101 @@
+//! numpy arrays in and out. The Python layer (`topograsp/_arrays.py`) converts dtypes and
+//! memory order and names the argument in its errors; these checks are the last line, so that a
+//! direct call into `_native` with a wrong array is refused with a message, never misread.
+
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
+use numpy::{PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::value_err;
+
+fn contiguous<'a, T: Element, D: numpy::ndarray::Dimension>(
+    a: &'a numpy::PyReadonlyArray<'_, T, D>,
+    what: &str,
+) -> PyResult<&'a [T]> {
+    a.as_slice().map_err(|_| {
+        value_err(format!(
+            "{what}: the array is not C-contiguous (pass numpy.ascontiguousarray(...))"
+        ))
+    })
+}
+
+/// An `(N, 3)` float32 array as points.
+pub fn points(a: &PyReadonlyArray2<'_, f32>, what: &str) -> PyResult<Vec<[f32; 3]>> {
+    let shape = a.shape();
+    if shape[1] != 3 {
+        return Err(value_err(format!(
+            "{what}: shape ({}, {}), expected (N, 3) points x, y, z",
+            shape[0], shape[1]
+        )));
+    }
+    let flat = contiguous(a, what)?;
+    Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+/// A 2-D array as a row-major copy and its column count.
+pub fn matrix<T: Element + Copy>(
+    a: &PyReadonlyArray2<'_, T>,
+    what: &str,
+) -> PyResult<(Vec<T>, usize, usize)> {
+    let shape = a.shape();
+    Ok((contiguous(a, what)?.to_vec(), shape[0], shape[1]))
+}
+
+/// A 3-D array as a row-major copy and its shape.
+pub fn cube<T: Element + Copy>(
+    a: &PyReadonlyArray3<'_, T>,
+    what: &str,
+) -> PyResult<(Vec<T>, [usize; 3])> {
+    let s = a.shape();
+    Ok((contiguous(a, what)?.to_vec(), [s[0], s[1], s[2]]))
+}
+
+/// A 1-D array as a copy.
+pub fn vector<T: Element + Copy>(a: &PyReadonlyArray1<'_, T>, what: &str) -> PyResult<Vec<T>> {
+    Ok(contiguous(a, what)?.to_vec())
+}
+
+/// Checks that a per-row list has `n` entries.
+pub fn check_len(len: usize, n: usize, what: &str) -> PyResult<()> {
+    if len != n {
+        return Err(value_err(format!(
+            "{what}: {len} entries for {n} rows (expected one per row)"
+        )));
+    }
+    Ok(())
+}
+
+/// A 1-D array.
+pub fn out1<T: Element>(py: Python<'_>, v: Vec<T>) -> Bound<'_, PyArray1<T>> {
+    Array1::from_vec(v).into_pyarray(py)
+}
+
+/// A 2-D array of `rows x cols` from row-major values.
+pub fn out2<T: Element>(
+    py: Python<'_>,
+    v: Vec<T>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'_, PyArray2<T>>> {
+    Array2::from_shape_vec((rows, cols), v)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| value_err(format!("internal shape error: {e}")))
+}
+
+/// A 3-D array from row-major values.
+pub fn out3<T: Element>(
+    py: Python<'_>,
+    v: Vec<T>,
+    shape: [usize; 3],
+) -> PyResult<Bound<'_, PyArray3<T>>> {
+    Array3::from_shape_vec((shape[0], shape[1], shape[2]), v)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| value_err(format!("internal shape error: {e}")))
+}
+
+/// Points as an `(N, 3)` float32 array.
+pub fn out_points(py: Python<'_>, p: Vec<[f32; 3]>) -> PyResult<Bound<'_, PyArray2<f32>>> {
+    let n = p.len();
+    out2(py, p.into_iter().flatten().collect(), n, 3)
+}
