@@ -180,6 +180,27 @@ impl LearnerSpec {
         }
         LearnerSpec::parse(name, pairs)
     }
+
+    /// Whether the models this spec fits answer `predict_proba`, known before fitting (so a
+    /// front end can offer the method only where it works, as scikit-learn's estimators do):
+    /// tree, forest, k-NN, vote and logistic always; the SVMs with `probability=true`; sgd
+    /// with `loss=log` or `modified_huber`; stack when its final learner has them.
+    pub fn has_proba(&self) -> bool {
+        match self {
+            LearnerSpec::SvmLinear(p) => p.probability,
+            LearnerSpec::SvmRbf(p) => p.probability,
+            LearnerSpec::Sgd(p) => matches!(
+                p.loss,
+                crate::sgd::SgdLoss::Log | crate::sgd::SgdLoss::ModifiedHuber
+            ),
+            LearnerSpec::Stack(p) => p.final_learner.has_proba(),
+            LearnerSpec::Knn(_)
+            | LearnerSpec::Tree(_)
+            | LearnerSpec::Forest(_)
+            | LearnerSpec::Logistic(_)
+            | LearnerSpec::Vote(_) => true,
+        }
+    }
 }
 
 impl Model for AnyModel {
@@ -302,6 +323,38 @@ mod tests {
         assert!(own.values().contains(&("seed".into(), "2".into())));
         let knn = LearnerSpec::parse_seeded("knn", &[], 9).unwrap();
         assert_eq!(knn, LearnerSpec::parse("knn", &[]).unwrap());
+    }
+
+    #[test]
+    fn has_proba_says_before_fitting_what_the_fitted_model_answers() {
+        let x: Vec<f64> = (0..24)
+            .map(|i| f64::from(i % 12) + f64::from(i / 12) * 0.5)
+            .collect();
+        let y: Vec<i8> = (0..12).map(|i| if i < 6 { -1 } else { 1 }).collect();
+        let data = Dataset::new(x, 2, y).unwrap();
+        let cases: &[(&str, &[(&str, &str)], bool)] = &[
+            ("svm-linear", &[], false),
+            ("svm-linear", &[("probability", "true")], true),
+            ("svm-rbf", &[], false),
+            ("svm-rbf", &[("probability", "true")], true),
+            ("sgd", &[("loss", "hinge")], false),
+            ("sgd", &[("loss", "log")], true),
+            ("sgd", &[("loss", "modified_huber")], true),
+            ("knn", &[], true),
+            ("tree", &[], true),
+            ("forest", &[("n_estimators", "3")], true),
+            ("logistic", &[], true),
+            ("vote", &[], true),
+            ("stack", &[("folds", "2")], true),
+            ("stack", &[("folds", "2"), ("final", "svm-linear")], false),
+        ];
+        for (name, p, want) in cases {
+            let spec = LearnerSpec::parse(name, &pairs(p)).unwrap();
+            assert_eq!(spec.has_proba(), *want, "{name} {p:?}");
+            let model = spec.fit(&data).unwrap();
+            let proba = model.predict_proba(data.features()).unwrap();
+            assert_eq!(proba.is_some(), *want, "{name} {p:?} fitted");
+        }
     }
 
     #[test]
