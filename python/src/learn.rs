@@ -277,6 +277,15 @@ pub fn learners_json(names: Vec<String>) -> PyResult<String> {
     serde_json::to_string(&t).map_err(py_err)
 }
 
+/// Whether `learner` with `params` fits models that answer `predict_proba` (known before
+/// fitting); an unknown learner or parameter raises the CLI's error.
+#[pyfunction]
+pub fn learner_has_proba(learner: &str, params: Vec<(String, String)>) -> PyResult<bool> {
+    Ok(LearnerSpec::parse(learner, &params)
+        .map_err(py_err)?
+        .has_proba())
+}
+
 /// Every metric of `scores` against `y` (+1 / -1), labels from `scores > 0`, as JSON (the
 /// numbers of `topograsp evaluate --format json`).
 #[pyfunction]

@@ -38,6 +38,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(features::generate_haf, m)?)?;
     m.add_class::<learn::Model>()?;
     m.add_function(wrap_pyfunction!(learn::learners_json, m)?)?;
+    m.add_function(wrap_pyfunction!(learn::learner_has_proba, m)?)?;
     m.add_function(wrap_pyfunction!(learn::metrics_json, m)?)?;
     m.add_function(wrap_pyfunction!(learn::cross_validate_json, m)?)?;
     m.add_function(wrap_pyfunction!(learn::mcnemar, m)?)?;

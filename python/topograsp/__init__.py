@@ -11,7 +11,8 @@ numpy arrays in and out, the library's own code underneath (the same numbers as 
 Clouds and frames: :func:`read_cloud`, :func:`write_cloud`, :func:`table_from_camera`,
 :class:`CameraPose`, :func:`to_grasp_frame`. Grids: :func:`height_grid`, :func:`flip`,
 :class:`GridDataset`. Features: :class:`FeatureSet`, :func:`generate_haf`. Learning:
-:class:`Model`, :func:`learners`, :func:`metrics`, :func:`cross_validate`, :func:`mcnemar`,
+:class:`Model`, :func:`learners`, :func:`learner_has_proba`, :func:`metrics`,
+:func:`cross_validate`, :func:`mcnemar`,
 :func:`five_by_two_cv`. Simulated data: :func:`topograsp.synth.scenes`. Experiments:
 :func:`run`. Planning: :class:`Planner`, :class:`Grasp`. scikit-learn:
 :mod:`topograsp.sklearn` (``TopograspClassifier``, ``TopograspFeatures``).
@@ -44,6 +45,7 @@ from .learn import (
     PairedT,
     cross_validate,
     five_by_two_cv,
+    learner_has_proba,
     learners,
     mcnemar,
     metrics,
@@ -77,6 +79,7 @@ __all__ = [
     "generate_haf",
     "grasp_frame_matrix",
     "height_grid",
+    "learner_has_proba",
     "learners",
     "mcnemar",
     "metrics",

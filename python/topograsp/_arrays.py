@@ -94,7 +94,7 @@ def labels(value: Any, n: int, name: str = "y") -> np.ndarray:
     if bad.size:
         k = int(bad[0])
         raise ValueError(
-            f"{name}: label of row {k} is {a[k]!r} (expected +1 or -1; "
+            f"{name}: label of row {k} is {a[k].item()!r} (expected +1 or -1; "
             "topograsp.sklearn.TopograspClassifier takes any two classes)"
         )
     return np.ascontiguousarray(a, dtype=np.int8)

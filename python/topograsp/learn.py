@@ -65,6 +65,16 @@ class Model:
         yy = _arrays.labels(y, x.shape[0])
         g = None if groups is None else _arrays.vector(groups, np.uint64, "groups", x.shape[0])
         names = None if feature_names is None else [str(n) for n in feature_names]
+        if names is None and feature_spec != "custom":
+            # The planner recomputes the spec's features: the names must be the spec's.
+            from .features import FeatureSet
+
+            names = FeatureSet(feature_spec).names
+            if len(names) != x.shape[1]:
+                raise ValueError(
+                    f"feature_spec {feature_spec!r} has {len(names)} features but X has "
+                    f"{x.shape[1]} columns"
+                )
         return cls(
             _native.Model.train(
                 x, yy, learner, _pairs(params), scale, _path(range_file), feature_spec, names, g
@@ -148,6 +158,13 @@ def learners(*names: str) -> List[Dict[str, Any]]:
     range, meaning}]}]`` (all when no name is given), as ``topograsp learners --format
     json``. A misspelt name is a ValueError with a did-you-mean."""
     return json.loads(_native.learners_json(list(names)))
+
+
+def learner_has_proba(learner: str, **params: Any) -> bool:
+    """Whether ``learner`` with ``params`` fits models that have ``predict_proba`` (tree,
+    forest, knn, vote, logistic; the svms with ``probability=True``; sgd with ``loss="log"``
+    or ``"modified_huber"``; stack when its final learner has them), known before fitting."""
+    return _native.learner_has_proba(learner, _pairs(params))
 
 
 def metrics(y: Any, scores: Any) -> Dict[str, Any]:
