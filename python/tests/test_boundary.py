@@ -35,3 +35,25 @@ def test_arrays_are_converted_or_refused():
         _native.height_grid(np.zeros((2, 3)), 14, 14, 0.01, "zero", (0, 0, 0), (0, 0, 1), 0.0, 0.0)
     with pytest.raises(ValueError, match="not C-contiguous"):
         _native.flip_points(np.zeros((3, 6), np.float32)[:, ::2], "none")
+
+
+def test_the_stubs_name_exactly_what_the_extension_has():
+    import ast
+    from pathlib import Path
+
+    stub = ast.parse((Path(topograsp.__file__).parent / "_native.pyi").read_text())
+    declared = {}
+    for node in stub.body:
+        if isinstance(node, ast.FunctionDef):
+            declared[node.name] = None
+        elif isinstance(node, ast.ClassDef):
+            declared[node.name] = {
+                n.name for n in node.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("__")
+            }
+    public = {n for n in dir(_native) if not n.startswith("_")}
+    assert set(declared) == public
+    for name, members in declared.items():
+        if members is not None:
+            have = {n for n in dir(getattr(_native, name)) if not n.startswith("__")}
+            assert members == have, name
+    assert (Path(topograsp.__file__).parent / "py.typed").is_file()
