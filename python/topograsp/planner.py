@@ -33,6 +33,15 @@ class Grasp:
     opening_m: float
     score: float
 
+    def __str__(self) -> str:
+        """One line: ``score +0.412 at (+0.052, -0.013, +0.061) m, roll 30 deg, opening
+        0.046 m``."""
+        c = ", ".join(f"{v:+.3f}" for v in self.center)
+        return (
+            f"score {self.score:+.3f} at ({c}) m, roll {self.roll_deg:.0f} deg, "
+            f"opening {self.opening_m:.3f} m"
+        )
+
     @classmethod
     def _of(cls, d: Dict[str, Any]) -> "Grasp":
         fp = d["finger_points"]
