@@ -2,6 +2,9 @@
 or Ctrl-C and resumes from the cache."""
 
 import json
+import os
+import signal
+import threading
 
 import pytest
 
@@ -79,6 +82,25 @@ def test_an_exception_in_the_callback_cancels_and_the_rerun_resumes(tmp_path):
 
     with pytest.raises(Boom, match="from the callback"):
         topograsp.run(text, progress=boom)
+
+
+def test_ctrl_c_stops_the_run_and_the_rerun_resumes(tmp_path):
+    # SIGINT arrives while the grids are being built (sent from the first grids tick, which
+    # may run on a worker thread: then the run's own signal check between clouds raises it).
+    text = EXPERIMENT.format(out=tmp_path / "out")
+    sent = []
+
+    def interrupt_in_grids(e):
+        if e.kind == "tick" and e.stage.startswith("grids") and not sent:
+            sent.append(threading.current_thread() is threading.main_thread())
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        topograsp.run(text, progress=interrupt_in_grids)
+    assert sent and not (tmp_path / "out" / "results.json").exists()
+    r = topograsp.run(text)
+    statuses = {(c["stage"], c["status"]) for c in r["cache"]}
+    assert ("clouds", "reused") in statuses and ("models", "computed") in statuses
 
 
 def test_dicts_files_and_errors(tmp_path):
