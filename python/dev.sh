@@ -20,8 +20,11 @@ if [ ! -x "$venv/bin/python" ]; then
   "$python" -m venv "$venv"
 fi
 echo "== installing the test requirements into $venv" >&2
+# Upper bounds: the newest releases the suite was run with (a new scikit-learn may add
+# estimator checks); raise them after running the suite on the new versions. pandas: some of
+# check_estimator's checks (DataFrame inputs, column names) run only where it is installed.
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade \
-  "maturin>=1.7,<2" "pytest>=7" "numpy>=1.21" "scikit-learn>=1.6" pandas >&2
+  "maturin>=1.7,<2" "pytest>=7,<10" "numpy>=1.21,<3" "scikit-learn>=1.6,<1.10" "pandas<4" >&2
 
 echo "== cargo build -p topograsp (the CLI the tests compare with)" >&2
 (cd "$root" && cargo build --quiet -p topograsp)
