@@ -42,6 +42,13 @@ pub fn matrix<T: Element + Copy>(
     Ok((contiguous(a, what)?.to_vec(), shape[0], shape[1]))
 }
 
+/// A 2-D array's row-major values, borrowed (no copy), and its column count. The values are
+/// read in place while the GIL is released: like numpy's own GIL-free functions, the call
+/// expects no other thread to write to the array meanwhile.
+pub fn rows<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<(&'a [f64], usize)> {
+    Ok((contiguous(a, what)?, a.shape()[1]))
+}
+
 /// A 3-D array as a row-major copy and its shape.
 pub fn cube<T: Element + Copy>(
     a: &PyReadonlyArray3<'_, T>,

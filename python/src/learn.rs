@@ -15,7 +15,7 @@ use topograsp_learn::protocol::{self, labels_of, Protocol, Scaling};
 use topograsp_learn::scale::{read_range_file, ScaleMethod};
 use topograsp_learn::{stats, Dataset, MatRef, Model as _};
 
-use crate::arrays::{check_len, matrix, out1, vector};
+use crate::arrays::{check_len, matrix, out1, rows, vector};
 use crate::errors::{detached, py_err, value_err, Failure, OrFailure};
 
 /// A fitted model with its scaling, feature spec and names: what a `.model` file holds.
@@ -156,9 +156,9 @@ impl Model {
         py: Python<'py>,
         x: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (mut xv, _, d) = matrix(&x, "X")?;
+        let (xv, d) = rows(&x, "X")?;
         let f = self.file.clone();
-        let s = detached(py, || f.decision_function_scaled(&mut xv, d).or_failure())?;
+        let s = detached(py, || f.decision_function_rows(xv, d).or_failure())?;
         Ok(out1(py, s))
     }
 
@@ -168,9 +168,9 @@ impl Model {
         py: Python<'py>,
         x: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<i8>>> {
-        let (mut xv, _, d) = matrix(&x, "X")?;
+        let (xv, d) = rows(&x, "X")?;
         let f = self.file.clone();
-        let s = detached(py, || f.decision_function_scaled(&mut xv, d).or_failure())?;
+        let s = detached(py, || f.decision_function_rows(xv, d).or_failure())?;
         Ok(out1(py, labels_of(&s)))
     }
 
@@ -180,9 +180,9 @@ impl Model {
         py: Python<'py>,
         x: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (mut xv, _, d) = matrix(&x, "X")?;
+        let (xv, d) = rows(&x, "X")?;
         let f = self.file.clone();
-        let p = detached(py, || f.predict_proba_scaled(&mut xv, d).or_failure())?;
+        let p = detached(py, || f.predict_proba_rows(xv, d).or_failure())?;
         match p {
             Some(p) => Ok(out1(py, p)),
             None => Err(pyo3::exceptions::PyAttributeError::new_err(format!(

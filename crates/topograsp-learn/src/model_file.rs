@@ -37,6 +37,7 @@
 use crate::learners::{AnyModel, LearnerSpec};
 use crate::{Dataset, LearnError, Model, Result, Scaler};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::path::Path;
 
 /// The first 8 bytes of every model file.
@@ -189,28 +190,26 @@ impl ModelFile {
     }
 
     /// The model's decision values on the rows of `x` (row-major, `n_features` columns,
-    /// unscaled): the file's scaling is applied to `x` in place, then the model scores it, as
-    /// `topograsp evaluate` and `predict` do. Errors name the feature count the model expects
-    /// (and its feature spec) when `n_features` differs, and non-finite values.
-    pub fn decision_function_scaled(&self, x: &mut [f64], n_features: usize) -> Result<Vec<f64>> {
-        self.scale_rows(x, n_features)?;
+    /// unscaled): the file's scaling is applied to a copy of `x` (none is made when the file
+    /// has no scaling), then the model scores it, as `topograsp evaluate` and `predict` do.
+    /// Errors name the feature count the model expects (and its feature spec) when
+    /// `n_features` differs, and non-finite values.
+    pub fn decision_function_rows(&self, x: &[f64], n_features: usize) -> Result<Vec<f64>> {
+        let rows = self.scaled_rows(x, n_features)?;
         self.model
-            .decision_function(crate::MatRef::new(x, n_features)?)
+            .decision_function(crate::MatRef::new(&rows, n_features)?)
     }
 
-    /// The probability of +1 per row of `x` (scaled in place as for
-    /// [`ModelFile::decision_function_scaled`]), or `None` when the learner has no
+    /// The probability of +1 per row of `x` (scaled as for
+    /// [`ModelFile::decision_function_rows`]), or `None` when the learner has no
     /// probabilities.
-    pub fn predict_proba_scaled(
-        &self,
-        x: &mut [f64],
-        n_features: usize,
-    ) -> Result<Option<Vec<f64>>> {
-        self.scale_rows(x, n_features)?;
-        self.model.predict_proba(crate::MatRef::new(x, n_features)?)
+    pub fn predict_proba_rows(&self, x: &[f64], n_features: usize) -> Result<Option<Vec<f64>>> {
+        let rows = self.scaled_rows(x, n_features)?;
+        self.model
+            .predict_proba(crate::MatRef::new(&rows, n_features)?)
     }
 
-    fn scale_rows(&self, x: &mut [f64], n_features: usize) -> Result<()> {
+    fn scaled_rows<'a>(&self, x: &'a [f64], n_features: usize) -> Result<Cow<'a, [f64]>> {
         let expected = self.model.n_features();
         if n_features != expected {
             let spec = if self.feature_spec.is_empty() {
@@ -225,8 +224,12 @@ impl ModelFile {
         }
         crate::MatRef::new(x, n_features)?.check_finite()?;
         self.scaler.check_features(n_features)?;
-        self.scaler.transform_in_place(x, n_features);
-        Ok(())
+        if matches!(self.scaler, Scaler::None) {
+            return Ok(Cow::Borrowed(x));
+        }
+        let mut rows = x.to_vec();
+        self.scaler.transform_in_place(&mut rows, n_features);
+        Ok(Cow::Owned(rows))
     }
 
     /// Writes the file atomically.
@@ -291,4 +294,61 @@ fn check_scaler(scaler: &Scaler, d: usize) -> std::result::Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_scored_with_the_files_scaling_and_left_unchanged() {
+        let x = vec![0.0, 10.0, 1.0, 20.0, 2.0, 30.0, 3.0, 40.0];
+        let data = Dataset::new(x.clone(), 2, vec![-1, -1, 1, 1]).unwrap();
+        let spec = LearnerSpec::parse("knn", &[("k".into(), "1".into())]).unwrap();
+        let scaler = Scaler::MinMax {
+            lower: 0.0,
+            upper: 1.0,
+            mins: vec![0.0, 10.0],
+            maxs: vec![3.0, 40.0],
+        };
+        let mut scaled = x.clone();
+        scaler.transform_in_place(&mut scaled, 2);
+        assert_eq!(scaled[2..4], [1.0 / 3.0, 1.0 / 3.0]);
+        let scaled_data = Dataset::new(scaled, 2, vec![-1, -1, 1, 1]).unwrap();
+        let model = spec.fit(&scaled_data).unwrap();
+        let file = ModelFile::new(&spec, model.clone(), scaler, "custom", &data, 0.0);
+        // k = 1 on its own training rows: the probability of +1 is each row's label.
+        assert_eq!(
+            file.predict_proba_rows(&x, 2).unwrap(),
+            Some(vec![0.0, 0.0, 1.0, 1.0])
+        );
+        assert_eq!(
+            file.decision_function_rows(&x, 2).unwrap(),
+            vec![-0.5, -0.5, 0.5, 0.5]
+        );
+        assert_eq!(
+            x[2..4],
+            [1.0, 20.0],
+            "the caller's rows are not scaled in place"
+        );
+        // A file without scaling scores the rows as given: (1/3, 1) is nearest to the third
+        // training row (2/3, 2/3), a +1.
+        let unscaled = ModelFile::new(&spec, model, Scaler::None, "custom", &data, 0.0);
+        assert_eq!(
+            unscaled
+                .decision_function_rows(&[1.0 / 3.0, 1.0], 2)
+                .unwrap(),
+            vec![0.5]
+        );
+        let e = file.decision_function_rows(&x, 4).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "the rows have 4 features but the model was trained on 2 (feature spec \"custom\")"
+        );
+        let e = file
+            .predict_proba_rows(&[f64::NAN, 0.0], 2)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("NaN"), "{e}");
+    }
 }
