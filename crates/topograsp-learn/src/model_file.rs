@@ -222,11 +222,15 @@ impl ModelFile {
                  ({spec})"
             )));
         }
-        crate::MatRef::new(x, n_features)?.check_finite()?;
-        self.scaler.check_features(n_features)?;
+        let rows = crate::MatRef::new(x, n_features)?;
         if matches!(self.scaler, Scaler::None) {
+            // Every learner checks the rows it scores (finite values): with no scaling those
+            // are the caller's own, so a second pass over them here would only cost time.
             return Ok(Cow::Borrowed(x));
         }
+        // Checked before scaling, so that an error shows the caller's value.
+        rows.check_finite()?;
+        self.scaler.check_features(n_features)?;
         let mut rows = x.to_vec();
         self.scaler.transform_in_place(&mut rows, n_features);
         Ok(Cow::Owned(rows))
@@ -345,10 +349,14 @@ mod tests {
             e,
             "the rows have 4 features but the model was trained on 2 (feature spec \"custom\")"
         );
-        let e = file
-            .predict_proba_rows(&[f64::NAN, 0.0], 2)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("NaN"), "{e}");
+        for f in [&file, &unscaled] {
+            let e = f
+                .predict_proba_rows(&[0.0, 0.0, f64::NAN, 0.0], 2)
+                .unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                "feature 0 of row 1 is NaN (features must be finite)"
+            );
+        }
     }
 }
