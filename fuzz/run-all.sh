@@ -8,9 +8,11 @@
 # docs/reliability.md: inputs up to 1 MiB, 10 s per input, 1 GiB of memory. The corpus of a
 # target is fuzz/corpus/TARGET (not committed), started from the committed seeds in
 # fuzz/seeds/TARGET and, when ../shared/haf exists, from the reference files (read in place by
-# gen-corpus, never copied into the repository). Crashes go to fuzz/artifacts/TARGET/, logs to
-# fuzz/logs/TARGET.log, one summary line per target to fuzz/logs/summary.md. Exit status 1 when
-# any target found a crash, leak, timeout or out-of-memory input.
+# gen-corpus, never copied into the repository). Crashes go to fuzz/artifacts/TARGET/, the last
+# MiB of each target's output to fuzz/logs/TARGET.log, one summary line per target (with the
+# commit fuzzed) to fuzz/logs/summary.md. Every target is built once before the first runs, so
+# editing the sources while the script runs changes nothing it fuzzes. Exit status 1 when any
+# target found a crash, leak, timeout or out-of-memory input.
 #
 # Needs cargo-fuzz (`cargo install cargo-fuzz`); on a stable toolchain RUSTC_BOOTSTRAP=1 lets
 # it pass the sanitizer flags. Regenerate the seeds with
@@ -39,7 +41,12 @@ else
 fi
 
 mkdir -p logs corpus
+# Every target (and gen-corpus) is built now, then run as a binary: `cargo fuzz run` would
+# rebuild from whatever the sources are when its turn comes.
 nice -n 19 cargo build --quiet --bin gen-corpus || exit 2
+nice -n 19 cargo fuzz build || exit 2
+bin=target/x86_64-unknown-linux-gnu/release
+commit=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- .. || echo +dirty)
 if [ -d "$shared" ]; then
     ./target/debug/gen-corpus logs/shared-seeds --shared "$shared"
 fi
@@ -55,10 +62,14 @@ for t in "${targets[@]}"; do
     cp -n "logs/shared-seeds/$t"/* "corpus/$t/" 2>/dev/null
     echo "== $t: $s s" >&2
     start=$(date +%s)
-    nice -n 19 cargo fuzz run "$t" "corpus/$t" -- \
+    mkdir -p "artifacts/$t"
+    # What `cargo fuzz run` would do, without its rebuild; the log keeps the last MiB (the
+    # final statistics are at its end).
+    ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_odr_violation=0 \
+        nice -n 19 "$bin/$t" -artifact_prefix="artifacts/$t/" \
         -max_total_time="$s" -rss_limit_mb=1024 -timeout=10 -max_len=1048576 \
-        -print_final_stats=1 >"logs/$t.log" 2>&1
-    rc=$?
+        -print_final_stats=1 "corpus/$t" 2>&1 | tail -c 1048576 >"logs/$t.log"
+    rc=${PIPESTATUS[0]}
     took=$(($(date +%s) - start))
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "logs/$t.log" | grep -o '[0-9]*$' | tail -1)
     rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "logs/$t.log" | grep -o '[0-9]*$' | tail -1)
@@ -72,11 +83,11 @@ for t in "${targets[@]}"; do
         verdict="FAILED (exit $rc, see logs/$t.log)"
         status=1
     fi
-    # target | executions | seconds fuzzing (executions / average rate) | wall seconds with the
-    # build | date | corpus | peak RSS | artifacts | verdict
-    printf '| %s | %s | %s s | %s s | %s | %s files, %s KiB | %s MB | %s | %s |\n' \
-        "$t" "${execs:-?}" "$fuzzed" "$took" "$(date -u +%F)" "$files" "$kib" "${rss:-?}" \
-        "$found" "$verdict" | tee -a logs/summary.md
+    # target | executions | seconds fuzzing (executions / average rate) | wall seconds | date |
+    # commit | corpus | peak RSS | artifacts | verdict
+    printf '| %s | %s | %s s | %s s | %s | %s | %s files, %s KiB | %s MB | %s | %s |\n' \
+        "$t" "${execs:-?}" "$fuzzed" "$took" "$(date -u +%F)" "$commit" "$files" "$kib" \
+        "${rss:-?}" "$found" "$verdict" | tee -a logs/summary.md
     # The scratch folders of finished fuzzer processes.
     for d in /dev/shm/topograsp-fuzz-*; do
         [ -d "$d" ] || continue
