@@ -228,7 +228,9 @@ impl Cache {
         result
     }
 
-    /// Removes temporary folders left by killed runs (those of other process ids).
+    /// Removes the temporary folders left by killed runs. Only a run holding the output
+    /// folder's lock ([`crate::lock::RunLock`]) may call it: another run's folders under
+    /// construction would go too.
     pub fn clean_temporaries(&self) {
         let Ok(stages) = std::fs::read_dir(&self.root) else {
             return;
@@ -242,6 +244,22 @@ impl Cache {
                     let _ = std::fs::remove_dir_all(e.path());
                 }
             }
+        }
+    }
+}
+
+/// Removes the temporary files `topograsp_io::write_atomic` left in `dir` (not below it) when
+/// a run was killed while writing (`.topograsp-*.tmp`). Same caveat as
+/// [`Cache::clean_temporaries`]: hold the output folder's lock.
+pub fn remove_temporary_files(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with(".topograsp-") && name.ends_with(".tmp") {
+            let _ = std::fs::remove_file(e.path());
         }
     }
 }

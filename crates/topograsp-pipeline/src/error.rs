@@ -35,6 +35,18 @@ pub enum PipelineError {
     /// artifact finished before is cached and valid, so the next run resumes there.
     #[error("the run was cancelled; artifacts finished before are kept, a rerun resumes there")]
     Cancelled,
+    /// Another run holds the output folder's lock ([`crate::lock::RunLock`]).
+    #[error(
+        "{}: another run is using this output folder ({holder}); wait for it to finish \
+         (topograsp run --wait) or use another output folder",
+        lock.display()
+    )]
+    Locked {
+        /// The lock file (`<out>/run.lock`).
+        lock: PathBuf,
+        /// Who holds it (`held by process 1234`).
+        holder: String,
+    },
     /// An I/O error with the file it concerns.
     #[error("{path}: {source}")]
     Io {

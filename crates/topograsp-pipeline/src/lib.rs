@@ -12,6 +12,9 @@
 //!   next run resumes.
 //! * [`evaluate::evaluate_files`] scores a saved model on a labelled feature file
 //!   (`topograsp evaluate`; the web page's mode 4).
+//! * Runs on one output folder are serialised by its lock ([`lock::RunLock`], `<out>/run.lock`):
+//!   [`engine::run`] refuses with [`PipelineError::Locked`] while another run holds it;
+//!   [`engine::run_with_lock`] with [`lock::LockWait::Wait`] waits for it instead.
 //! * Protocols, folds and fold summaries are `topograsp_learn::protocol`'s, the same as
 //!   `topograsp cv`'s; [`scenes`] gives the labelled scenes of a source.
 //!
@@ -33,6 +36,7 @@ pub mod config;
 pub mod engine;
 pub mod error;
 pub mod evaluate;
+pub mod lock;
 pub mod report;
 pub mod results;
 pub mod scenes;

@@ -75,6 +75,16 @@ fn a_cancelled_run_keeps_what_it_finished_and_the_rerun_resumes() {
         "the run was cancelled; artifacts finished before are kept, a rerun resumes there"
     );
     let items = first.items();
+    // one line per generated scene (the order of the parallel generation), the last with all
+    assert_eq!(
+        items.iter().filter(|i| i.starts_with("synth: ")).count(),
+        28,
+        "{items:?}"
+    );
+    assert!(
+        items.iter().any(|i| i == "synth: 28 / 28 scenes"),
+        "{items:?}"
+    );
     assert!(
         items.iter().any(|i| i == "grids train: 20 / 20 clouds"),
         "{items:?}"

@@ -39,12 +39,16 @@ pub(super) fn clouds_stage(
                 }
                 Err(status) => {
                     ctx.check_cancelled()?;
-                    ctx.progress.stage(
-                        "synth",
-                        adapters::synth_scenes(preset, *scenes, *test_scenes),
-                    );
+                    let total = adapters::synth_scenes(preset, *scenes, *test_scenes);
+                    ctx.progress.stage("synth", total);
                     let progress = ctx.progress;
-                    let tick = || progress.tick(1);
+                    let done = std::sync::atomic::AtomicU64::new(0);
+                    let total = fmt_count(total);
+                    let tick = || {
+                        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                        progress.tick(1);
+                        progress.item(&format!("synth: {} / {total} scenes", fmt_count(d)));
+                    };
                     let dir = ctx.cache.store("clouds", &key, |tmp| {
                         adapters::synth_generate(preset, *seed, *scenes, *test_scenes, tmp, &tick)
                             .map_err(|e| PipelineError::stage("clouds", item.clone(), e))

@@ -21,6 +21,7 @@ use crate::adapters::{self, GridDataset};
 use crate::cache::{hash_file, Cache, Key, KeyBuilder, Lookup};
 use crate::config::{Experiment, Source};
 use crate::error::{PipelineError, Result};
+use crate::lock::{LockWait, RunLock};
 mod clouds;
 mod ctx;
 mod features;
@@ -189,12 +190,29 @@ struct RunSpec {
 /// Runs the experiment from entry point `from`; writes `results.json`, `results.csv`,
 /// `report.html`, `state.json` and (for protocols with one model per run) the planner pick's
 /// model `planner-model.tgm` into the output folder and returns the results.
+///
+/// The run holds the output folder's lock ([`RunLock`], `<out>/run.lock`) from start to end:
+/// while another run holds it, this one fails at once with [`PipelineError::Locked`] (see
+/// [`run_with_lock`] to wait instead).
 pub fn run(exp: &Experiment, from: Entry, progress: &dyn Progress) -> Result<Results> {
-    let started = Instant::now();
+    run_with_lock(exp, from, progress, LockWait::Refuse)
+}
+
+/// [`run`], choosing what to do when another run holds the output folder's lock: refuse
+/// ([`LockWait::Refuse`], as `run` does) or wait for it ([`LockWait::Wait`]; the wait is
+/// reported through [`Progress::warn`] and ends early when [`Progress::cancelled`] says so).
+pub fn run_with_lock(
+    exp: &Experiment,
+    from: Entry,
+    progress: &dyn Progress,
+    wait: LockWait,
+) -> Result<Results> {
     let out = exp.output.clone();
-    std::fs::create_dir_all(&out).map_err(|e| PipelineError::io(&out, e))?;
+    let _lock = RunLock::acquire(&out, wait, progress)?;
+    let started = Instant::now();
     let cache = Cache::new(out.join("cache"));
     cache.clean_temporaries();
+    crate::cache::remove_temporary_files(&out);
     let old_state = State::read(&out);
     let mut ctx = Ctx {
         exp,

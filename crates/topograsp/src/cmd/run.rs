@@ -8,6 +8,7 @@ use anyhow::{bail, Context, Result};
 use indicatif::ProgressBar;
 use topograsp_pipeline::config::EXAMPLE;
 use topograsp_pipeline::engine::{self, Entry, Progress};
+use topograsp_pipeline::lock::LockWait;
 use topograsp_pipeline::results::{CacheStatus, Results, PICK_RULE, PLANNER_MODEL_FILE};
 use topograsp_pipeline::Experiment;
 
@@ -53,6 +54,14 @@ pub struct RunArgs {
     /// Output folder, overriding the experiment's `output`.
     #[arg(short, long, value_name = "DIR")]
     output: Option<PathBuf>,
+    /// When another run is using the output folder (it holds `<output>/run.lock`), wait for
+    /// it to finish instead of refusing.
+    #[arg(long)]
+    wait: bool,
+    /// Progress on stderr: `auto` (bars on a terminal, nothing otherwise) or `plain` (one line
+    /// per stage, work item and end of stage, for logs and scripts).
+    #[arg(long, value_name = "STYLE", default_value = "auto", value_parser = ["auto", "plain"])]
+    progress: String,
 }
 
 /// Arguments of `topograsp demo`.
@@ -92,18 +101,30 @@ pub fn init(a: InitArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Progress bars on stderr, one per stage (hidden when stderr is not a terminal).
+/// Progress bars on stderr, one per stage (hidden when stderr is not a terminal), or with
+/// `plain`, one line per stage start (`stage: grids train (40)`), item (`  grids train: 4 / 40
+/// clouds`) and stage end (`stage done`).
 struct Bars {
     bar: Mutex<Option<ProgressBar>>,
+    plain: bool,
 }
 
 impl Progress for Bars {
     fn stage(&self, name: &str, total: u64) {
+        if self.plain {
+            eprintln!("stage: {name} ({total})");
+            return;
+        }
         let mut b = self.bar.lock().expect("bar lock");
         if let Some(old) = b.take() {
             old.finish_and_clear();
         }
         *b = Some(super::common::progress(total, name));
+    }
+    fn item(&self, text: &str) {
+        if self.plain {
+            eprintln!("  {text}");
+        }
     }
     fn tick(&self, n: u64) {
         if let Some(b) = self.bar.lock().expect("bar lock").as_ref() {
@@ -111,6 +132,9 @@ impl Progress for Bars {
         }
     }
     fn stage_done(&self) {
+        if self.plain {
+            eprintln!("stage done");
+        }
         if let Some(b) = self.bar.lock().expect("bar lock").take() {
             b.finish_and_clear();
         }
@@ -123,11 +147,24 @@ impl Progress for Bars {
     }
 }
 
-fn execute(exp: &Experiment, from: Entry) -> Result<ExitCode> {
+/// How `execute` runs: waiting for the output folder's lock or not, plain progress lines or not.
+#[derive(Debug, Clone, Copy, Default)]
+struct Style {
+    wait: bool,
+    plain: bool,
+}
+
+fn execute(exp: &Experiment, from: Entry, style: Style) -> Result<ExitCode> {
     let bars = Bars {
         bar: Mutex::new(None),
+        plain: style.plain,
     };
-    let results = engine::run(exp, from, &bars)?;
+    let wait = if style.wait {
+        LockWait::Wait
+    } else {
+        LockWait::Refuse
+    };
+    let results = engine::run_with_lock(exp, from, &bars, wait)?;
     print_cache_summary(&results);
     let mut out = std::io::stdout().lock();
     out.write_all(results.summary_table().as_bytes())?;
@@ -193,7 +230,11 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     if let Some(o) = a.output {
         exp.output = o;
     }
-    execute(&exp, a.from)
+    let style = Style {
+        wait: a.wait,
+        plain: a.progress == "plain",
+    };
+    execute(&exp, a.from, style)
 }
 
 /// The demo's experiment: the thesis's matrix on a synth preset, output in the file's folder.
@@ -224,7 +265,7 @@ pub fn demo(a: DemoArgs) -> Result<ExitCode> {
         dir.display()
     );
     let exp = Experiment::read(&file)?;
-    let code = execute(&exp, Entry::Pcd)?;
+    let code = execute(&exp, Entry::Pcd, Style::default())?;
     eprintln!(
         "open {} in a browser",
         Path::new(&dir).join("report.html").display()
