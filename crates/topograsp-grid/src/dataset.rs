@@ -248,6 +248,18 @@ impl GridDataset {
             path: dir.to_path_buf(),
             source,
         })?;
+        // meta.json, written last, marks a complete dataset: an older one must not stay while
+        // grids.npy and index.csv are replaced (a run stopped midway leaves none instead).
+        let meta_path = dir.join("meta.json");
+        match std::fs::remove_file(&meta_path) {
+            Err(source) if source.kind() != std::io::ErrorKind::NotFound => {
+                return Err(GridError::Io {
+                    path: meta_path,
+                    source,
+                })
+            }
+            _ => {}
+        }
         topograsp_io::npy::write(
             &dir.join("grids.npy"),
             &[self.len(), self.rows, self.cols],
@@ -276,7 +288,6 @@ impl GridDataset {
             path: index,
             source,
         })?;
-        let meta_path = dir.join("meta.json");
         let text = serde_json::to_string_pretty(&self.meta(fill)).expect("meta serialises");
         topograsp_io::write_bytes_atomic(&meta_path, format!("{text}\n").as_bytes()).map_err(
             |source| GridError::Io {
@@ -289,9 +300,21 @@ impl GridDataset {
     /// Reads `meta.json` of the dataset in `dir`.
     pub fn read_meta(dir: &Path) -> Result<DatasetMeta> {
         let path = dir.join("meta.json");
-        let text = std::fs::read_to_string(&path).map_err(|source| GridError::Io {
-            path: path.clone(),
-            source,
+        let text = std::fs::read_to_string(&path).map_err(|source| {
+            if source.kind() == std::io::ErrorKind::NotFound && dir.join("grids.npy").exists() {
+                GridError::Format {
+                    path: path.clone(),
+                    line: None,
+                    reason: "missing: an incomplete grid dataset (meta.json is written last; \
+                             a run that was stopped leaves none): write it again"
+                        .into(),
+                }
+            } else {
+                GridError::Io {
+                    path: path.clone(),
+                    source,
+                }
+            }
         })?;
         let meta: DatasetMeta = serde_json::from_str(&text).map_err(|e| GridError::Format {
             path: path.clone(),

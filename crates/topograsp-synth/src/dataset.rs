@@ -115,16 +115,25 @@ pub fn generate(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Summary> {
     cfg.validate()?;
+    let planned: Vec<(&str, u64, usize)> = SPLITS
+        .iter()
+        .map(|&(name, id)| {
+            let n = if name == "train" {
+                cfg.train_scenes
+            } else {
+                cfg.test_scenes
+            };
+            (name, id, n)
+        })
+        .filter(|&(_, _, n)| n > 0)
+        .collect();
+    // A folder with a manifest is complete: no split keeps its manifest while its files change
+    // (a run that is stopped leaves none, not an old one over new scenes).
+    for &(name, _, _) in &planned {
+        remove_manifest(&out_dir.join(name))?;
+    }
     let mut splits = Vec::new();
-    for (name, id) in SPLITS {
-        let n = if name == "train" {
-            cfg.train_scenes
-        } else {
-            cfg.test_scenes
-        };
-        if n == 0 {
-            continue;
-        }
+    for (name, id, n) in planned {
         splits.push(generate_split(
             cfg,
             name,
@@ -193,6 +202,7 @@ pub fn generate_split(
     progress: &(dyn Fn() + Sync),
 ) -> Result<SplitSummary> {
     cfg.validate()?;
+    remove_manifest(dir)?;
     for sub in ["positive", "negative"] {
         let d = dir.join(sub);
         std::fs::create_dir_all(&d).map_err(|source| SynthError::Io { path: d, source })?;
@@ -247,10 +257,45 @@ pub(crate) fn write_scene_file(path: &Path, bytes: &[u8]) -> std::io::Result<()>
     Ok(())
 }
 
-/// Removes `scene_*.pcd` files under `positive/` and `negative/` that the manifest does not list.
+/// Removes `dir/manifest.json` if it is there, before anything in `dir` changes: the manifest
+/// is written last and marks a complete folder, so a run that is stopped midway must not leave
+/// an older one describing files it has begun to replace.
+pub(crate) fn remove_manifest(dir: &Path) -> Result<()> {
+    let path = dir.join(crate::manifest::MANIFEST_FILE);
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(SynthError::Io { path, source: e })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Whether `name` is a temporary file of [`write_scene_file`] (left by a run that was killed).
+pub(crate) fn is_temporary(name: &str) -> bool {
+    name.starts_with(".topograsp-") && name.ends_with(".tmp")
+}
+
+/// Removes the temporary files that killed runs left in `dir` (not below it).
+pub(crate) fn remove_temporaries(dir: &Path) -> Result<()> {
+    let entries = std::fs::read_dir(dir).map_err(|source| SynthError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    for e in entries.flatten() {
+        if is_temporary(&e.file_name().to_string_lossy()) {
+            let p = e.path();
+            std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
+        }
+    }
+    Ok(())
+}
+
+/// Removes `scene_*.pcd` files under `positive/` and `negative/` that the manifest does not
+/// list, and temporary files left by killed runs.
 fn remove_stale(dir: &Path, scenes: &[SceneRecord]) -> Result<()> {
     let mut keep: Vec<&str> = scenes.iter().map(|s| s.file.as_str()).collect();
     keep.sort_unstable();
+    remove_temporaries(dir)?;
     for sub in ["positive", "negative"] {
         let d = dir.join(sub);
         let entries = std::fs::read_dir(&d).map_err(|source| SynthError::Io {
@@ -263,7 +308,10 @@ fn remove_stale(dir: &Path, scenes: &[SceneRecord]) -> Result<()> {
                 source,
             })?;
             let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with("scene_") && name.ends_with(".pcd") {
+            if is_temporary(&name) {
+                let p = e.path();
+                std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
+            } else if name.starts_with("scene_") && name.ends_with(".pcd") {
                 let rel = format!("{sub}/{name}");
                 if keep.binary_search(&rel.as_str()).is_err() {
                     let p = e.path();

@@ -125,7 +125,16 @@ impl Manifest {
                     .filter(|s| path.join(s).join(MANIFEST_FILE).is_file())
                     .map(|s| path.join(s).display().to_string())
                     .collect();
-                let message = if splits.is_empty() {
+                let started = ["positive", "negative"]
+                    .iter()
+                    .any(|s| path.join(s).is_dir());
+                let message = if started && splits.is_empty() {
+                    format!(
+                        "no {MANIFEST_FILE} here: an incomplete synth split (the manifest is \
+                         written last; a `topograsp synth` that was stopped leaves none): \
+                         run it again"
+                    )
+                } else if splits.is_empty() {
                     format!("no {MANIFEST_FILE} here: expected a synth split folder (made by `topograsp synth`)")
                 } else {
                     format!(

@@ -303,6 +303,8 @@ pub fn generate_tables(
     progress: &(dyn Fn() + Sync),
 ) -> Result<TableSummary> {
     cfg.validate()?;
+    // the manifest marks a complete folder: none is left while the scenes change
+    crate::dataset::remove_manifest(out_dir)?;
     let scenes = out_dir.join("scenes");
     std::fs::create_dir_all(&scenes).map_err(|source| SynthError::Io {
         path: scenes.clone(),
@@ -343,7 +345,10 @@ pub fn generate_tables(
     })?;
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with("table_")
+        if crate::dataset::is_temporary(&name) {
+            let p = e.path();
+            std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
+        } else if name.starts_with("table_")
             && name.ends_with(".pcd")
             && !keep.contains(format!("scenes/{name}").as_str())
         {
@@ -351,6 +356,7 @@ pub fn generate_tables(
             std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
         }
     }
+    crate::dataset::remove_temporaries(out_dir)?;
     let manifest = TableManifest::new(*cfg, tables);
     manifest.write(out_dir)?;
     Ok(TableSummary::of(out_dir, &manifest))
