@@ -47,8 +47,8 @@ pub enum PipelineError {
         /// Who holds it (`held by process 1234`).
         holder: String,
     },
-    /// An I/O error with the file it concerns.
-    #[error("{path}: {source}")]
+    /// An I/O error with the file it concerns; a full disk says so and what to do.
+    #[error("{path}: {source}{}", full_disk_hint(source))]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -73,5 +73,36 @@ impl PipelineError {
             path: path.into(),
             source,
         }
+    }
+}
+
+/// What a full disk means for a run: nothing finished is lost.
+fn full_disk_hint(e: &std::io::Error) -> &'static str {
+    match e.kind() {
+        std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded => {
+            " (the disk is full: free some space and run again; every finished artifact is \
+             kept and the run resumes there)"
+        }
+        _ => "",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_says_what_to_do() {
+        let e = PipelineError::io(
+            "out/results.json",
+            std::io::Error::from_raw_os_error(28), // ENOSPC
+        );
+        assert_eq!(
+            e.to_string(),
+            "out/results.json: No space left on device (os error 28) (the disk is full: free \
+             some space and run again; every finished artifact is kept and the run resumes there)"
+        );
+        let e = PipelineError::io("x", std::io::Error::from_raw_os_error(2));
+        assert_eq!(e.to_string(), "x: No such file or directory (os error 2)");
     }
 }
