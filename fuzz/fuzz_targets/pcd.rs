@@ -1,7 +1,7 @@
 //! PCD files, all three encodings (the header picks one): a file the full reader accepts, the
-//! x, y, z reader accepts with the same points (the x, y, z reader is the lenient one: in
-//! ascii data it reads every value as a float, whatever its TYPE), and it writes back and reads
-//! again to the same records in both binary encodings.
+//! x, y, z reader accepts with the same points (in ascii data both check every value against
+//! its TYPE and SIZE), and it writes back and reads again to the same records in both binary
+//! encodings.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use topograsp_cloud::pcd::{parse_pcd, parse_pcd_full, PcdEncoding};

@@ -227,12 +227,53 @@ fn unknown_header_lines_are_warnings_then_an_error() {
 fn integer_fields_reject_out_of_range_ascii() {
     let text = "FIELDS x y z label\nSIZE 4 4 4 1\nTYPE F F F U\nPOINTS 1\nDATA ascii\n1 2 3 300\n";
     let e = parse_pcd_full(text.as_bytes(), "bad.pcd").unwrap_err();
+    let expected = "bad.pcd: line 6, value 4 (field label): \"300\" is out of range: expected an integer of TYPE U SIZE 1";
+    assert_eq!(e.to_string(), expected);
+    // The fast x, y, z reader checks the same (issue 16: it used to take any number).
+    let e = parse_pcd(text.as_bytes(), "bad.pcd").unwrap_err();
+    assert_eq!(e.to_string(), expected);
+}
+
+/// Issue 16: the fast x, y, z reader refused nothing its TYPE forbids in ascii data; now it
+/// refuses what the full reader refuses, with the same message, and takes what it takes.
+#[test]
+fn issue16_fast_ascii_reader_checks_every_value_against_its_type() {
+    let cases = [
+        // a coordinate of an integer type with a fraction, or out of its range
+        ("FIELDS x y z\nSIZE 4 4 2\nTYPE F F I\nPOINTS 1\nDATA ascii\n1 2 3.5\n",
+         "bad.pcd: line 6, value 3 (field z): \"3.5\" is not an integer: expected an integer of TYPE I SIZE 2"),
+        ("FIELDS x y z\nSIZE 4 4 2\nTYPE F F I\nPOINTS 1\nDATA ascii\n1 2 40000\n",
+         "bad.pcd: line 6, value 3 (field z): \"40000\" is out of range: expected an integer of TYPE I SIZE 2"),
+        ("FIELDS x y z\nSIZE 1 4 4\nTYPE U F F\nPOINTS 1\nDATA ascii\n-1 2 3\n",
+         "bad.pcd: line 6, value 1 (field x): \"-1\" is out of range: expected an integer of TYPE U SIZE 1"),
+        // another field of an integer type
+        ("FIELDS x y z ring\nSIZE 4 4 4 2\nTYPE F F F U\nPOINTS 1\nDATA ascii\n1 2 3 nan\n",
+         "bad.pcd: line 6, value 4 (field ring): \"nan\" is not an integer: expected an integer of TYPE U SIZE 2"),
+        ("FIELDS x y z ring\nSIZE 4 4 4 2\nTYPE F F F U\nPOINTS 1\nDATA ascii\n1 2 3 x7\n",
+         "bad.pcd: line 6, value 4 (field ring): \"x7\" is not a number: expected an integer of TYPE U SIZE 2"),
+        // a packed colour's bits beyond 32
+        ("FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nPOINTS 1\nDATA ascii\n1 2 3 4294967296\n",
+         "bad.pcd: line 6, value 4 (field rgb): \"4294967296\" is out of range: expected the 32 bits of a packed colour"),
+    ];
+    for (text, expected) in cases {
+        let full = parse_pcd_full(text.as_bytes(), "bad.pcd").unwrap_err();
+        assert_eq!(full.to_string(), expected, "{text}");
+        let fast = parse_pcd(text.as_bytes(), "bad.pcd").unwrap_err();
+        assert_eq!(fast.to_string(), expected, "{text}");
+    }
+    // what the types allow, both read, to the same points (integral floats such as 1e3 too)
+    let text = "FIELDS x y z ring\nSIZE 2 1 8 2\nTYPE I U I U\nPOINTS 2\nDATA ascii\n\
+                -32768 255 -9007199254740993 65535\n1e3 0 3.0 0\n";
+    let fast = parse_pcd(text.as_bytes(), "ok.pcd").unwrap();
     assert_eq!(
-        e.to_string(),
-        "bad.pcd: line 6, value 4 (field label): \"300\" is out of range: expected an integer of TYPE U SIZE 1"
+        fast.cloud.points,
+        vec![
+            [-32768.0, 255.0, -9007199254740993i64 as f32],
+            [1000.0, 0.0, 3.0]
+        ]
     );
-    // The fast reader only checks that it is a number.
-    assert_eq!(parse_pcd(text.as_bytes(), "ok.pcd").unwrap().cloud.len(), 1);
+    let (full, _) = parse_pcd_full(text.as_bytes(), "ok.pcd").unwrap();
+    assert_eq!(full.cloud().0, fast.cloud);
 }
 
 #[test]

@@ -219,9 +219,28 @@ fn bad_number(token: &[u8], what: &str) -> String {
     }
 }
 
-/// Only x, y, z are kept (other values are checked to be numbers).
+/// An integer token of TYPE `kind` (`I` or `U`) and SIZE `size`, checked against its type's
+/// range as the full reader checks it, as an `f32` coordinate.
+fn int_as_f32(kind: FieldKind, size: usize, token: &[u8]) -> std::result::Result<f32, String> {
+    Ok(match (kind, size) {
+        (FieldKind::Signed, 1) => parse_int::<i8>(token, "an integer of TYPE I SIZE 1")? as f32,
+        (FieldKind::Signed, 2) => parse_int::<i16>(token, "an integer of TYPE I SIZE 2")? as f32,
+        (FieldKind::Signed, 4) => parse_int::<i32>(token, "an integer of TYPE I SIZE 4")? as f32,
+        (FieldKind::Signed, _) => parse_int::<i64>(token, "an integer of TYPE I SIZE 8")? as f32,
+        (FieldKind::Unsigned, 1) => parse_int::<u8>(token, "an integer of TYPE U SIZE 1")? as f32,
+        (FieldKind::Unsigned, 2) => parse_int::<u16>(token, "an integer of TYPE U SIZE 2")? as f32,
+        (FieldKind::Unsigned, 4) => parse_int::<u32>(token, "an integer of TYPE U SIZE 4")? as f32,
+        (FieldKind::Unsigned, _) => parse_int::<u64>(token, "an integer of TYPE U SIZE 8")? as f32,
+        (FieldKind::Float, _) => unreachable!("floats are parsed as floats"),
+    })
+}
+
+/// Only x, y, z are kept; every value is checked against its TYPE and SIZE as the full reader
+/// checks it (a file one reader accepts, the other does too).
 struct XyzSink {
     roles: Vec<u8>, // 0, 1, 2 for x, y, z (as f32), 3 for any other value
+    /// TYPE and SIZE of each value, and whether it is a packed colour.
+    kinds: Vec<(FieldKind, usize, bool)>,
     current: [f32; 3],
     points: Vec<[f32; 3]>,
     dropped: usize,
@@ -231,7 +250,16 @@ impl Sink for XyzSink {
     #[inline]
     fn value(&mut self, v: usize, token: &[u8]) -> std::result::Result<(), String> {
         let role = self.roles[v];
-        if role < 3 {
+        let (kind, size, rgb) = self.kinds[v];
+        if kind != FieldKind::Float {
+            let x = int_as_f32(kind, size, token)?;
+            if role < 3 {
+                self.current[role as usize] = x;
+            }
+        } else if rgb && !token.is_empty() && token.iter().all(u8::is_ascii_digit) {
+            // PCL's packed colour as the integer of its bits, as the full reader reads it
+            parse_int::<u32>(token, "the 32 bits of a packed colour")?;
+        } else if role < 3 {
             match fast_float2::parse::<f32, _>(token) {
                 Ok(x) => self.current[role as usize] = x,
                 Err(_) => return Err(bad_number(token, "a number")),
@@ -244,8 +272,13 @@ impl Sink for XyzSink {
 
     #[inline]
     fn value_prefix(&mut self, v: usize, rest: &[u8]) -> std::result::Result<usize, String> {
-        // Parse and find the end in one pass.
         let role = self.roles[v];
+        let (kind, _, rgb) = self.kinds[v];
+        if kind != FieldKind::Float || rgb {
+            let len = token_len(rest);
+            return self.value(v, &rest[..len]).map(|_| len);
+        }
+        // A float: parse and find the end in one pass.
         let parsed = if role < 3 {
             fast_float2::parse_partial::<f32, _>(rest).map(|(x, len)| {
                 self.current[role as usize] = x;
@@ -281,8 +314,11 @@ pub(crate) fn parse_xyz(
     let names = value_names(header);
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut roles = vec![3u8; names.len()];
+    let mut kinds = Vec::with_capacity(names.len());
     let mut v = 0;
     for f in &header.fields {
+        let rgb = is_packed_colour(&f.name, f.kind, f.size);
+        kinds.extend(std::iter::repeat_n((f.kind, f.size, rgb), f.count));
         let axis = match f.name.as_str() {
             "x" => 0,
             "y" => 1,
@@ -297,6 +333,7 @@ pub(crate) fn parse_xyz(
     }
     let mut sink = XyzSink {
         roles,
+        kinds,
         current: [0.0; 3],
         points: Vec::with_capacity(capacity(bytes, ph, names.len())),
         dropped: 0,
