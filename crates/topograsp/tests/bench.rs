@@ -154,6 +154,43 @@ fn text_report_pictures_and_a_broken_table_file() {
     }
 }
 
+/// Issue 16: a table folder holding only its manifest (every table file missing) used to
+/// print an empty report; nothing is benchmarked, so it is an error naming the folder.
+#[test]
+fn issue16_a_table_folder_without_its_table_files_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let tables = dir.path().join("t");
+    topograsp()
+        .args(["synth", "--preset", "bench", "--tables", "2", "-o"])
+        .arg(&tables)
+        .assert()
+        .success();
+    std::fs::remove_dir_all(tables.join("scenes")).unwrap();
+    let out = topograsp()
+        .args(["bench", "grasps", "--baselines", "none", "--scenes"])
+        .arg(&tables)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty(), "no report");
+    let err = String::from_utf8(out.stderr).unwrap();
+    for k in 0..2 {
+        let file = tables.join(format!("scenes/table_0000{k}.pcd"));
+        assert!(
+            err.contains(&format!("skipped table {k}: {}: ", file.display())),
+            "{err}"
+        );
+    }
+    assert!(
+        err.contains(&format!(
+            "error: {}: none of its 2 tables could be read (each is named above); nothing was \
+             benchmarked",
+            tables.display()
+        )),
+        "{err}"
+    );
+}
+
 #[test]
 fn bad_options_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -304,4 +341,33 @@ fn judge_a_grasp_on_a_table_from_the_command_line_or_a_grasp_file() {
         .assert()
         .code(2)
         .stderr(contains("give the grasp: --fingers"));
+    // issue 16: a grasp the judge cannot model names the file it came from, and which grasp
+    std::fs::write(
+        &grasps,
+        r#"{"grasps": [
+            {"finger_points": [[-0.04, 0, 0.06], [0.04, 0, 0.06]], "approach": [0, 0, 1]},
+            {"finger_points": [[-0.04, 0, 0.06], [0.04, 0, 0.06]], "approach": [1, 0, 0]}
+        ]}"#,
+    )
+    .unwrap();
+    judge()
+        .arg("--grasps")
+        .arg(&grasps)
+        .assert()
+        .code(2)
+        .stderr(contains(format!(
+            "error: {}: grasp 2 of 2 (table 0 of {})\n  caused by: cannot judge this grasp: \
+             approach [1.0, 0.0, 0.0]: only grasps from straight above ((0, 0, 1)) are modelled",
+            grasps.display(),
+            tables.display()
+        )));
+    judge()
+        .args(["--fingers", "0,0,0.05,0,0,0.05"])
+        .assert()
+        .code(2)
+        .stderr(contains(format!(
+            "error: --fingers: grasp 1 of 1 (table 0 of {})\n  caused by: cannot judge this grasp: \
+             finger points [[0.0, 0.0, 0.05], [0.0, 0.0, 0.05]] are 0 m apart: expected an opening",
+            tables.display()
+        )));
 }

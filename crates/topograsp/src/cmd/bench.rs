@@ -252,6 +252,18 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
     for (i, message) in &result.skipped {
         eprintln!("skipped table {i}: {message}");
     }
+    if result.tables.is_empty() {
+        // every table skipped: nothing was measured, which is an error, not a partial batch
+        let what = a.scenes.as_ref().map_or_else(
+            || "the generated tables".to_string(),
+            |d| d.display().to_string(),
+        );
+        bail!(
+            "{what}: none of its {} tables could be read (each is named above); nothing was \
+             benchmarked",
+            result.skipped.len()
+        );
+    }
     if let Some(dir) = &a.pictures {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let mut written = 0;

@@ -121,9 +121,23 @@ pub fn judge_cmd(a: JudgeArgs) -> Result<ExitCode> {
     let scene = Scene {
         objects: rec.objects.clone(),
     };
+    // where a grasp the judge cannot model came from: the file (and which of its grasps) or
+    // the option
+    let source = match &a.grasps {
+        Some(path) => path.display().to_string(),
+        None => "--fingers".to_string(),
+    };
     let mut verdicts = Vec::with_capacity(grasps.len());
     for (k, g) in grasps.iter().enumerate() {
-        verdicts.push(judge(&scene, &gripper, g).with_context(|| format!("grasp {}", k + 1))?);
+        verdicts.push(judge(&scene, &gripper, g).with_context(|| {
+            format!(
+                "{source}: grasp {} of {} (table {} of {})",
+                k + 1,
+                grasps.len(),
+                a.table,
+                a.scenes.display()
+            )
+        })?);
     }
     let mut out = std::io::stdout().lock();
     if a.format == "json" {
