@@ -90,12 +90,28 @@ pub fn mcnemar_exact(truth: &[i8], pred_a: &[i8], pred_b: &[i8]) -> Result<McNem
 /// The result of a t-test.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TTest {
-    /// The t statistic.
+    /// The t statistic; in JSON a number, or `"+inf"` / `"-inf"` when it is infinite (JSON
+    /// has no infinity, and `null` would hide which way the difference goes).
+    #[serde(serialize_with = "number_or_infinity")]
     pub t: f64,
     /// Degrees of freedom.
     pub df: f64,
     /// Two-sided p-value.
     pub p_value: f64,
+}
+
+/// A finite `x` as a number; an infinite one as `"+inf"` or `"-inf"` (NaN, which no test here
+/// gives, as `"nan"`).
+fn number_or_infinity<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    if x.is_finite() {
+        s.serialize_f64(*x)
+    } else if x.is_nan() {
+        s.serialize_str("nan")
+    } else if *x > 0.0 {
+        s.serialize_str("+inf")
+    } else {
+        s.serialize_str("-inf")
+    }
 }
 
 /// Dietterich's 5x2cv paired t-test from the ten differences `diffs[i][j]` (replication `i`,
@@ -378,6 +394,10 @@ mod tests {
         assert_eq!(r.df, 5.0);
         let zero = paired_t_5x2cv(&[[0.0; 2]; 5]).unwrap();
         assert_eq!((zero.t, zero.p_value), (0.0, 1.0));
+        assert_eq!(
+            serde_json::to_string(&r).unwrap(),
+            format!("{{\"t\":{},\"df\":5.0,\"p_value\":{}}}", r.t, r.p_value)
+        );
         // The driver passes ten disjoint 2-fold splits.
         let labels: Vec<i8> = (0..20).map(|i| if i % 2 == 0 { 1 } else { -1 }).collect();
         let mut calls = 0;
@@ -389,5 +409,22 @@ mod tests {
         .unwrap();
         assert_eq!(calls, 10);
         assert_eq!(d, [[0.0; 2]; 5]);
+    }
+
+    /// Issue 16: when every s_i^2 is 0 but the first difference is not, t is infinite; JSON
+    /// wrote it as `null`. It says which way now.
+    #[test]
+    fn issue16_an_infinite_t_is_written_with_its_sign() {
+        let worse = paired_t_5x2cv(&[[0.5; 2]; 5]).unwrap();
+        assert_eq!((worse.t, worse.p_value), (f64::INFINITY, 0.0));
+        assert_eq!(
+            serde_json::to_string(&worse).unwrap(),
+            r#"{"t":"+inf","df":5.0,"p_value":0.0}"#
+        );
+        let better = paired_t_5x2cv(&[[-0.25, -0.25]; 5]).unwrap();
+        assert_eq!(
+            serde_json::to_string(&better).unwrap(),
+            r#"{"t":"-inf","df":5.0,"p_value":0.0}"#
+        );
     }
 }

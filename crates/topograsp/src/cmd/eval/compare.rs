@@ -80,15 +80,19 @@ pub fn compare(a: CompareArgs) -> Result<ExitCode> {
         protocol::five_by_two_cv(&la, &lb, &scaling, &data, a.grouped, a.seed, || pb.inc(1))?;
     pb.finish_and_clear();
     match a.format {
-        OutFormat::Json => write_stdout(&format!(
-            "{}\n",
-            json!({
-                "test": "paired_t_5x2cv",
-                "learner_a": a.learners[0], "learner_b": a.learners[1],
-                "error_rate_differences": diffs,
-                "t": t.t, "df": t.df, "p_value": t.p_value,
-            })
-        ))?,
+        OutFormat::Json => {
+            // the library's form of the test: an infinite t is "+inf" / "-inf", not null
+            let test = serde_json::to_value(t)?;
+            write_stdout(&format!(
+                "{}\n",
+                json!({
+                    "test": "paired_t_5x2cv",
+                    "learner_a": a.learners[0], "learner_b": a.learners[1],
+                    "error_rate_differences": diffs,
+                    "t": test["t"], "df": test["df"], "p_value": test["p_value"],
+                })
+            ))?
+        }
         OutFormat::Text => {
             let mut s = format!(
                 "Dietterich's 5x2cv paired t-test on {} ({} instances), error rate of A minus B\n  A = {}\n  B = {}\n",
