@@ -14,7 +14,8 @@
 //!   (`topograsp evaluate`; the web page's mode 4).
 //! * Runs on one output folder are serialised by its lock ([`lock::RunLock`], `<out>/run.lock`):
 //!   [`engine::run`] refuses with [`PipelineError::Locked`] while another run holds it;
-//!   [`engine::run_with_lock`] with [`lock::LockWait::Wait`] waits for it instead.
+//!   [`engine::run_with_lock`] with [`lock::LockWait::Wait`] waits for it instead;
+//!   [`engine::run_holding`] runs with a lock the caller took ([`lock::RunLock::acquire`]).
 //! * Protocols, folds and fold summaries are `topograsp_learn::protocol`'s, the same as
 //!   `topograsp cv`'s; [`scenes`] gives the labelled scenes of a source.
 //!

@@ -18,7 +18,6 @@ use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use crate::engine::Progress;
 use crate::error::{PipelineError, Result};
 
 /// Name of the lock file in an output folder.
@@ -33,8 +32,7 @@ pub enum LockWait {
     /// Fail at once with [`PipelineError::Locked`].
     #[default]
     Refuse,
-    /// Wait until the other run ends (reporting it once through [`Progress::warn`]); a waiting
-    /// run still obeys [`Progress::cancelled`].
+    /// Wait until the other run ends (saying so once); a waiting run can still be cancelled.
     Wait,
 }
 
@@ -64,9 +62,15 @@ impl RunLock {
     }
 
     /// Takes the lock of output folder `out`; when another run holds it, refuses or waits as
-    /// `wait` says. Waiting, it tells `progress` once what it waits for, and returns
-    /// [`PipelineError::Cancelled`] when `progress` asks it to stop.
-    pub fn acquire(out: &Path, wait: LockWait, progress: &dyn Progress) -> Result<RunLock> {
+    /// `wait` says. Waiting, it calls `waiting` once with a line saying what it waits for
+    /// (the engine passes it to [`crate::engine::Progress::warn`]), and returns
+    /// [`PipelineError::Cancelled`] as soon as `cancelled()` says so.
+    pub fn acquire(
+        out: &Path,
+        wait: LockWait,
+        waiting: &dyn Fn(&str),
+        cancelled: &dyn Fn() -> bool,
+    ) -> Result<RunLock> {
         let (file, path) = open(out)?;
         let mut told = false;
         loop {
@@ -78,11 +82,11 @@ impl RunLock {
             if wait == LockWait::Refuse {
                 return Err(locked(&file, path));
             }
-            if progress.cancelled() {
+            if cancelled() {
                 return Err(PipelineError::Cancelled);
             }
             if !told {
-                progress.warn(&format!(
+                waiting(&format!(
                     "{}: another run is using this output folder ({}); waiting for it to finish",
                     path.display(),
                     holder(&file)
@@ -145,9 +149,12 @@ fn locked(file: &File, lock: PathBuf) -> PipelineError {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::NoProgress;
+    use std::cell::RefCell;
     use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::Mutex;
+
+    fn never() -> bool {
+        false
+    }
 
     #[test]
     fn a_second_lock_is_refused_naming_the_file_and_the_holder() {
@@ -165,7 +172,7 @@ mod tests {
                 std::process::id()
             )
         );
-        let e = RunLock::acquire(&out, LockWait::Refuse, &NoProgress).unwrap_err();
+        let e = RunLock::acquire(&out, LockWait::Refuse, &|_| {}, &never).unwrap_err();
         assert!(matches!(e, PipelineError::Locked { .. }), "{e}");
         drop(first);
         // released: the next one gets it, and the file is kept
@@ -174,26 +181,6 @@ mod tests {
             std::fs::read_to_string(again.path()).unwrap(),
             format!("pid {}\n", std::process::id())
         );
-    }
-
-    #[derive(Default)]
-    struct Waiter {
-        warnings: Mutex<Vec<String>>,
-        cancel: AtomicBool,
-    }
-
-    impl Progress for Waiter {
-        fn stage(&self, _: &str, _: u64) {}
-        fn tick(&self, _: u64) {}
-        fn stage_done(&self) {}
-        fn warn(&self, m: &str) {
-            self.warnings.lock().unwrap().push(m.to_string());
-            // the second poll finds the run cancelled
-            self.cancel.store(true, Ordering::SeqCst);
-        }
-        fn cancelled(&self) -> bool {
-            self.cancel.load(Ordering::SeqCst)
-        }
     }
 
     #[test]
@@ -208,7 +195,7 @@ mod tests {
             r.store(true, Ordering::SeqCst);
             drop(first);
         });
-        let got = RunLock::acquire(&out, LockWait::Wait, &NoProgress).unwrap();
+        let got = RunLock::acquire(&out, LockWait::Wait, &|_| {}, &never).unwrap();
         assert!(
             released.load(Ordering::SeqCst),
             "got the lock while it was held"
@@ -221,12 +208,19 @@ mod tests {
     fn a_waiting_run_says_what_it_waits_for_and_can_be_cancelled() {
         let dir = tempfile::tempdir().unwrap();
         let _first = RunLock::try_acquire(dir.path()).unwrap();
-        let w = Waiter::default();
-        let e = RunLock::acquire(dir.path(), LockWait::Wait, &w).unwrap_err();
+        let said = RefCell::new(Vec::new());
+        // the poll after the message finds the run cancelled
+        let cancelled = || !said.borrow().is_empty();
+        let e = RunLock::acquire(
+            dir.path(),
+            LockWait::Wait,
+            &|m| said.borrow_mut().push(m.to_string()),
+            &cancelled,
+        )
+        .unwrap_err();
         assert!(matches!(e, PipelineError::Cancelled), "{e}");
-        let warnings = w.warnings.lock().unwrap();
         assert_eq!(
-            *warnings,
+            *said.borrow(),
             [format!(
                 "{}: another run is using this output folder (held by process {}); waiting for \
                  it to finish",

@@ -4,7 +4,8 @@
 use std::path::Path;
 use std::sync::Mutex;
 
-use topograsp_pipeline::engine::{run, Entry, Progress};
+use topograsp_pipeline::engine::{run, run_holding, Entry, NoProgress, Progress};
+use topograsp_pipeline::lock::RunLock;
 use topograsp_pipeline::results::CacheStatus;
 use topograsp_pipeline::{Experiment, PipelineError};
 
@@ -139,4 +140,29 @@ fn experiment_errors_from_a_string_name_the_key_and_line() {
          a test portion of 0.7 gives k = floor(1/p) = 1 fold; k-fold cross-validation needs a \
          portion of at most 0.5"
     );
+}
+
+/// A front end that queues runs takes the folder's lock itself and runs holding it; a plain
+/// `run` meanwhile refuses, and a lock of another folder is not taken for this one's.
+#[test]
+fn a_run_holding_the_lock_of_its_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = experiment(dir.path());
+    let lock = RunLock::try_acquire(&exp.output).unwrap();
+    let e = run(&exp, Entry::Pcd, &NoProgress).unwrap_err();
+    assert!(matches!(e, PipelineError::Locked { .. }), "{e}");
+    let other = RunLock::try_acquire(&dir.path().join("elsewhere")).unwrap();
+    let e = run_holding(&exp, Entry::Pcd, &NoProgress, &other).unwrap_err();
+    assert_eq!(
+        std::error::Error::source(&e).unwrap().to_string(),
+        format!(
+            "the lock held is {}, not this output folder's {}",
+            dir.path().join("elsewhere/run.lock").display(),
+            exp.output.join("run.lock").display()
+        )
+    );
+    let r = run_holding(&exp, Entry::Pcd, &NoProgress, &lock).unwrap();
+    assert_eq!(r.runs.len(), 2);
+    drop(lock);
+    assert_eq!(run(&exp, Entry::Pcd, &NoProgress).unwrap().runs.len(), 2);
 }

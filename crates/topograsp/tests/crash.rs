@@ -19,22 +19,26 @@ use serde_json::Value;
 mod support;
 use support::*;
 
-/// What an uninterrupted run spent after each anchor line, per phase (the last line's gap
-/// runs to the process's end).
-fn reference_gaps(dir: &Path) -> Vec<Vec<Duration>> {
+/// The phases of an uninterrupted run ([`phases_of`]) and what it spent after each anchor line
+/// of each phase (the last line's gap runs to the process's end).
+fn reference_gaps(dir: &Path) -> (Vec<String>, Vec<Vec<Duration>>) {
     let t0 = Instant::now();
     let (mut child, rx) = start(run_cmd(dir));
-    let mut tracker = Tracker::default();
-    let mut anchors: Vec<(usize, Instant)> = Vec::new();
+    let mut lines: Vec<(String, Instant)> = Vec::new();
     for line in rx.iter() {
         assert!(!line.starts_with("warning: "), "{line}");
-        if let Some((p, _)) = tracker.see(&line) {
-            anchors.push((p, Instant::now()));
-        }
+        lines.push((line, Instant::now()));
     }
     assert!(child.wait().unwrap().success());
     let end = Instant::now();
-    let mut gaps = vec![Vec::new(); PHASES.len()];
+    let text: Vec<String> = lines.iter().map(|l| l.0.clone()).collect();
+    let phases = phases_of(&text);
+    let mut tracker = Tracker::new(&phases);
+    let anchors: Vec<(usize, Instant)> = lines
+        .iter()
+        .filter_map(|(l, t)| tracker.see(l).map(|(p, _)| (p, *t)))
+        .collect();
+    let mut gaps = vec![Vec::new(); phases.len()];
     for (i, (p, t)) in anchors.iter().enumerate() {
         let next = anchors.get(i + 1).map_or(end, |a| a.1);
         gaps[*p].push(next - *t);
@@ -43,15 +47,15 @@ fn reference_gaps(dir: &Path) -> Vec<Vec<Duration>> {
         assert!(
             !g.is_empty(),
             "phase {} showed no line: {gaps:?}",
-            PHASES[p]
+            phases[p]
         );
     }
     eprintln!(
-        "uninterrupted run: {:.2} s; anchor lines per phase: {:?}",
+        "uninterrupted run: {:.2} s; phases {phases:?}, anchor lines {:?}",
         (end - t0).as_secs_f64(),
         gaps.iter().map(Vec::len).collect::<Vec<_>>()
     );
-    gaps
+    (phases, gaps)
 }
 
 #[test]
@@ -60,11 +64,15 @@ fn issue16_run_killed_anywhere_resumes_with_identical_results() {
     let root = tempfile::tempdir().unwrap();
     let reference = root.path().join("reference");
     setup(&reference);
-    let gaps = reference_gaps(&reference);
+    let (phases, gaps) = reference_gaps(&reference);
+    // the stages on main when this was written, each a phase (a new stage adds its own)
+    for p in ["synth", "grids", "features", "models", "results", "finish"] {
+        assert!(phases.iter().any(|q| q == p), "{p} missing from {phases:?}");
+    }
     let expected = comparable(&reference.join("out"));
 
     let mut rng = ChaCha8Rng::seed_from_u64(16);
-    let mut kills = [0usize; PHASES.len()];
+    let mut kills = vec![0usize; phases.len()];
     let mut chains = 0;
     let mut log = Vec::new();
     // Chains of kills in one output folder: each run resumes what the one before left and is
@@ -79,9 +87,9 @@ fn issue16_run_killed_anywhere_resumes_with_identical_results() {
             .map(|_| {
                 // the phase with the fewest kills so far half of the time, any phase otherwise
                 let phase = if rng.random_bool(0.5) {
-                    (0..PHASES.len()).min_by_key(|&p| kills[p]).unwrap()
+                    (0..phases.len()).min_by_key(|&p| kills[p]).unwrap()
                 } else {
-                    rng.random_range(0..PHASES.len())
+                    rng.random_range(0..phases.len())
                 };
                 let line = rng.random_range(0..gaps[phase].len());
                 let gap = gaps[phase][line].max(Duration::from_millis(1));
@@ -92,7 +100,7 @@ fn issue16_run_killed_anywhere_resumes_with_identical_results() {
         moments.sort_by_key(|m| (m.phase, m.line, m.delay));
         let mut finished = false;
         for m in moments {
-            match run_until(run_cmd(&dir), Some(m), &mut log) {
+            match run_until(run_cmd(&dir), Some((m, &phases)), &mut log) {
                 Ended::Killed(p) => {
                     kills[p] += 1;
                     check_leftovers(&dir.join("out"));
@@ -125,9 +133,9 @@ fn issue16_run_killed_anywhere_resumes_with_identical_results() {
     eprintln!(
         "{} kills in {chains} chains ({}), {:.1} s",
         kills.iter().sum::<usize>(),
-        PHASES
+        phases
             .iter()
-            .zip(kills)
+            .zip(&kills)
             .map(|(p, k)| format!("{p} {k}"))
             .collect::<Vec<_>>()
             .join(", "),

@@ -207,8 +207,42 @@ pub fn run_with_lock(
     progress: &dyn Progress,
     wait: LockWait,
 ) -> Result<Results> {
+    let lock = RunLock::acquire(&exp.output, wait, &|line| progress.warn(line), &|| {
+        progress.cancelled()
+    })?;
+    run_holding(exp, from, progress, &lock)
+}
+
+/// [`run`] with the output folder's lock already held by the caller (a front end that queues
+/// runs per folder takes it with [`RunLock::acquire`] first). Do not call [`run`] while
+/// holding it: the lock is per open file, so that run would find it taken and refuse.
+pub fn run_holding(
+    exp: &Experiment,
+    from: Entry,
+    progress: &dyn Progress,
+    lock: &RunLock,
+) -> Result<Results> {
     let out = exp.output.clone();
-    let _lock = RunLock::acquire(&out, wait, progress)?;
+    let own = RunLock::path_in(&out);
+    // the same file, however the two paths are spelled (relative, absolute, through links)
+    let same = match (
+        std::fs::canonicalize(lock.path()),
+        std::fs::canonicalize(&own),
+    ) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if !same {
+        return Err(PipelineError::stage(
+            "lock",
+            out.display().to_string(),
+            format!(
+                "the lock held is {}, not this output folder's {}",
+                lock.path().display(),
+                own.display()
+            ),
+        ));
+    }
     let started = Instant::now();
     let cache = Cache::new(out.join("cache"));
     cache.clean_temporaries();

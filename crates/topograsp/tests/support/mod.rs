@@ -30,9 +30,23 @@ name = "tree"
 name = "sgd"
 "#;
 
-/// A run's phases as its plain progress shows them, in order; `finish` follows the results
-/// stage (McNemar table, planner model, results.json and .csv, report.html).
-pub const PHASES: [&str; 6] = ["synth", "grids", "features", "models", "results", "finish"];
+/// The phases of a run from its plain progress lines: its stages in the order they start (the
+/// first word of `stage: grids train (40)`), then `finish`, which follows the last stage's end
+/// (for `run`: the McNemar table, the planner model, results.json and .csv, report.html). A
+/// stage added to the pipeline is a phase of its own with no change here.
+pub fn phases_of(lines: &[String]) -> Vec<String> {
+    let mut phases: Vec<String> = Vec::new();
+    for line in lines {
+        if let Some(rest) = line.strip_prefix("stage: ") {
+            let name = rest.split([' ', '(']).next().unwrap().to_string();
+            if !phases.contains(&name) {
+                phases.push(name);
+            }
+        }
+    }
+    phases.push("finish".into());
+    phases
+}
 
 pub fn bin() -> PathBuf {
     assert_cmd::cargo::cargo_bin("topograsp")
@@ -63,34 +77,43 @@ pub fn run_cmd(dir: &Path) -> Command {
     c
 }
 
-/// Follows a run's phase through its progress lines.
-#[derive(Default)]
-pub struct Tracker {
+/// Follows a run's phase (an index into [`phases_of`]'s list) through its progress lines.
+pub struct Tracker<'a> {
+    phases: &'a [String],
     phase: Option<usize>,
     lines: usize,
 }
 
-impl Tracker {
+impl<'a> Tracker<'a> {
+    pub fn new(phases: &'a [String]) -> Self {
+        Tracker {
+            phases,
+            phase: None,
+            lines: 0,
+        }
+    }
+
     /// The phase and the line number inside it of an anchor line; `None` for other lines
     /// (warnings, the ends of other stages, anything before the first stage).
     pub fn see(&mut self, line: &str) -> Option<(usize, usize)> {
-        let results = PHASES.iter().position(|p| *p == "results");
+        let finish = self.phases.len() - 1;
         if let Some(rest) = line.strip_prefix("stage: ") {
             let name = rest.split([' ', '(']).next().unwrap();
-            let i = PHASES
+            let i = self
+                .phases
                 .iter()
-                .position(|p| *p == name)
-                .unwrap_or_else(|| panic!("unknown stage in {line:?}"));
+                .position(|p| p == name)
+                .unwrap_or_else(|| panic!("a stage the uninterrupted run did not show: {line:?}"));
             if self.phase != Some(i) {
                 self.phase = Some(i);
                 self.lines = 0;
             }
-        } else if line == "stage done" && self.phase == results {
-            self.phase = Some(PHASES.len() - 1);
+        } else if line == "stage done" && finish > 0 && self.phase == Some(finish - 1) {
+            self.phase = Some(finish);
             self.lines = 0;
         } else if line == "stage done"
             || line.starts_with("warning: ")
-            || self.phase == Some(PHASES.len() - 1)
+            || self.phase == Some(finish)
         {
             // in `finish`, only its start: the lines after it (the cache summary) are printed
             // once everything is written
@@ -119,28 +142,39 @@ pub enum Ended {
     Exited(std::process::ExitStatus, Vec<String>),
 }
 
-/// Runs `cmd`; kills it at `moment` unless it ends first. Every stderr line goes to `log`.
-pub fn run_until(cmd: Command, moment: Option<Moment>, log: &mut Vec<String>) -> Ended {
+/// Runs `cmd`; kills it at `moment` (of `phases`) unless it ends first. Every stderr line goes
+/// to `log`.
+pub fn run_until(
+    cmd: Command,
+    moment: Option<(Moment, &[String])>,
+    log: &mut Vec<String>,
+) -> Ended {
     let (mut child, rx) = start(cmd);
-    let mut tracker = Tracker::default();
-    if let Some(m) = moment {
-        for line in rx.iter() {
-            let anchor = tracker.see(&line);
-            log.push(line);
-            if let Some((p, n)) = anchor {
-                if (p, n) >= (m.phase, m.line) {
-                    std::thread::sleep(m.delay);
-                    child.kill().unwrap(); // SIGKILL
-                    let status = child.wait().unwrap();
-                    if status.signal() == Some(9) {
-                        log.extend(rx.try_iter());
-                        return Ended::Killed(p);
-                    }
-                    break; // it had ended before the signal
+    let Some((m, phases)) = moment else {
+        return wait_for_end(child, rx, log);
+    };
+    let mut tracker = Tracker::new(phases);
+    for line in rx.iter() {
+        let anchor = tracker.see(&line);
+        log.push(line);
+        if let Some((p, n)) = anchor {
+            if (p, n) >= (m.phase, m.line) {
+                std::thread::sleep(m.delay);
+                child.kill().unwrap(); // SIGKILL
+                let status = child.wait().unwrap();
+                if status.signal() == Some(9) {
+                    log.extend(rx.try_iter());
+                    return Ended::Killed(p);
                 }
+                break; // it had ended before the signal
             }
         }
     }
+    wait_for_end(child, rx, log)
+}
+
+/// Waits for `child` to end; its remaining stderr lines go to `log` and into the answer.
+fn wait_for_end(mut child: Child, rx: Receiver<String>, log: &mut Vec<String>) -> Ended {
     let status = child.wait().unwrap();
     let rest: Vec<String> = rx.iter().collect();
     log.extend(rest.iter().cloned());
