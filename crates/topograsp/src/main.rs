@@ -110,6 +110,17 @@ fn main() -> ExitCode {
             for cause in err.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
+            // a full disk deep in a stage's chain says what to do, once
+            if cmd::common::is_disk_full(&err)
+                && !err
+                    .chain()
+                    .any(|c| c.to_string().contains("the disk is full"))
+            {
+                eprintln!(
+                    "  the disk is full: free some space and run the command again (a run keeps \
+                     every finished artifact and resumes there)"
+                );
+            }
             ExitCode::from(2)
         }
     }

@@ -112,6 +112,12 @@ fn issue16_a_full_disk_fails_clearly_and_leaves_the_cache_valid() {
                 "{share}: {err}"
             );
             assert!(err.contains("No space left on device"), "{share}: {err}");
+            // what to do, once, whichever layer met the full disk
+            assert_eq!(
+                err.matches("the disk is full: free some space").count(),
+                1,
+                "{err}"
+            );
             eprintln!("{share} of {needed} bytes: {line}");
             assert!(
                 err.lines().any(|l| l.contains("out/")),
