@@ -16,6 +16,7 @@ use topograsp_cloud::Cloud;
 
 use crate::config::SynthConfig;
 use crate::error::{Result, SynthError};
+use crate::files::write_scene_file;
 use crate::generate::generate_scene;
 use crate::label::Cause;
 use crate::manifest::{Manifest, SceneRecord};
@@ -238,23 +239,6 @@ pub fn generate_split(
     let manifest = Manifest::new(cfg.seed, name, *cfg, scenes);
     manifest.write(dir)?;
     Ok(summarise(name, dir, &manifest, off_target))
-}
-
-/// Writes a scene file through a temporary file in the same folder that is renamed into place
-/// (removed on error), like `topograsp_io::write_bytes_atomic` but without its per-file fsync:
-/// syncing every one of thousands of scene files took three times as long as generating them.
-/// A reader never sees a half-written file; the manifest, written last with a sync, is what
-/// makes a split complete.
-pub(crate) fn write_scene_file(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".topograsp-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
 }
 
 /// Removes `dir/manifest.json` if it is there, before anything in `dir` changes: the manifest

@@ -8,6 +8,8 @@
 //! * [`config`]: every parameter, with defaults, and the `thesis` and `small` presets.
 //! * [`sensor`]: the simulated Kinect (ray casting, shadows, noise, quantisation, dropouts).
 //! * [`generate`]: scenes drawn for a target verdict; [`dataset`]: the split folders on disk.
+//! * [`files`]: what patch splits and table folders share on disk (manifest kinds, folders,
+//!   scene-file writes).
 //! * [`tables`]: whole 60 x 40 cm tables with 1-10 objects for the grasp-success benchmark
 //!   (the `bench` preset), unlabelled; [`table_set`]: their folder and manifest on disk.
 //!
@@ -34,6 +36,7 @@
 pub mod config;
 pub mod dataset;
 pub mod error;
+pub mod files;
 pub mod generate;
 pub mod label;
 pub mod manifest;

@@ -102,14 +102,7 @@ impl Manifest {
 
     /// The folder that scene files are relative to, for a `path` given to [`Manifest::read`].
     pub fn folder_of(path: &Path) -> PathBuf {
-        if path.is_file() {
-            match path.parent() {
-                Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-                _ => PathBuf::from("."),
-            }
-        } else {
-            path.to_path_buf()
-        }
+        crate::files::folder_of(path)
     }
 
     /// Reads and checks the manifest of a split folder (`DIR/train`), or the `manifest.json`
@@ -150,7 +143,7 @@ impl Manifest {
             Err(source) => return Err(SynthError::Io { path: file, source }),
         };
         let manifest: Manifest = serde_json::from_slice(&bytes).map_err(|e| {
-            if crate::table_set::kind_of(&bytes).as_deref() == Some(crate::table_set::TABLES_KIND) {
+            if crate::files::kind_of(&bytes).as_deref() == Some(crate::files::TABLES_KIND) {
                 return SynthError::Manifest {
                     path: file.clone(),
                     message: "this is a table-scene manifest (`topograsp synth --preset bench`), \

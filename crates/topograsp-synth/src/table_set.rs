@@ -40,8 +40,7 @@ use crate::tables::{generate_table, table_rng, Layout, TableConfig, MAX_OBJECTS,
 /// The manifest's file name.
 pub const TABLE_MANIFEST_FILE: &str = "manifest.json";
 
-/// The `kind` a table manifest carries (patch-scene manifests have none).
-pub const TABLES_KIND: &str = "tables";
+pub use crate::files::{kind_of, TABLES_KIND};
 
 /// The version of the table manifest layout this crate writes and reads.
 pub const TABLE_FORMAT_VERSION: u32 = 1;
@@ -113,7 +112,7 @@ impl TableManifest {
 
     /// The folder table files are relative to, for a `path` given to [`TableManifest::read`].
     pub fn folder_of(path: &Path) -> PathBuf {
-        crate::manifest::Manifest::folder_of(path)
+        crate::files::folder_of(path)
     }
 
     /// Reads and checks the manifest of a table folder (or the file itself).
@@ -226,15 +225,6 @@ impl TableManifest {
     }
 }
 
-/// The top-level `"kind"` of a JSON document, if it has a string one.
-pub fn kind_of(bytes: &[u8]) -> Option<String> {
-    #[derive(Deserialize)]
-    struct Probe {
-        kind: Option<String>,
-    }
-    serde_json::from_slice::<Probe>(bytes).ok()?.kind
-}
-
 /// Counts of a table folder.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TableSummary {
@@ -323,7 +313,7 @@ pub fn generate_tables(
                     message: e.to_string(),
                 }
             })?;
-            crate::dataset::write_scene_file(&path, &bytes)
+            crate::files::write_scene_file(&path, &bytes)
                 .map_err(|source| SynthError::Io { path, source })?;
             progress();
             Ok(TableRecord {

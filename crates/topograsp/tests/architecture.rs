@@ -5,14 +5,12 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Known exceptions, each to be removed by the work that owns it: code that landed (issue 15's
-/// table scenes) after this check was written. Imports among the rooms listed for a crate are
-/// ignored; every other import is checked. Nothing may be added here without an issue. (The
-/// planner's `search` / `compat` circle of issue 20 was broken by issue 21: both import the
-/// shared `choice`, and `planner` imports both.)
-const KNOWN_CIRCLES: &[(&str, &[&str])] =
-    &[("topograsp-synth", &["dataset", "manifest", "table_set"])];
-const KNOWN_LONG_FILES: &[&str] = &["crates/topograsp-synth/src/scene.rs"];
+/// Known exceptions, each to be removed by the work that owns it. Imports among the rooms listed
+/// for a crate are ignored; every other import is checked. Nothing may be added here without an
+/// issue. None is left: issue 15's synth circle and long `scene.rs` were split up, and the
+/// planner's `search` / `compat` circle of issue 20 was broken by issue 21 (both import the
+/// shared `choice`, and `planner` imports both). No file is exempt from the length check.
+const KNOWN_CIRCLES: &[(&str, &[&str])] = &[];
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -161,14 +159,6 @@ fn no_source_file_holds_two_topics() {
                 .lines()
                 .count();
             let with_tests = text.lines().count();
-            let rel = f
-                .strip_prefix(workspace())
-                .unwrap_or(&f)
-                .to_string_lossy()
-                .into_owned();
-            if KNOWN_LONG_FILES.iter().any(|k| rel.ends_with(k)) {
-                continue;
-            }
             assert!(
                 with_tests <= 820,
                 "{} has {with_tests} lines ({lines} without its tests): split it by topic",
