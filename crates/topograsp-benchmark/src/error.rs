@@ -25,6 +25,9 @@ pub enum BenchError {
     /// A run parameter is out of range.
     #[error("bad benchmark parameter: {0}")]
     Config(String),
+    /// The caller asked the run to stop ([`crate::run::run_cancellable`]).
+    #[error("the benchmark run was cancelled")]
+    Cancelled,
 }
 
 /// `Result` with [`BenchError`].

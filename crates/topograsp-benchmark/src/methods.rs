@@ -4,11 +4,43 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use topograsp_judge::ParallelGrasp;
+use topograsp_judge::{Gripper, ParallelGrasp};
 use topograsp_planner::{Evaluation, GraspModel, Planner, PlannerConfig};
 
 use crate::heuristic::{heuristic_grasps, HeuristicConfig};
 use crate::Result;
+
+/// The planner's search over a whole table as the benchmark runs it (every planner method,
+/// and the random baseline's windows): centred on the table frame's origin over the whole
+/// `table_size_m`, openings at most the gripper's stroke, fingertips `finger_depth_m` below
+/// the local top, `top_k` grasps, a roll every `roll_step_rad`; everything else the planner's
+/// default. `topograsp bench grasps` and the experiments' `[grasp_benchmark]` both use it.
+pub fn table_planner_config(
+    table_size_m: [f64; 2],
+    gripper: &Gripper,
+    finger_depth_m: f64,
+    top_k: usize,
+    roll_step_rad: f64,
+) -> PlannerConfig {
+    PlannerConfig {
+        centre_m: [0.0; 3],
+        area_m: table_size_m,
+        max_opening_m: Some(gripper.stroke_m),
+        finger_depth_m,
+        top_n: top_k,
+        roll_step_rad,
+        ..PlannerConfig::default()
+    }
+}
+
+/// The heuristic with the benchmark's fingertip depth and the gripper's stroke.
+pub fn table_heuristic_config(gripper: &Gripper, finger_depth_m: f64) -> HeuristicConfig {
+    HeuristicConfig {
+        finger_depth_m,
+        max_opening_m: gripper.stroke_m,
+        ..HeuristicConfig::default()
+    }
+}
 
 /// How a method finds grasps.
 #[derive(Debug, Clone)]

@@ -200,6 +200,18 @@ pub fn run(
     cfg: &BenchConfig,
     progress: &(dyn Fn() + Sync),
 ) -> Result<BenchRun> {
+    run_cancellable(methods, source, cfg, progress, &|| false)
+}
+
+/// [`run`], asking `cancelled` before each chunk of tables: on `true` it stops with
+/// [`BenchError::Cancelled`] (an experiment's stop button; nothing is kept).
+pub fn run_cancellable(
+    methods: &[Method],
+    source: &TableSource,
+    cfg: &BenchConfig,
+    progress: &(dyn Fn() + Sync),
+    cancelled: &dyn Fn() -> bool,
+) -> Result<BenchRun> {
     cfg.gripper.validate()?;
     if cfg.top_k == 0 {
         return Err(BenchError::Config("top_k = 0: expected at least 1".into()));
@@ -211,6 +223,9 @@ pub fn run(
     };
     let chunk = cfg.chunk.max(1);
     for start in (0..n).step_by(chunk) {
+        if cancelled() {
+            return Err(BenchError::Cancelled);
+        }
         let ids: Vec<usize> = (start..(start + chunk).min(n)).collect();
         let loaded: Vec<(usize, Result<TableInput>)> =
             ids.par_iter().map(|&i| (i, source.load(i))).collect();

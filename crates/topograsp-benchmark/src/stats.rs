@@ -1,13 +1,13 @@
 //! The benchmark's statistics: success rates with Wilson score intervals, and quantiles of
 //! times.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// z of a two-sided 95 % normal interval.
 pub const Z_95: f64 = 1.959_963_984_540_054;
 
 /// A success rate: `successes` of `trials`, with its 95 % Wilson score interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Rate {
     /// Successes.
     pub successes: usize,

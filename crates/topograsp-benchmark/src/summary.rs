@@ -8,7 +8,7 @@
 
 use std::fmt::Write;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use topograsp_judge::{Gripper, Outcome};
 use topograsp_synth::scene::ObjectKind;
 use topograsp_synth::tables::Layout;
@@ -18,7 +18,7 @@ use crate::run::{BenchRun, TableResult};
 use crate::stats::{quantile, Rate};
 
 /// Success@1 and success@k of one group of tables.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Rates {
     /// The top-1 grasp holds.
     pub at_1: Rate,
@@ -47,7 +47,7 @@ pub struct KindRates {
 }
 
 /// How often a top-1 outcome occurred.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReasonCount {
     /// An [`Outcome`] name, or `no_grasp`.
     pub reason: String,
@@ -67,7 +67,7 @@ pub struct Ungraspable {
 }
 
 /// Wall time per table, milliseconds.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Times {
     /// Median.
     pub median_ms: f64,

@@ -70,6 +70,7 @@ fn report(c: &mut Criterion) {
                 feature_per_instance_seconds: Some(1e-6),
                 model_keys: vec![],
                 result_key: String::new(),
+                grasps: None,
             });
         }
     }
@@ -86,6 +87,7 @@ fn report(c: &mut Criterion) {
         stage_seconds: vec![],
         total_seconds: 0.0,
         cache: vec![],
+        grasp_heuristic: None,
     };
     let mut g = c.benchmark_group("report");
     g.sample_size(10);

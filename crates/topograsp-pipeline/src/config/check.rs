@@ -15,11 +15,25 @@ pub(super) fn suggestion(word: &str, candidates: &[&str]) -> String {
     }
 }
 
-/// The 1-based line where `key` is set (`key =`, `key.`, or a `[table]`/`[[table]]` header).
+/// The 1-based line where `key` is set (`key =`, `key.`, or a `[table]`/`[[table]]` header),
+/// looked for from the header of its top-level table on when there is one (so
+/// `grasp_benchmark.preset` is not found in `[data]`'s `synth = { preset = ... }`).
 pub(super) fn line_of(text: &str, key: &str) -> Option<usize> {
     let last = key.rsplit('.').next().unwrap_or(key);
+    let start = match key.split_once('.') {
+        Some((table, _)) => text
+            .lines()
+            .position(|l| {
+                let t = l.trim();
+                t == format!("[{table}]") || t == format!("[[{table}]]")
+            })
+            .unwrap_or(0),
+        None => 0,
+    };
     text.lines()
-        .position(|l| {
+        .enumerate()
+        .skip(start)
+        .find(|(_, l)| {
             let t = l.trim_start();
             let t = t.trim_start_matches('[').trim_start_matches('{');
             if let Some(rest) = t.strip_prefix(last) {
@@ -30,7 +44,7 @@ pub(super) fn line_of(text: &str, key: &str) -> Option<usize> {
                 l.contains(&format!("{{ {last} ")) || l.contains(&format!(", {last} "))
             }
         })
-        .map(|i| i + 1)
+        .map(|(i, _)| i + 1)
 }
 
 pub(super) struct Checker<'a> {
@@ -108,6 +122,12 @@ impl Checker<'_> {
                         self.keys(st, "features.sets", SET_KEYS)?;
                     }
                 }
+            }
+        }
+        if let Some(t) = self.sub(top, "grasp_benchmark") {
+            self.keys(t, "grasp_benchmark", GRASP_BENCHMARK_KEYS)?;
+            if let Some(g) = self.sub(t, "gripper") {
+                self.keys(g, "grasp_benchmark.gripper", GRIPPER_KEYS)?;
             }
         }
         if let Some(ls) = top.get("learner").and_then(|v| v.as_array()) {

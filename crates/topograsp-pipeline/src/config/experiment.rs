@@ -119,6 +119,8 @@ pub struct Experiment {
     pub learners: Vec<LearnerEntry>,
     /// Scaling.
     pub scale: ScaleMethod,
+    /// The grasp-success benchmark of every run's model (`[grasp_benchmark]`), if asked for.
+    pub grasp_benchmark: Option<super::GraspBenchmark>,
 }
 
 impl Experiment {

@@ -261,6 +261,20 @@ impl Experiment {
                 params,
             });
         }
+        let run_ids: Vec<String> = feature_sets
+            .iter()
+            .flat_map(|s| {
+                learners
+                    .iter()
+                    .map(move |l| format!("{}/{}", s.name, l.label))
+            })
+            .collect();
+        let grasp_benchmark = match &raw.grasp_benchmark {
+            Some(g) => Some(super::grasp_benchmark::grasp_benchmark(
+                ck, &base, g, &protocol, &run_ids,
+            )?),
+            None => None,
+        };
         Ok(Experiment {
             file: ck.path.to_path_buf(),
             output,
@@ -277,6 +291,7 @@ impl Experiment {
             haf_grasping_compat: raw.features.haf_grasping_compat.unwrap_or(false),
             learners,
             scale,
+            grasp_benchmark,
         })
     }
 }

@@ -18,6 +18,7 @@ pub(super) struct Raw {
     pub(super) features: RawFeatures,
     #[serde(default)]
     pub(super) learner: Vec<RawLearner>,
+    pub(super) grasp_benchmark: Option<RawGraspBenchmark>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -94,7 +95,16 @@ pub(super) struct RawLearner {
 
 /// Known keys of each table, for unknown-key errors with a did-you-mean.
 pub(super) const TOP_KEYS: &[&str] = &[
-    "output", "seed", "scale", "data", "test", "grid", "augment", "features", "learner",
+    "output",
+    "seed",
+    "scale",
+    "data",
+    "test",
+    "grid",
+    "augment",
+    "features",
+    "learner",
+    "grasp_benchmark",
 ];
 pub(super) const DATA_KEYS: &[&str] = &[
     "synth", "dataset", "grids", "positive", "negative", "camera", "cornell",
@@ -116,3 +126,54 @@ pub(super) const AUGMENT_KEYS: &[&str] = &["flips"];
 pub(super) const FEATURES_KEYS: &[&str] = &["sets", "haf_count", "haf_grasping_compat"];
 pub(super) const SET_KEYS: &[&str] = &["name", "spec"];
 pub(super) const LEARNER_KEYS: &[&str] = &["name", "label", "params"];
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawGraspBenchmark {
+    pub(super) preset: Option<String>,
+    pub(super) tables: Option<usize>,
+    pub(super) seed: Option<u64>,
+    pub(super) scenes: Option<PathBuf>,
+    pub(super) top_k: Option<usize>,
+    pub(super) finger_depth_m: Option<f64>,
+    pub(super) roll_step_deg: Option<f64>,
+    pub(super) runs: Option<Vec<String>>,
+    pub(super) gripper: Option<RawGripper>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawGripper {
+    pub(super) finger_thickness_m: Option<f64>,
+    pub(super) finger_width_m: Option<f64>,
+    pub(super) finger_length_m: Option<f64>,
+    pub(super) palm_width_m: Option<f64>,
+    pub(super) palm_length_m: Option<f64>,
+    pub(super) stroke_m: Option<f64>,
+    pub(super) min_depth_m: Option<f64>,
+    pub(super) friction: Option<f64>,
+    pub(super) com_tolerance_m: Option<f64>,
+}
+
+pub(super) const GRASP_BENCHMARK_KEYS: &[&str] = &[
+    "preset",
+    "tables",
+    "seed",
+    "scenes",
+    "top_k",
+    "finger_depth_m",
+    "roll_step_deg",
+    "runs",
+    "gripper",
+];
+pub(super) const GRIPPER_KEYS: &[&str] = &[
+    "finger_thickness_m",
+    "finger_width_m",
+    "finger_length_m",
+    "palm_width_m",
+    "palm_length_m",
+    "stroke_m",
+    "min_depth_m",
+    "friction",
+    "com_tolerance_m",
+];

@@ -7,8 +7,8 @@
 //! saved models (the thesis's four modes) without reading anything upstream.
 //!
 //! One room per stage: [`ctx`](self) holds the run's context, then `clouds`, `grids`,
-//! `features`, `models` and `results` one stage each; this file holds the entry points, the
-//! progress observer and `state.json`.
+//! `features`, `models`, `results` and (with `[grasp_benchmark]`) `grasps` one stage each;
+//! this file holds the entry points, the progress observer and `state.json`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -25,6 +25,7 @@ use crate::lock::{LockWait, RunLock};
 mod clouds;
 mod ctx;
 mod features;
+mod grasps;
 mod grids;
 mod models;
 mod results;
@@ -32,6 +33,7 @@ mod results;
 use self::clouds::{clouds_stage, hash_folder};
 use self::ctx::{read_json, write_json, Ctx};
 use self::features::{features_stage, read_features, read_meta, FeatureMeta};
+use self::grasps::grasps_stage;
 use self::grids::{grids_stage, GridInfo};
 use self::models::{folds_of, models_stage, Fold, ModelInfo};
 use self::results::{mcnemar_table, results_stage, save_planner_model};
@@ -54,6 +56,7 @@ pub(super) const MODELS_FORMAT: u32 = 1;
 // 3: `folds` is the protocol module's FoldSummary (population std), `per_fold` beside it.
 pub(super) const RESULTS_FORMAT: u32 = 3;
 pub(super) const STATE_FORMAT: u32 = 1;
+pub(super) const GRASPS_FORMAT: u32 = 1;
 
 /// Where a run starts (the thesis's four modes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -187,7 +190,8 @@ struct RunSpec {
     pub(super) params: Vec<(String, String)>,
 }
 
-/// Runs the experiment from entry point `from`; writes `results.json`, `results.csv`,
+/// Runs the experiment from entry point `from` (with `[grasp_benchmark]`, each selected run's
+/// model also plans on simulated tables, judged); writes `results.json`, `results.csv`,
 /// `report.html`, `state.json` and (for protocols with one model per run) the planner pick's
 /// model `planner-model.tgm` into the output folder and returns the results.
 ///
@@ -436,6 +440,17 @@ pub fn run_holding(
         Ok(())
     })?;
 
+    // Stage 6: grasp success on simulated tables.
+    let mut grasp_heuristic = None;
+    if let Some(gb) = &exp.grasp_benchmark {
+        let (per_run, heuristic) =
+            ctx.timed("grasps", |ctx| grasps_stage(ctx, gb, &runs, &model_keys))?;
+        for rr in &mut run_results {
+            rr.grasps = per_run.get(&rr.id).cloned();
+        }
+        grasp_heuristic = Some(heuristic);
+    }
+
     let mcnemar = mcnemar_table(&run_results, &correct);
     let planner_pick = save_planner_model(&ctx.cache, &out, &run_results, &model_keys, &folds)?;
     let size = |m: &FeatureMeta| DataSize {
@@ -463,6 +478,7 @@ pub fn run_holding(
         stage_seconds: ctx.stage_seconds.clone(),
         total_seconds: started.elapsed().as_secs_f64(),
         cache: ctx.events.clone(),
+        grasp_heuristic,
     };
     results.write_json(&out.join("results.json"))?;
     results.write_csv(&out.join("results.csv"))?;

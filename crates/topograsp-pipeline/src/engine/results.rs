@@ -165,6 +165,7 @@ pub(super) fn results_stage(
                 feature_per_instance_seconds,
                 model_keys: model_keys.iter().map(|k| k.0.clone()).collect(),
                 result_key: key.0.clone(),
+                grasps: None,
             };
             let a = ResultArtifact { run, correct };
             ctx.cache.store("results", &key, |tmp| {

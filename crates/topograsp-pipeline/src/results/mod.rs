@@ -12,9 +12,11 @@ use serde::{Deserialize, Serialize};
 use topograsp_learn::metrics::Metrics;
 pub use topograsp_learn::protocol::FoldSummary;
 
+mod grasps;
 mod past;
 mod pick;
 
+pub use grasps::{csv_cells, pct_interval, GraspSuccess, Rate, Rates, ReasonCount, CSV_COLUMNS};
 pub use past::{find_past_runs, PastRun};
 
 pub use pick::{
@@ -106,6 +108,10 @@ pub struct RunResult {
     pub model_keys: Vec<String>,
     /// Cache key of the results artifact.
     pub result_key: String,
+    /// The grasp-success benchmark of the run's model (`[grasp_benchmark]`); `None` when the
+    /// experiment has none or leaves the run out.
+    #[serde(default)]
+    pub grasps: Option<GraspSuccess>,
 }
 
 /// McNemar's exact test between the best run and another run on the same test instances.
@@ -227,6 +233,10 @@ pub struct Results {
     pub total_seconds: f64,
     /// Every artifact: reused, computed or recomputed.
     pub cache: Vec<CacheEvent>,
+    /// The geometric heuristic on the grasp benchmark's tables, the reference the runs'
+    /// success is read against (`None` without `[grasp_benchmark]`).
+    #[serde(default)]
+    pub grasp_heuristic: Option<GraspSuccess>,
 }
 
 impl Results {
@@ -265,8 +275,10 @@ impl Results {
             "id,feature_set,feature_spec,n_features,learner,label,params,scale,protocol,\
              n_train,n_test,precision,recall,f1,accuracy,auroc,tn,fp,fn,tp,\
              build_seconds,predict_seconds,predict_per_instance_seconds,\
-             feature_per_instance_seconds\n",
+             feature_per_instance_seconds,",
         );
+        out.push_str(CSV_COLUMNS);
+        out.push('\n');
         for r in &self.runs {
             let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
             let c = r.scores.confusion_matrix;
@@ -299,6 +311,8 @@ impl Results {
                     .unwrap_or_default(),
             ];
             out.push_str(&fields.join(","));
+            out.push(',');
+            out.push_str(&csv_cells(r.grasps.as_ref()).join(","));
             out.push('\n');
         }
         out
@@ -318,9 +332,14 @@ impl Results {
             "build s",
             "predict s",
         ];
-        let mut rows: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
+        let grasps = self.runs.iter().any(|r| r.grasps.is_some());
+        let mut head: Vec<String> = header.iter().map(|s| s.to_string()).collect();
+        if grasps {
+            head.push("success@1".into());
+        }
+        let mut rows: Vec<Vec<String>> = vec![head];
         for r in &self.runs {
-            rows.push(vec![
+            let mut row = vec![
                 r.feature_set.clone(),
                 r.n_features.to_string(),
                 r.label.clone(),
@@ -333,9 +352,16 @@ impl Results {
                     .map_or_else(|| "-".to_string(), |a| format!("{a:.3}")),
                 format!("{:.3}", r.build_seconds),
                 format!("{:.3}", r.predict_seconds),
-            ]);
+            ];
+            if grasps {
+                row.push(r.grasps.as_ref().map_or_else(
+                    || "-".to_string(),
+                    |g| format!("{:.1} %", 100.0 * g.all.at_1.rate),
+                ));
+            }
+            rows.push(row);
         }
-        let widths: Vec<usize> = (0..header.len())
+        let widths: Vec<usize> = (0..rows[0].len())
             .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
             .collect();
         let mut out = String::new();
@@ -365,6 +391,17 @@ impl Results {
         if let Some(p) = &self.planner_pick {
             let protocol = self.runs.first().map_or("", |r| r.protocol.as_str());
             out.push_str(&p.summary_line(protocol));
+            out.push('\n');
+        }
+        if let Some(g) = self.runs.iter().find_map(|r| r.grasps.as_ref()) {
+            let mut line = format!(
+                "grasp success@1 on {} simulated tables ({} graspable, top-k {})",
+                g.tables, g.graspable, g.top_k
+            );
+            if let Some(h) = &self.grasp_heuristic {
+                line.push_str(&format!("; geometric heuristic {}", h.at_1_text()));
+            }
+            out.push_str(&line);
             out.push('\n');
         }
         out
@@ -438,6 +475,7 @@ pub(crate) mod tests {
             feature_per_instance_seconds: Some(0.125 / 40.0),
             model_keys: vec!["k1".into()],
             result_key: "r1".into(),
+            grasps: None,
         }
     }
 
@@ -485,6 +523,7 @@ pub(crate) mod tests {
                 key: "abc".into(),
                 status: CacheStatus::Computed,
             }],
+            grasp_heuristic: None,
         }
     }
 
@@ -660,12 +699,57 @@ pub(crate) mod tests {
         let text = sample().csv();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
-        assert_eq!(lines[0].split(',').count(), 24);
-        assert!(lines[0].ends_with(",predict_per_instance_seconds,feature_per_instance_seconds"));
+        assert_eq!(lines[0].split(',').count(), 34);
+        assert!(lines[0].contains(
+            ",predict_per_instance_seconds,feature_per_instance_seconds,grasp_tables,\
+             grasp_graspable,success_at_1,success_at_1_low,success_at_1_high,success_at_k,\
+             success_at_k_low,success_at_k_high,top_k,plan_median_seconds"
+        ));
         assert!(lines[1].starts_with(
             "HAF/knn,HAF,haf,7,knn,knn,k=3;weights=uniform,minmax,separate,100,40,0.5,0.25,"
         ));
-        assert!(lines[1].ends_with(",0.6,0.75,20,4,12,4,0.5,0.25,0.00625,0.003125"));
+        // no grasp benchmark: ten empty cells
+        assert!(lines[1].ends_with(",0.6,0.75,20,4,12,4,0.5,0.25,0.00625,0.003125,,,,,,,,,,"));
+        // with one: 3 of 4 at 1 (Wilson 30.1-95.4), 4 of 4 at k
+        let mut r = sample();
+        r.runs[0].grasps = Some(GraspSuccess {
+            tables: 5,
+            graspable: 4,
+            top_k: 2,
+            all: Rates {
+                at_1: Rate::new(3, 4),
+                at_k: Rate::new(4, 4),
+            },
+            singles: Rates {
+                at_1: Rate::new(1, 1),
+                at_k: Rate::new(1, 1),
+            },
+            clutter: Rates {
+                at_1: Rate::new(2, 3),
+                at_k: Rate::new(3, 3),
+            },
+            reasons: vec![],
+            plan_median_seconds: 0.5,
+            plan_p90_seconds: 0.75,
+            key: "g".into(),
+        });
+        let text = r.csv();
+        let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        let a1 = Rate::new(3, 4);
+        assert!((a1.low - 0.300_6).abs() < 1e-4 && (a1.high - 0.954_4).abs() < 1e-4);
+        let tail: Vec<String> = vec![
+            "5".into(),
+            "4".into(),
+            "0.75".into(),
+            a1.low.to_string(),
+            a1.high.to_string(),
+            "1".into(),
+            Rate::new(4, 4).low.to_string(),
+            Rate::new(4, 4).high.to_string(),
+            "2".into(),
+            "0.5".into(),
+        ];
+        assert_eq!(row[24..], tail[..]);
         assert!(
             lines[2].starts_with("\"CF, \"\"x\"\"/tree\",\"CF, \"\"x\"\"\""),
             "{}",

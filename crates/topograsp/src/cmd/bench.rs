@@ -5,8 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
-use topograsp_benchmark::heuristic::HeuristicConfig;
-use topograsp_benchmark::methods::Method;
+use topograsp_benchmark::methods::{table_heuristic_config, table_planner_config, Method};
 use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
@@ -184,14 +183,14 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
         bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
     }
     let planner_cfg = PlannerConfig {
-        centre_m: [0.0; 3],
-        area_m: size,
-        max_opening_m: Some(gripper.stroke_m),
-        finger_depth_m: a.finger_depth / 100.0,
-        top_n: a.top_k,
-        roll_step_rad: a.roll_step.to_radians(),
         kernel: EvalKernel::parse(&a.kernel).context("--kernel")?,
-        ..PlannerConfig::default()
+        ..table_planner_config(
+            size,
+            &gripper,
+            a.finger_depth / 100.0,
+            a.top_k,
+            a.roll_step.to_radians(),
+        )
     };
     let model_cfg = PlannerConfig {
         evaluation: if a.evaluation == "votes" {
@@ -216,11 +215,10 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
         match name {
             "none" => {}
             "haf-votes" => methods.push(Method::haf_votes(&planner_cfg)?),
-            "heuristic" => methods.push(Method::heuristic(HeuristicConfig {
-                finger_depth_m: a.finger_depth / 100.0,
-                max_opening_m: gripper.stroke_m,
-                ..HeuristicConfig::default()
-            })),
+            "heuristic" => methods.push(Method::heuristic(table_heuristic_config(
+                &gripper,
+                a.finger_depth / 100.0,
+            ))),
             "random" => methods.push(Method::random(&planner_cfg, a.seed)?),
             other => bail!(
                 "--baselines: unknown method {other:?}; expected haf-votes, heuristic, random \
