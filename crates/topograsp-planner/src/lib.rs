@@ -38,6 +38,7 @@ mod error;
 mod model;
 pub mod picture;
 mod planner;
+mod refit;
 mod search;
 
 pub use choice::{Grasp, GraspCell, GraspSearch};

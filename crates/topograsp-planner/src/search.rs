@@ -200,7 +200,7 @@ pub(crate) fn plan(
     let missing = missing_value(&rs, cfg);
     let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
     let grasps = select(cfg, &rs, &evals, &rolls, |cell, score| {
-        grasp_at(
+        chosen_grasp(
             cfg,
             &near,
             &rs[cell.roll].grid,
@@ -319,6 +319,27 @@ fn window_mask(cfg: &PlannerConfig, ii: &IntegralImage, roll: f64, n: usize) -> 
     keep
 }
 
+/// The grasp the search returns for a chosen window: [`grasp_at`], moved to the middle of the
+/// object across the closing line with `centre_on_object` (see `crate::refit`; the score stays
+/// the chosen window's).
+fn chosen_grasp(
+    cfg: &PlannerConfig,
+    near: &Near,
+    g: &HeightGrid,
+    cell: GraspCell,
+    roll: f64,
+    score: f64,
+) -> Option<Grasp> {
+    if cfg.centre_on_object && cfg.opening_m.is_none() {
+        if let Some(c) = crate::refit::centred_cell(g, cell, cfg.object_min_height_m) {
+            if let Some(moved) = grasp_at(cfg, near, g, c, roll, score) {
+                return Some(moved);
+            }
+        }
+    }
+    grasp_at(cfg, near, g, cell, roll, score)
+}
+
 /// The grasp of the window at `cell` of roll grid `g`. With a fitted opening, `None` when the
 /// closing line crosses no object within a cell of the centre (the fingers would close on
 /// nothing), when the object runs past the window's edge along the closing line, or when the
@@ -434,7 +455,7 @@ fn strip_box(roll: f64, xs: [f64; 2], ys: [f64; 2], margin_m: f64) -> [f64; 4] {
 /// goes into the first row beyond the run, at most 7 rows from the centre (the window's edge);
 /// `None` too when the run reaches the window's edge on a side (the object is not bounded
 /// inside the window along the closing line). Also returns the window's lowest height.
-fn fitted_fingers(
+pub(crate) fn fitted_fingers(
     g: &HeightGrid,
     i: usize,
     j: usize,

@@ -696,7 +696,33 @@ fn demo_quick_runs_the_thesis_matrix() {
     assert_eq!(v["mcnemar"]["rows"].as_array().unwrap().len(), 35);
     let html = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
     assert_eq!(html.matches("class=\"roc\"").count(), 6);
-    assert_eq!(html.matches("class=\"bar\"").count(), 72);
+    // 72 bars of accuracy and F1, 10 of grasp success (CF and BCF without the RBF SVM)
+    assert_eq!(html.matches("class=\"bar\"").count(), 82);
+    assert!(html.contains("<h2>Grasp success on simulated tables</h2>"));
+    let benchmarked: Vec<&str> = runs
+        .iter()
+        .filter(|r| !r["grasps"].is_null())
+        .map(|r| r["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        benchmarked,
+        [
+            "CF/svm-linear",
+            "CF/sgd",
+            "CF/knn",
+            "CF/tree",
+            "CF/forest",
+            "BCF/svm-linear",
+            "BCF/sgd",
+            "BCF/knn",
+            "BCF/tree",
+            "BCF/forest"
+        ]
+    );
+    for r in runs.iter().filter(|r| !r["grasps"].is_null()) {
+        assert_eq!(r["grasps"]["tables"], 4);
+        assert_eq!(r["grasps"]["graspable"], v["grasp_heuristic"]["graspable"]);
+    }
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert_eq!(stdout.lines().filter(|l| l.contains("svm-rbf")).count(), 6);
     assert!(out_dir.join("experiment.toml").exists());

@@ -220,6 +220,14 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
                 a.finger_depth / 100.0,
             ))),
             "random" => methods.push(Method::random(&planner_cfg, a.seed)?),
+            "model-centred" => methods.push(Method::planner(
+                "model-centred",
+                load_model(&a.model)?,
+                PlannerConfig {
+                    centre_on_object: true,
+                    ..model_cfg.clone()
+                },
+            )?),
             other => bail!(
                 "--baselines: unknown method {other:?}; expected haf-votes, heuristic, random \
                  or none"

@@ -237,7 +237,32 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     execute(&exp, a.from, style)
 }
 
-/// The demo's experiment: the thesis's matrix on a synth preset, output in the file's folder.
+/// Tables of the demo's grasp benchmark (`--quick`: [`DEMO_QUICK_TABLES`]).
+pub const DEMO_TABLES: usize = 40;
+/// Tables of `demo --quick`'s grasp benchmark.
+pub const DEMO_QUICK_TABLES: usize = 4;
+
+/// The demo's `[grasp_benchmark]`: a modest number of `bench` tables, and the runs whose
+/// models a planner can afford (the RBF SVMs and the k-NNs on HAF cost 60-250 us a window,
+/// ~20,000 windows a table: seconds per table; `--quick` keeps the 7-attribute sets only).
+fn demo_grasp_benchmark(quick: bool) -> String {
+    let (tables, runs) = if quick {
+        (DEMO_QUICK_TABLES, "\"CF/*\", \"BCF/*\", \"!*/svm-rbf\"")
+    } else {
+        (
+            DEMO_TABLES,
+            "\"*\", \"!*/svm-rbf\", \"!HAF*/knn\", \"!All/knn\"",
+        )
+    };
+    format!(
+        "\n# The demo's grasp benchmark: each run's model plans on {tables} simulated tables, judged\n\
+         # on the exact geometry (see the commented [grasp_benchmark] above).\n\
+         [grasp_benchmark]\ntables = {tables}\nseed = 0\ntop_k = 5\nruns = [{runs}]\n"
+    )
+}
+
+/// The demo's experiment: the thesis's matrix on a synth preset, output in the file's folder,
+/// with a grasp benchmark on a few simulated tables.
 pub fn demo_experiment(quick: bool) -> String {
     let preset = if quick { "small" } else { "thesis" };
     let body = EXAMPLE
@@ -247,8 +272,9 @@ pub fn demo_experiment(quick: bool) -> String {
         )
         .replace("output = \"topograsp-out\"", "output = \".\"");
     format!(
-        "# Written by `topograsp demo{}`; rerun with `topograsp run <this file>`.\n{body}",
-        if quick { " --quick" } else { "" }
+        "# Written by `topograsp demo{}`; rerun with `topograsp run <this file>`.\n{body}{}",
+        if quick { " --quick" } else { "" },
+        demo_grasp_benchmark(quick)
     )
 }
 
@@ -260,8 +286,14 @@ pub fn demo(a: DemoArgs) -> Result<ExitCode> {
     topograsp_io::write_bytes_atomic(&file, text.as_bytes())
         .with_context(|| format!("cannot write {}", file.display()))?;
     eprintln!(
-        "demo: the thesis's matrix (6 feature sets x 6 learners) on the {} preset, in {}",
+        "demo: the thesis's matrix (6 feature sets x 6 learners) on the {} preset, and grasp \
+         success on {} simulated tables, in {}",
         if a.quick { "small" } else { "thesis" },
+        if a.quick {
+            DEMO_QUICK_TABLES
+        } else {
+            DEMO_TABLES
+        },
         dir.display()
     );
     let exp = Experiment::read(&file)?;
@@ -271,4 +303,38 @@ pub fn demo(a: DemoArgs) -> Result<ExitCode> {
         Path::new(&dir).join("report.html").display()
     );
     Ok(code)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_demos_grasp_benchmark_leaves_out_the_runs_too_slow_to_plan_with() {
+        for (quick, tables, selected) in [(false, DEMO_TABLES, 27), (true, DEMO_QUICK_TABLES, 10)] {
+            let exp =
+                Experiment::parse(&demo_experiment(quick), Path::new("d/experiment.toml")).unwrap();
+            let gb = exp.grasp_benchmark.expect("the demo benchmarks grasps");
+            let ids: Vec<String> = exp
+                .feature_sets
+                .iter()
+                .flat_map(|s| {
+                    exp.learners
+                        .iter()
+                        .map(move |l| format!("{}/{}", s.name, l.label))
+                })
+                .collect();
+            let chosen: Vec<&String> = ids.iter().filter(|id| gb.selects(id)).collect();
+            assert_eq!(chosen.len(), selected, "quick {quick}: {chosen:?}");
+            assert!(chosen.iter().all(|id| !id.ends_with("/svm-rbf")));
+            assert!(chosen.iter().any(|id| *id == "CF/knn"), "quick {quick}");
+            assert!(!chosen.iter().any(|id| *id == "HAF-SHAF/knn"));
+            match gb.tables {
+                topograsp_pipeline::config::GraspTables::Generated { config, .. } => {
+                    assert_eq!((config.tables, config.seed), (tables, 0));
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
 }

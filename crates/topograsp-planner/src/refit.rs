@@ -1,0 +1,163 @@
+//! The refit of a chosen grasp (`PlannerConfig::centre_on_object`): slide it across the
+//! closing line to the middle of the object's extent there.
+//!
+//! A patch classifier says whether the centre of a 14 x 14 cm window is a good place to close,
+//! not where along a long object to close: on a 25 cm box every window along it looks alike,
+//! and the best-scored one is often near an end, where the closing line passes far from the
+//! centre of mass and the object turns out of the fingers. The refit is model-agnostic and
+//! cheap (it runs for the few grasps the search returns, not per window): on the roll's grid,
+//! the columns (across the closing line) whose cells between the fingers stand on the object
+//! form a run through the centre; the window is moved to the run's middle (at most
+//! [`MAX_SHIFT_CELLS`] = 14 cells away) and the fingers are fitted there again. When the moved window
+//! gives no grasp (the object is not bounded there along the closing line, or too wide) the
+//! grasp stays where the search found it.
+
+use topograsp_features::WINDOW;
+use topograsp_grid::HeightGrid;
+
+use crate::choice::GraspCell;
+use crate::search::fitted_fingers;
+
+/// The farthest the refit moves a window, cells (a window's side).
+pub const MAX_SHIFT_CELLS: usize = WINDOW;
+
+/// The window (same roll and row) whose centre is the middle of the object's run across the
+/// closing line through `cell`'s centre, or `None` when it is `cell` itself or no object
+/// run is found. `min_height_m` is the fitted opening's object threshold.
+pub(crate) fn centred_cell(
+    g: &HeightGrid,
+    cell: GraspCell,
+    min_height_m: f64,
+) -> Option<GraspCell> {
+    let half = WINDOW / 2;
+    let (i, j) = (cell.top + half, cell.left + half);
+    let (lo, hi, base) = fitted_fingers(g, i, j, min_height_m)?;
+    // a column is on the object when a cell of it between the fingers is
+    let object = |b: usize| -> bool {
+        (lo + 1..hi).any(|a| (g.get(a, b) as f64) > base as f64 + min_height_m)
+    };
+    let start = [j - 1, j].into_iter().find(|&b| object(b))?;
+    let mut first = start;
+    while first > 0 && object(first - 1) {
+        first -= 1;
+    }
+    let mut last = start;
+    while last + 1 < g.cols && object(last + 1) {
+        last += 1;
+    }
+    // the run's middle as a cell corner: columns first..=last span corners first..last + 1
+    let mid2 = first + last + 1; // twice the middle corner
+    let target = mid2 / 2 + (mid2 % 2) * usize::from(j > mid2 / 2); // round towards j
+    let target = target.clamp(j.saturating_sub(MAX_SHIFT_CELLS), j + MAX_SHIFT_CELLS);
+    if target == j || target < half || target + half > g.cols {
+        return None;
+    }
+    Some(GraspCell {
+        left: target - half,
+        ..cell
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 40 x 40 grid with a box of height 0.05 on rows `rows`, columns `cols` (inclusive).
+    fn grid(rows: (usize, usize), cols: (usize, usize)) -> HeightGrid {
+        let mut g = HeightGrid::zeros(40, 40, 0.01);
+        for a in rows.0..=rows.1 {
+            for b in cols.0..=cols.1 {
+                g.set(a, b, 0.05);
+            }
+        }
+        g
+    }
+
+    fn cell(i: usize, j: usize) -> GraspCell {
+        GraspCell {
+            roll: 2,
+            top: i - 7,
+            left: j - 7,
+        }
+    }
+
+    #[test]
+    fn a_long_box_is_grasped_in_its_middle() {
+        // 6 cm along the closing line (rows 16..=21), 24 cm across it (columns 8..=31)
+        let g = grid((16, 21), (8, 31));
+        // centred on corner column 12 (near the left end): the middle corner is 20
+        assert_eq!(centred_cell(&g, cell(19, 12), 0.01), Some(cell(19, 20)));
+        // corners 8 + 32 = 40: the middle is corner 20; from 26 it moves 6 left
+        assert_eq!(centred_cell(&g, cell(19, 26), 0.01), Some(cell(19, 20)));
+        // already in the middle: nothing to do
+        assert_eq!(centred_cell(&g, cell(19, 20), 0.01), None);
+    }
+
+    #[test]
+    fn odd_runs_round_towards_the_start_and_shifts_are_bounded() {
+        // columns 10..=20: corners 10..21, middle 15.5, rounded towards the start
+        let g = grid((16, 21), (10, 20));
+        assert_eq!(centred_cell(&g, cell(19, 12), 0.01), Some(cell(19, 15)));
+        assert_eq!(centred_cell(&g, cell(19, 19), 0.01), Some(cell(19, 16)));
+        // a 38-cell box: from corner 7 the middle (20) is 13 away, within the bound
+        let g = grid((16, 21), (1, 38));
+        assert_eq!(centred_cell(&g, cell(19, 7), 0.01), Some(cell(19, 20)));
+        // on a 40-column grid full of box the middle (20) is 13 away from 7; from 21 it is 1
+        let g = grid((16, 21), (0, 39));
+        assert_eq!(centred_cell(&g, cell(19, 21), 0.01), Some(cell(19, 20)));
+    }
+
+    #[test]
+    fn nothing_under_the_centre_or_no_room_gives_none() {
+        let g = grid((16, 21), (8, 31));
+        // the closing line misses the box
+        assert_eq!(centred_cell(&g, cell(30, 12), 0.01), None);
+        // a box at the grid's left edge: its middle window would leave the grid
+        let g = grid((16, 21), (0, 7));
+        assert_eq!(centred_cell(&g, cell(19, 7), 0.01), None);
+    }
+}
+
+#[cfg(test)]
+mod planner_tests {
+    use crate::{GraspModel, Planner, PlannerConfig};
+
+    /// A 6 x 24 cm box, 5 cm high, long along y, centred on (0.02, -0.03); points every 5 mm.
+    fn long_box() -> Vec<[f32; 3]> {
+        let mut points = Vec::new();
+        for a in -40..=40 {
+            for b in -60..=60 {
+                let (x, y) = (a as f32 * 0.005, b as f32 * 0.005);
+                let on = (x - 0.02).abs() < 0.03 && (y + 0.03).abs() < 0.12;
+                points.push([x, y, if on { 0.05 } else { 0.0 }]);
+            }
+        }
+        points
+    }
+
+    #[test]
+    fn the_best_grasp_closes_across_the_middle_of_a_long_box() {
+        let plan = |centre_on_object| {
+            let cfg = PlannerConfig {
+                area_m: [0.3, 0.4],
+                centre_on_object,
+                ..PlannerConfig::default()
+            };
+            let planner = Planner::new(GraspModel::builtin().unwrap(), cfg).unwrap();
+            planner.plan(&long_box()).unwrap().grasps[0].clone()
+        };
+        let g = plan(true);
+        // closing across the 6 cm (along x), through the box's middle along y
+        let d = [
+            g.finger_points[1][0] - g.finger_points[0][0],
+            g.finger_points[1][1] - g.finger_points[0][1],
+        ];
+        assert!(d[1].abs() < 1e-9 && (d[0] - 0.065).abs() < 0.006, "{g:?}");
+        assert!((g.center[1] + 0.03).abs() <= 0.005 + 1e-9, "{g:?}");
+        assert!((g.center[0] - 0.02).abs() <= 0.005 + 1e-9, "{g:?}");
+        // the search alone picks the same window but does not centre it
+        let plain = plan(false);
+        assert_eq!(plain.score, g.score);
+        assert!((plain.center[1] + 0.03).abs() > 0.02, "{plain:?}");
+    }
+}
