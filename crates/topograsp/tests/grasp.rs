@@ -317,3 +317,44 @@ fn issue15_a_scene_whose_only_object_is_too_wide_gives_no_grasp() {
         .code(1)
         .stdout(predicate::str::contains("no grasp above the threshold"));
 }
+
+#[test]
+fn centre_on_object_closes_across_the_middle_of_a_long_box() {
+    // A 6 x 24 cm box, 5 cm high, long along y, centred on (0.02, -0.03).
+    let dir = tempfile::tempdir().unwrap();
+    let pcd = write(
+        dir.path(),
+        "long.pcd",
+        &scene(&[(0.02, -0.03, 0.03, 0.12, 0.05)]),
+    );
+    let best = |extra: &[&str]| -> serde_json::Value {
+        let out = topograsp()
+            .args([
+                "grasp",
+                pcd.to_str().unwrap(),
+                "--center",
+                "0,0,0",
+                "--area",
+                "30x40",
+            ])
+            .args(["--format", "json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["grasps"][0].clone()
+    };
+    let centred = best(&["--centre-on-object"]);
+    let c = |g: &serde_json::Value, k: usize| g["center"][k].as_f64().unwrap();
+    assert!((c(&centred, 1) + 0.03).abs() <= 0.005 + 1e-9, "{centred}");
+    assert!((c(&centred, 0) - 0.02).abs() <= 0.005 + 1e-9, "{centred}");
+    // without it the same window is returned where the search found it, off the middle
+    let plain = best(&[]);
+    assert_eq!(plain["score"], centred["score"]);
+    assert!((c(&plain, 1) + 0.03).abs() > 0.02, "{plain}");
+}

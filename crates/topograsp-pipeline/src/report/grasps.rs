@@ -91,7 +91,7 @@ pub(super) fn section(results: &Results) -> String {
         }
     );
     h.push_str(
-        "<table class=\"grasps\">\n<thead><tr><th class=\"l\">run</th><th>AUROC</th><th>F1</th>\
+        "<table class=\"grasps\" style=\"white-space:nowrap\">\n<thead><tr><th class=\"l\">run</th><th>AUROC</th><th>F1</th>\
          <th>success@1 (95 % CI)</th><th>success@k</th><th>singles@1</th><th>clutter@1</th>\
          <th class=\"l\">top-1 failures</th><th>plan ms</th></tr></thead>\n<tbody>\n",
     );

@@ -97,7 +97,8 @@ pub struct GraspsArgs {
     /// Grasps judged per method and table (success@k).
     #[arg(long, default_value_t = 5, value_name = "K")]
     pub top_k: usize,
-    /// The methods besides `model`: a comma list of haf-votes, heuristic, random, or `none`.
+    /// The methods besides `model`: a comma list of haf-votes, heuristic, random,
+    /// model-centred (`model` with the planner's --centre-on-object refit), or `none`.
     #[arg(
         long,
         default_value = "haf-votes,heuristic,random",
@@ -229,8 +230,8 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
                 },
             )?),
             other => bail!(
-                "--baselines: unknown method {other:?}; expected haf-votes, heuristic, random \
-                 or none"
+                "--baselines: unknown method {other:?}; expected haf-votes, heuristic, random, \
+                 model-centred or none"
             ),
         }
     }

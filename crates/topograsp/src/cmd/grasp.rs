@@ -121,6 +121,12 @@ pub struct GraspArgs {
     /// window's 14 cm). Ignored with --opening.
     #[arg(long, value_name = "CM")]
     pub max_opening: Option<f64>,
+    /// Slide each returned grasp across the closing line to the middle of the object there
+    /// (fitted openings only; at most 14 cm): a patch model does not know where along a long
+    /// object to close. On the 500 `bench` tables it raises the built-in model's success@1
+    /// from 55.2 to 62.8 % (single objects 44.0 to 70.6 %), see docs/planner.md.
+    #[arg(long)]
+    pub centre_on_object: bool,
     /// Output format.
     #[arg(long, default_value = "text", value_parser = ["text", "json"])]
     pub format: String,
@@ -254,6 +260,7 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
         }
         cfg.max_opening_m = Some(o / 100.0);
     }
+    cfg.centre_on_object = a.centre_on_object;
     cfg.centre_m = a.center.unwrap_or_else(|| default_centre_m(points));
     let planner = Planner::new(model, cfg).context("grasp search options")?;
     let start = Instant::now();
