@@ -226,3 +226,39 @@ fn grasp_benchmark_errors_name_the_key() {
     );
     assert!(parse("", dir.path()).unwrap().grasp_benchmark.is_none());
 }
+
+#[test]
+fn a_table_folder_gives_the_numbers_of_the_same_tables_generated() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = TableConfig {
+        tables: 3,
+        seed: 4,
+        ..TableConfig::bench()
+    };
+    topograsp_synth::table_set::generate_tables(&config, &dir.path().join("tables"), &|| {})
+        .unwrap();
+    let extra = "top_k = 2\nroll_step_deg = 60\nruns = [\"BCF/*\"]\n";
+    let folder = parse(
+        &format!("[grasp_benchmark]\nscenes = \"tables\"\n{extra}"),
+        dir.path(),
+    )
+    .unwrap();
+    assert_eq!(
+        folder.grasp_benchmark.as_ref().unwrap().tables,
+        GraspTables::Folder {
+            dir: dir.path().join("tables")
+        }
+    );
+    let from_folder = run(&folder, Entry::Pcd, &NoProgress).unwrap();
+    let generated = parse(
+        &format!("[grasp_benchmark]\ntables = 3\nseed = 4\n{extra}"),
+        dir.path(),
+    )
+    .unwrap();
+    let from_memory = run(&generated, Entry::Pcd, &NoProgress).unwrap();
+    let a = from_folder.runs[0].grasps.as_ref().unwrap();
+    let b = from_memory.runs[0].grasps.as_ref().unwrap();
+    assert_eq!(a.tables, 3);
+    assert_eq!(rates(a), rates(b));
+    assert_ne!(a.key, b.key);
+}

@@ -8,30 +8,28 @@
 //! cheap (it runs for the few grasps the search returns, not per window): on the roll's grid,
 //! the columns (across the closing line) whose cells between the fingers stand on the object
 //! form a run through the centre; the window is moved to the run's middle (at most
-//! [`MAX_SHIFT_CELLS`] = 14 cells away) and the fingers are fitted there again. When the moved window
-//! gives no grasp (the object is not bounded there along the closing line, or too wide) the
-//! grasp stays where the search found it.
+//! [`MAX_SHIFT_CELLS`] = 14 cells away) and the fingers are fitted there again. When the
+//! moved window gives no grasp (the object is not bounded there along the closing line, or
+//! too wide) the grasp stays where the search found it.
 
 use topograsp_features::WINDOW;
 use topograsp_grid::HeightGrid;
 
-use crate::choice::GraspCell;
-use crate::search::fitted_fingers;
-
 /// The farthest the refit moves a window, cells (a window's side).
 pub const MAX_SHIFT_CELLS: usize = WINDOW;
 
-/// The window (same roll and row) whose centre is the middle of the object's run across the
-/// closing line through `cell`'s centre, or `None` when it is `cell` itself or no object
-/// run is found. `min_height_m` is the fitted opening's object threshold.
-pub(crate) fn centred_cell(
+/// The column corner the window centred on corner (`i`, `j`) should move to: the middle of
+/// the object's run across the closing line, or `None` when that is `j` itself, no object run
+/// is found, or the moved window would leave the grid. The fingers stand in rows `lo` and
+/// `hi` (the object between them) and `base` is the window's lowest height, as the finger
+/// fitting found them; `min_height_m` is the fitted opening's object threshold.
+pub(crate) fn centred_column(
     g: &HeightGrid,
-    cell: GraspCell,
+    j: usize,
+    (lo, hi, base): (usize, usize, f32),
     min_height_m: f64,
-) -> Option<GraspCell> {
+) -> Option<usize> {
     let half = WINDOW / 2;
-    let (i, j) = (cell.top + half, cell.left + half);
-    let (lo, hi, base) = fitted_fingers(g, i, j, min_height_m)?;
     // a column is on the object when a cell of it between the fingers is
     let object = |b: usize| -> bool {
         (lo + 1..hi).any(|a| (g.get(a, b) as f64) > base as f64 + min_height_m)
@@ -52,10 +50,7 @@ pub(crate) fn centred_cell(
     if target == j || target < half || target + half > g.cols {
         return None;
     }
-    Some(GraspCell {
-        left: target - half,
-        ..cell
-    })
+    Some(target)
 }
 
 #[cfg(test)]
@@ -73,12 +68,10 @@ mod tests {
         g
     }
 
-    fn cell(i: usize, j: usize) -> GraspCell {
-        GraspCell {
-            roll: 2,
-            top: i - 7,
-            left: j - 7,
-        }
+    /// The refit of the window centred on corner column `j`, the fingers in rows 15 and 22
+    /// (around the boxes' rows 16..=21) over a table at height 0.
+    fn centred(g: &HeightGrid, j: usize) -> Option<usize> {
+        centred_column(g, j, (15, 22, 0.0), 0.01)
     }
 
     #[test]
@@ -86,35 +79,37 @@ mod tests {
         // 6 cm along the closing line (rows 16..=21), 24 cm across it (columns 8..=31)
         let g = grid((16, 21), (8, 31));
         // centred on corner column 12 (near the left end): the middle corner is 20
-        assert_eq!(centred_cell(&g, cell(19, 12), 0.01), Some(cell(19, 20)));
+        assert_eq!(centred(&g, 12), Some(20));
         // corners 8 + 32 = 40: the middle is corner 20; from 26 it moves 6 left
-        assert_eq!(centred_cell(&g, cell(19, 26), 0.01), Some(cell(19, 20)));
+        assert_eq!(centred(&g, 26), Some(20));
         // already in the middle: nothing to do
-        assert_eq!(centred_cell(&g, cell(19, 20), 0.01), None);
+        assert_eq!(centred(&g, 20), None);
     }
 
     #[test]
     fn odd_runs_round_towards_the_start_and_shifts_are_bounded() {
         // columns 10..=20: corners 10..21, middle 15.5, rounded towards the start
         let g = grid((16, 21), (10, 20));
-        assert_eq!(centred_cell(&g, cell(19, 12), 0.01), Some(cell(19, 15)));
-        assert_eq!(centred_cell(&g, cell(19, 19), 0.01), Some(cell(19, 16)));
+        assert_eq!(centred(&g, 12), Some(15));
+        assert_eq!(centred(&g, 19), Some(16));
         // a 38-cell box: from corner 7 the middle (20) is 13 away, within the bound
         let g = grid((16, 21), (1, 38));
-        assert_eq!(centred_cell(&g, cell(19, 7), 0.01), Some(cell(19, 20)));
+        assert_eq!(centred(&g, 7), Some(20));
         // on a 40-column grid full of box the middle (20) is 13 away from 7; from 21 it is 1
         let g = grid((16, 21), (0, 39));
-        assert_eq!(centred_cell(&g, cell(19, 21), 0.01), Some(cell(19, 20)));
+        assert_eq!(centred(&g, 21), Some(20));
     }
 
     #[test]
     fn nothing_under_the_centre_or_no_room_gives_none() {
         let g = grid((16, 21), (8, 31));
-        // the closing line misses the box
-        assert_eq!(centred_cell(&g, cell(30, 12), 0.01), None);
+        // nothing between the fingers' rows: no run
+        assert_eq!(centred_column(&g, 12, (25, 32, 0.0), 0.01), None);
+        // already in the middle: nothing to do
+        assert_eq!(centred(&g, 20), None);
         // a box at the grid's left edge: its middle window would leave the grid
         let g = grid((16, 21), (0, 7));
-        assert_eq!(centred_cell(&g, cell(19, 7), 0.01), None);
+        assert_eq!(centred(&g, 7), None);
     }
 }
 

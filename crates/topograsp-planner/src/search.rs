@@ -331,9 +331,18 @@ fn chosen_grasp(
     score: f64,
 ) -> Option<Grasp> {
     if cfg.centre_on_object && cfg.opening_m.is_none() {
-        if let Some(c) = crate::refit::centred_cell(g, cell, cfg.object_min_height_m) {
-            if let Some(moved) = grasp_at(cfg, near, g, c, roll, score) {
-                return Some(moved);
+        let half = WINDOW / 2;
+        let (i, j) = (cell.top + half, cell.left + half);
+        let min_h = cfg.object_min_height_m;
+        let moved = fitted_fingers(g, i, j, min_h)
+            .and_then(|fit| crate::refit::centred_column(g, j, fit, min_h));
+        if let Some(to) = moved {
+            let c = GraspCell {
+                left: to - half,
+                ..cell
+            };
+            if let Some(grasp) = grasp_at(cfg, near, g, c, roll, score) {
+                return Some(grasp);
             }
         }
     }
@@ -455,7 +464,7 @@ fn strip_box(roll: f64, xs: [f64; 2], ys: [f64; 2], margin_m: f64) -> [f64; 4] {
 /// goes into the first row beyond the run, at most 7 rows from the centre (the window's edge);
 /// `None` too when the run reaches the window's edge on a side (the object is not bounded
 /// inside the window along the closing line). Also returns the window's lowest height.
-pub(crate) fn fitted_fingers(
+fn fitted_fingers(
     g: &HeightGrid,
     i: usize,
     j: usize,
