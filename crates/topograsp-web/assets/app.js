@@ -227,15 +227,24 @@ function formChanged() {
   $("#test-portion").disabled = !takesPortion($("#protocol").value);
 }
 
+// Each keystroke in the test portion asks the server again; answers can arrive out of order, so
+// only the newest question's answer is shown (typing "0.25" must not end on the answer for "0").
+let protocolAsked = 0;
+
 async function protocolChanged() {
+  const asked = ++protocolAsked;
   const name = $("#protocol").value;
   const p = takesPortion(name) ? num("test-portion") : null;
+  let shown;
   try {
     const r = await api("/api/protocol?name=" + encodeURIComponent(name) + (p !== null ? "&test_portion=" + p : ""));
-    showMessage($("#protocol-info"), `${r.describe}: ${r.folds_text}`);
-    $("#protocol-info").className = "hint";
+    shown = [`${r.describe}: ${r.folds_text}`, "hint"];
   } catch (e) {
-    showMessage($("#protocol-info"), e.detail || e.message, "error");
+    shown = [e.detail || e.message, "error"];
+  }
+  if (asked === protocolAsked) {
+    showMessage($("#protocol-info"), shown[0], shown[1] === "error" ? "error" : undefined);
+    if (shown[1] === "hint") $("#protocol-info").className = "hint";
   }
   formChanged();
 }

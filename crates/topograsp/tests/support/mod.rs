@@ -183,19 +183,47 @@ fn wait_for_end(mut child: Child, rx: Receiver<String>, log: &mut Vec<String>) -
 
 /// The results of a finished run, as compared: results.json without timings, the cache log,
 /// the entry point and the (timing-dependent) planner pick, pretty-printed; results.csv
-/// without its `*_seconds` columns (the last four).
+/// without its `*_seconds` columns.
 pub fn comparable(out: &Path) -> (String, String) {
     let v: Value = serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap())
         .expect("results.json is JSON");
     let json = serde_json::to_string_pretty(&without_timing(v)).unwrap();
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    // Cells are cut from the right up to `params` (the last column that may hold a comma), so
+    // every later column, named by the header, is a cell of its own.
+    let header: Vec<&str> = csv
+        .lines()
+        .next()
+        .expect("results.csv has a header")
+        .split(',')
+        .collect();
+    let params = header
+        .iter()
+        .position(|h| *h == "params")
+        .expect("a params column");
+    let tail = header.len() - params - 1;
+    let timing: Vec<bool> = header[params + 1..]
+        .iter()
+        .map(|h| h.ends_with("_seconds"))
+        .collect();
+    assert!(
+        timing.iter().any(|t| *t),
+        "no *_seconds column in {header:?}"
+    );
     let mut lines = Vec::new();
-    for (i, line) in csv.lines().enumerate() {
-        let cut: Vec<&str> = line.rsplitn(5, ',').collect();
-        if i == 0 {
-            assert!(cut[..4].iter().all(|c| c.ends_with("_seconds")), "{line}");
-        }
-        lines.push(cut[4].to_string());
+    for line in csv.lines() {
+        let mut cut: Vec<&str> = line.rsplitn(tail + 1, ',').collect();
+        cut.reverse();
+        assert_eq!(cut.len(), tail + 1, "{line}");
+        let mut kept = vec![cut[0]];
+        kept.extend(
+            cut[1..]
+                .iter()
+                .zip(&timing)
+                .filter(|(_, t)| !**t)
+                .map(|(c, _)| *c),
+        );
+        lines.push(kept.join(","));
     }
     (json, lines.join("\n"))
 }
