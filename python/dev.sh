@@ -2,6 +2,7 @@
 # Builds the Python package into a virtual environment and runs its tests:
 #   bash python/dev.sh              # venv python/.venv (created or refreshed), build, pytest
 #   bash python/dev.sh -k planner   # arguments go to pytest
+#   bash python/dev.sh --venv-only  # only make or refresh the venv
 # Environment: VENV (default python/.venv), PYTHON (the interpreter that makes the venv,
 # default python3), TOPOGRASP_BUILD=release for an optimised build (default: the dev profile,
 # whose library crates are optimised like the root workspace's; the binding itself is thin).
@@ -15,16 +16,20 @@ python="${PYTHON:-python3}"
 # One target folder for the whole repository (no second copy of every crate).
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target}"
 
-if [ ! -x "$venv/bin/python" ]; then
-  echo "== creating $venv" >&2
-  "$python" -m venv "$venv"
+# `--venv-only`: make or refresh the venv and stop (scripts/install-test-deps.sh uses it).
+# TOPOGRASP_VENV_READY=1: the venv was just refreshed (scripts/test-all.sh), skip pip.
+if [ "${TOPOGRASP_VENV_READY:-0}" != 1 ]; then
+  if [ ! -x "$venv/bin/python" ]; then
+    echo "== creating $venv" >&2
+    "$python" -m venv "$venv"
+  fi
+  echo "== installing the test requirements (requirements-test.txt) into $venv" >&2
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade \
+    -r "$here/requirements-test.txt" >&2
 fi
-echo "== installing the test requirements into $venv" >&2
-# Upper bounds: the newest releases the suite was run with (a new scikit-learn may add
-# estimator checks); raise them after running the suite on the new versions. pandas: some of
-# check_estimator's checks (DataFrame inputs, column names) run only where it is installed.
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade \
-  "maturin>=1.7,<2" "pytest>=7,<10" "numpy>=1.21,<3" "scikit-learn>=1.6,<1.10" "pandas<4" >&2
+if [ "${1:-}" = "--venv-only" ]; then
+  exit 0
+fi
 
 echo "== cargo build -p topograsp (the CLI the tests compare with)" >&2
 (cd "$root" && cargo build --quiet -p topograsp)

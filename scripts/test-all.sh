@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test of the project in one command (the README's test command, and what CI runs):
-#   1. installs the Debian packages listed in scripts/apt-packages.txt that are missing
-#      (one `apt-get update`; needs root or sudo);
+#   1. installs what the tests need and is missing (scripts/install-test-deps.sh: the Debian
+#      packages of scripts/apt-packages.txt, chromium among them, and the Python venv);
 #   2. runs `cargo test --workspace` with the browser required (TOPOGRASP_REQUIRE_BROWSER=1:
 #      a browser test that cannot start chromium fails instead of skipping);
 #   3. runs every scripts/tests.d/*.sh in name order (the Python package's pytest suite, ...).
@@ -9,28 +9,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-missing=()
-while read -r line; do
-  pkg="${line%%#*}"
-  pkg="${pkg//[[:space:]]/}"
-  [ -n "$pkg" ] || continue
-  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
-done < scripts/apt-packages.txt
-
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "== installing Debian packages: ${missing[*]}"
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then
-    command -v sudo >/dev/null || {
-      echo "error: these Debian packages are missing and I am not root (no sudo): ${missing[*]}" >&2
-      exit 2
-    }
-    sudo="sudo"
-  fi
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+scripts/install-test-deps.sh
+export TOPOGRASP_VENV_READY=1  # python/dev.sh need not run pip again
 
 export TOPOGRASP_REQUIRE_BROWSER=1
 if [ -z "${TOPOGRASP_CHROMIUM:-}" ]; then
