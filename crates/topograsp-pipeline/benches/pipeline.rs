@@ -71,6 +71,8 @@ fn report(c: &mut Criterion) {
                 model_keys: vec![],
                 result_key: String::new(),
                 grasps: None,
+                grid_of: None,
+                inner_cv: None,
             });
         }
     }

@@ -6,7 +6,8 @@
 //! underlined, as the thesis marks them), the best run and the planner pick with its rule and
 //! model file, one ROC chart per learner with a curve per feature set and its AUROC in
 //! the legend (thesis Figures A.1-A.6), accuracy and F1 bar charts across feature sets and
-//! learners (Figures 4.12, 4.13), with `[grasp_benchmark]` the grasp success of each run
+//! learners (Figures 4.12, 4.13), a heat-map table per learner with a parameter grid
+//! (`grid`), with `[grasp_benchmark]` the grasp success of each run
 //! (`grasps`: its table, a bar chart and patch AUROC against success@1), and McNemar p-values
 //! of the best run against every other.
 
@@ -15,6 +16,7 @@ use std::fmt::Write as _;
 use crate::results::{Results, RunResult};
 
 mod grasps;
+mod grid;
 pub use grasps::spearman;
 
 /// A categorical palette (colour-blind-friendly, Okabe-Ito, plus two greys).
@@ -101,6 +103,7 @@ pub fn render(results: &Results) -> String {
     h.push_str(&bar_chart("Accuracy", &results.runs, |r| r.scores.accuracy));
     h.push_str(&bar_chart("F1", &results.runs, |r| r.scores.f1));
     h.push_str("</div>\n");
+    h.push_str(&grid::section(results));
     h.push_str(&grasps::section(results));
     h.push_str("<h2>McNemar's test against the best run</h2>\n");
     match &results.mcnemar {

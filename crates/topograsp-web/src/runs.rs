@@ -260,7 +260,7 @@ impl Runs {
                 status: Status::Queued,
                 output,
                 from: from.as_str().into(),
-                matrix: exp.feature_sets.len() * exp.learners.len(),
+                matrix: exp.runs().len(),
                 queued_unix_ms: now_ms(),
                 started_unix_ms: None,
                 ended_unix_ms: None,

@@ -111,6 +111,9 @@ impl Checker<'_> {
         if let Some(t) = self.sub(top, "grid") {
             self.keys(t, "grid", GRID_KEYS)?;
         }
+        if let Some(t) = self.sub(top, "inner_cv") {
+            self.keys(t, "inner_cv", INNER_CV_KEYS)?;
+        }
         if let Some(t) = self.sub(top, "augment") {
             self.keys(t, "augment", AUGMENT_KEYS)?;
         }

@@ -81,8 +81,20 @@ pub struct LearnerEntry {
     pub name: String,
     /// Name in tables and plots (default: the learner's name); unique.
     pub label: String,
-    /// `name=value` parameters, in file order.
+    /// `name=value` parameters, in file order (the ones given as one value).
     pub params: Vec<(String, String)>,
+    /// The parameters given as lists (`C = [0.1, 1, 10]`), in file order: the axes of the
+    /// learner's grid ([`LearnerEntry::param_sets`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub grid: Vec<(String, Vec<String>)>,
+}
+
+impl LearnerEntry {
+    /// The learner's parameter sets: one per combination of its list values (the last list
+    /// varying fastest), or the one set of its parameters.
+    pub fn param_sets(&self) -> Vec<super::ParamSet> {
+        super::grid::expand(&self.label, &self.params, &self.grid)
+    }
 }
 
 /// A checked experiment.
@@ -121,6 +133,10 @@ pub struct Experiment {
     pub scale: ScaleMethod,
     /// The grasp-success benchmark of every run's model (`[grasp_benchmark]`), if asked for.
     pub grasp_benchmark: Option<super::GraspBenchmark>,
+    /// The inner cross-validation choosing the best parameter set of each learner's grid per
+    /// (feature set, outer fold) (`inner_cv`); without it every set is a run of its own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inner_cv: Option<super::InnerCv>,
 }
 
 impl Experiment {

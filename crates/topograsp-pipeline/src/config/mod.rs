@@ -8,11 +8,13 @@
 //!
 //! One room per layer: `raw` (serde types and known keys), `check` (the checker: key, line,
 //! did-you-mean), `experiment` (the checked types), `parse` (raw -> checked); and
-//! `grasp_benchmark`, the optional `[grasp_benchmark]` table's checked type and checks.
+//! `grasp_benchmark`, the optional `[grasp_benchmark]` table's checked type and checks;
+//! `grid`, parameter grids (list values) and `inner_cv`.
 
 mod check;
 mod experiment;
 mod grasp_benchmark;
+mod grid;
 mod parse;
 mod raw;
 #[cfg(test)]
@@ -22,6 +24,7 @@ pub use experiment::{Camera, Experiment, FeatureSetEntry, LearnerEntry, Source};
 pub use grasp_benchmark::{
     wildcard_match, GraspBenchmark, GraspTables, DEFAULT_FINGER_DEPTH_M, TABLE_PRESETS,
 };
+pub use grid::{expand, GridMetric, InnerCv, ParamSet, RunCell, MAX_GRID_SETS};
 pub use parse::feature_set_name;
 pub(crate) use parse::NO_CHUNKS_IN_FOLDERS;
 pub use topograsp_learn::did_you_mean;

@@ -239,14 +239,30 @@ impl Experiment {
         let mut learners: Vec<LearnerEntry> = Vec::new();
         for (i, l) in raw.learner.iter().enumerate() {
             let mut params = Vec::new();
+            let mut grid = Vec::new();
             for (k, v) in &l.params {
+                let key = format!("learner.params.{k}");
+                if let toml::Value::Array(values) = v {
+                    grid.push((k.clone(), grid_values(ck, &key, i, &l.name, k, values)?));
+                    continue;
+                }
                 let text = param_text(v).ok_or_else(|| {
                     ck.err(
-                        &format!("learner.params.{k}"),
-                        format!("bad value for key `learner[{i}].params.{k}` ({}): expected a string, number or boolean", l.name),
+                        &key,
+                        format!("bad value for key `learner[{i}].params.{k}` ({}): expected a string, number, boolean or a list of them (a grid)", l.name),
                     )
                 })?;
                 params.push((k.clone(), text));
+            }
+            let n_sets: usize = grid
+                .iter()
+                .map(|(_, v): &(String, Vec<String>)| v.len())
+                .product();
+            if n_sets > MAX_GRID_SETS {
+                return Err(ck.err(
+                    "learner.params",
+                    format!("the grid of [[learner]] {} ({}) has {n_sets} parameter sets; at most {MAX_GRID_SETS} are allowed", i + 1, l.name),
+                ));
             }
             let label = l.label.clone().unwrap_or_else(|| l.name.clone());
             if learners.iter().any(|e| e.label == label) {
@@ -259,23 +275,34 @@ impl Experiment {
                 name: l.name.clone(),
                 label,
                 params,
+                grid,
             });
         }
-        let run_ids: Vec<String> = feature_sets
-            .iter()
-            .flat_map(|s| {
-                learners
-                    .iter()
-                    .map(move |l| format!("{}/{}", s.name, l.label))
-            })
-            .collect();
-        let grasp_benchmark = match &raw.grasp_benchmark {
-            Some(g) => Some(super::grasp_benchmark::grasp_benchmark(
-                ck, &base, g, &protocol, &run_ids,
-            )?),
+        let inner_cv = match &raw.inner_cv {
+            Some(c) => Some(inner_cv(ck, c, &learners)?),
             None => None,
         };
-        Ok(Experiment {
+        // Set names of different learners' grids must not meet (`a[k=1]` twice).
+        let mut names: Vec<String> = Vec::new();
+        for l in &learners {
+            let sets = l.param_sets();
+            if sets.len() == 1 {
+                continue;
+            }
+            for p in sets {
+                if names.contains(&p.name) || learners.iter().any(|o| o.label == p.name) {
+                    return Err(ck.err(
+                        "learner.label",
+                        format!(
+                            "two [[learner]] runs are named {:?}; give one a distinct `label`",
+                            p.name
+                        ),
+                    ));
+                }
+                names.push(p.name);
+            }
+        }
+        let mut experiment = Experiment {
             file: ck.path.to_path_buf(),
             output,
             seed,
@@ -291,9 +318,79 @@ impl Experiment {
             haf_grasping_compat: raw.features.haf_grasping_compat.unwrap_or(false),
             learners,
             scale,
-            grasp_benchmark,
-        })
+            grasp_benchmark: None,
+            inner_cv,
+        };
+        let run_ids: Vec<String> = experiment.runs().into_iter().map(|r| r.id).collect();
+        let grasp_benchmark = match &raw.grasp_benchmark {
+            Some(g) => Some(super::grasp_benchmark::grasp_benchmark(
+                ck, &base, g, &protocol, &run_ids,
+            )?),
+            None => None,
+        };
+        experiment.grasp_benchmark = grasp_benchmark;
+        Ok(experiment)
     }
+}
+
+/// The values of a list parameter (a grid axis): scalars, at least one, no repeats.
+fn grid_values(
+    ck: &Checker<'_>,
+    key: &str,
+    i: usize,
+    learner: &str,
+    k: &str,
+    values: &[toml::Value],
+) -> Result<Vec<String>> {
+    if values.is_empty() {
+        return Err(ck.err(
+            key,
+            format!("key `learner[{i}].params.{k}` ({learner}) is an empty list; give at least one value, e.g. [0.1, 1, 10]"),
+        ));
+    }
+    let mut out: Vec<String> = Vec::new();
+    for v in values {
+        let text = param_text(v).ok_or_else(|| {
+            ck.err(
+                key,
+                format!("bad value in the list of key `learner[{i}].params.{k}` ({learner}): expected strings, numbers or booleans"),
+            )
+        })?;
+        if out.contains(&text) {
+            return Err(ck.err(
+                key,
+                format!("the list of key `learner[{i}].params.{k}` ({learner}) holds {text} twice"),
+            ));
+        }
+        out.push(text);
+    }
+    Ok(out)
+}
+
+/// `inner_cv = { folds = 3, metric = "f1" }`: folds 2..=20, a known metric, and a grid to
+/// choose from.
+fn inner_cv(ck: &Checker<'_>, c: &RawInnerCv, learners: &[LearnerEntry]) -> Result<InnerCv> {
+    let folds = c.folds.unwrap_or(3);
+    if !(2..=20).contains(&folds) {
+        return Err(ck.err(
+            "inner_cv.folds",
+            format!("bad value {folds} for key `inner_cv.folds`; expected 2..=20 inner folds"),
+        ));
+    }
+    let metric = match &c.metric {
+        Some(m) => GridMetric::parse(ck.choice("inner_cv.metric", m, &GridMetric::NAMES)?)
+            .expect("a name of GridMetric::NAMES"),
+        None => GridMetric::Accuracy,
+    };
+    if learners.iter().all(|l| l.grid.is_empty()) {
+        return Err(ck.err(
+            "inner_cv",
+            "key `inner_cv` chooses among a learner's parameter sets, but no [[learner]] has a \
+             list parameter (e.g. params = { C = [0.1, 1, 10] }); remove it or add a grid"
+                .into(),
+        ));
+    }
+    Ok(InnerCv { folds, metric })
 }
 
 /// Protocol `leave-one-chunk-out`: no test portion, and data whose scenes have chunks.

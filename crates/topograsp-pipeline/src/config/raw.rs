@@ -19,6 +19,14 @@ pub(super) struct Raw {
     #[serde(default)]
     pub(super) learner: Vec<RawLearner>,
     pub(super) grasp_benchmark: Option<RawGraspBenchmark>,
+    pub(super) inner_cv: Option<RawInnerCv>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawInnerCv {
+    pub(super) folds: Option<usize>,
+    pub(super) metric: Option<String>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -105,7 +113,9 @@ pub(super) const TOP_KEYS: &[&str] = &[
     "features",
     "learner",
     "grasp_benchmark",
+    "inner_cv",
 ];
+pub(super) const INNER_CV_KEYS: &[&str] = &["folds", "metric"];
 pub(super) const DATA_KEYS: &[&str] = &[
     "synth", "dataset", "grids", "positive", "negative", "camera", "cornell",
 ];

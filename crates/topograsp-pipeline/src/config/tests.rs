@@ -309,3 +309,130 @@ fn data_cornell_is_a_source_with_chunks() {
     let exp = Experiment::parse(&sep, &file).unwrap();
     assert!(matches!(exp.test, Some(Source::Cornell { .. })));
 }
+
+const GRID: &str = r#"
+[data]
+synth = { preset = "small", seed = 3 }
+[features]
+sets = ["cf", "bcf"]
+[[learner]]
+name = "svm-rbf"
+params = { probability = false, C = [0.1, 1, 10], gamma = [0.01, 0.1] }
+[[learner]]
+name = "knn"
+params = { k = 3 }
+"#;
+
+#[test]
+fn list_parameters_expand_to_a_grid_of_named_runs_in_a_stable_order() {
+    let e = parse(GRID).unwrap();
+    let l = &e.learners[0];
+    assert_eq!(l.params, [("probability".to_string(), "false".to_string())]);
+    assert_eq!(
+        l.grid,
+        [
+            ("C".to_string(), vec!["0.1".into(), "1".into(), "10".into()]),
+            ("gamma".to_string(), vec!["0.01".into(), "0.1".into()]),
+        ]
+    );
+    let ids: Vec<String> = e.runs().into_iter().map(|r| r.id).collect();
+    let mut expected = Vec::new();
+    for fs in ["CF", "BCF"] {
+        for c in ["0.1", "1", "10"] {
+            for g in ["0.01", "0.1"] {
+                expected.push(format!("{fs}/svm-rbf[C={c},gamma={g}]"));
+            }
+        }
+        expected.push(format!("{fs}/knn"));
+    }
+    assert_eq!(ids, expected);
+    assert_eq!(e.runs()[1].candidates[0].params.len(), 3);
+    assert_eq!(e.inner_cv, None);
+    // under inner_cv: one run per (feature set, learner) choosing among the 6 sets
+    let cv = parse(&format!(
+        "inner_cv = {{ folds = 4, metric = \"auroc\" }}\n{GRID}"
+    ))
+    .unwrap();
+    assert_eq!(
+        cv.inner_cv,
+        Some(InnerCv {
+            folds: 4,
+            metric: GridMetric::Auroc
+        })
+    );
+    let runs = cv.runs();
+    let ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(ids, ["CF/svm-rbf", "CF/knn", "BCF/svm-rbf", "BCF/knn"]);
+    assert_eq!(runs[0].candidates.len(), 6);
+    assert_eq!(runs[0].candidates[3].name, "svm-rbf[C=1,gamma=0.1]");
+    // the defaults: 3 folds, accuracy
+    let d = parse(&format!("inner_cv = {{}}\n{GRID}")).unwrap();
+    assert_eq!(
+        d.inner_cv,
+        Some(InnerCv {
+            folds: 3,
+            metric: GridMetric::Accuracy
+        })
+    );
+}
+
+#[test]
+fn grid_and_inner_cv_errors_name_the_key_and_line() {
+    let err = |text: &str| parse(text).unwrap_err().to_string();
+    assert_eq!(
+        err(&GRID.replace("C = [0.1, 1, 10]", "C = []")),
+        "/tmp/exp.toml: line 8: key `learner[0].params.C` (svm-rbf) is an empty list; give at \
+         least one value, e.g. [0.1, 1, 10]"
+    );
+    assert_eq!(
+        err(&GRID.replace("C = [0.1, 1, 10]", "C = [1, 1]")),
+        "/tmp/exp.toml: line 8: the list of key `learner[0].params.C` (svm-rbf) holds 1 twice"
+    );
+    assert_eq!(
+        err(&GRID.replace("C = [0.1, 1, 10]", "C = [[1]]")),
+        "/tmp/exp.toml: line 8: bad value in the list of key `learner[0].params.C` (svm-rbf): \
+         expected strings, numbers or booleans"
+    );
+    assert_eq!(
+        err(&format!("inner_cv = {{ folds = 1 }}\n{GRID}")),
+        "/tmp/exp.toml: line 1: bad value 1 for key `inner_cv.folds`; expected 2..=20 inner folds"
+    );
+    assert_eq!(
+        err(&format!("inner_cv = {{ metric = \"f2\" }}\n{GRID}")),
+        "/tmp/exp.toml: line 1: bad value \"f2\" for key `inner_cv.metric`; did you mean `f1`?; \
+         expected one of accuracy, f1, auroc, precision, recall"
+    );
+    assert_eq!(
+        err(&format!("inner_cv = {{ fold = 3 }}\n{GRID}")),
+        "/tmp/exp.toml: line 1: unknown key `inner_cv.fold`; did you mean `folds`?; known keys \
+         in [inner_cv]: folds, metric"
+    );
+    assert_eq!(
+        err(&format!("inner_cv = {{ folds = 3 }}\n{MINIMAL}")),
+        "/tmp/exp.toml: line 1: key `inner_cv` chooses among a learner's parameter sets, but no \
+         [[learner]] has a list parameter (e.g. params = { C = [0.1, 1, 10] }); remove it or add \
+         a grid"
+    );
+    let huge = GRID.replace(
+        "gamma = [0.01, 0.1]",
+        &format!(
+            "gamma = [{}]",
+            (1..=400)
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    );
+    assert_eq!(
+        err(&huge),
+        "/tmp/exp.toml: line 8: the grid of [[learner]] 1 (svm-rbf) has 1200 parameter sets; at \
+         most 1000 are allowed"
+    );
+    // a grid set's name may not be another learner's label
+    let clash = format!("{GRID}[[learner]]\nname = \"knn\"\nlabel = \"svm-rbf[C=1,gamma=0.1]\"\n");
+    assert_eq!(
+        err(&clash),
+        "/tmp/exp.toml: line 14: two [[learner]] runs are named \"svm-rbf[C=1,gamma=0.1]\"; give \
+         one a distinct `label`"
+    );
+}

@@ -29,6 +29,7 @@ mod grasps;
 mod grids;
 mod models;
 mod results;
+mod select;
 
 use self::clouds::{clouds_stage, hash_folder};
 use self::ctx::{read_json, write_json, Ctx};
@@ -38,8 +39,8 @@ use self::grids::{grids_stage, GridInfo};
 use self::models::{folds_of, models_stage, Fold, ModelInfo};
 use self::results::{mcnemar_table, results_stage, save_planner_model};
 use crate::results::{
-    CacheEvent, CacheStatus, DataSize, McNemarRow, McNemarTable, PlannerPick, Results, RunResult,
-    Scores, PLANNER_MODEL_FILE,
+    CacheEvent, CacheStatus, DataSize, InnerCvScores, McNemarRow, McNemarTable, PlannerPick,
+    Results, RunResult, Scores, PLANNER_MODEL_FILE,
 };
 use topograsp_learn::protocol::{FoldSummary, Protocol, SplitRows};
 use topograsp_learn::split::Split;
@@ -181,13 +182,20 @@ impl State {
     }
 }
 
-/// One (feature set, learner) cell of the matrix.
+/// One run of the matrix ([`crate::config::RunCell`]) with its parameters checked.
 #[derive(Debug, Clone)]
 struct RunSpec {
     pub(super) id: String,
+    pub(super) label: String,
+    pub(super) grid_of: Option<String>,
     pub(super) set: usize,
     pub(super) learner: usize,
+    /// The effective parameters of the run's one set (the first candidate's with a grid under
+    /// `inner_cv`; each outer fold's model uses its chosen set's, see [`select`]).
     pub(super) params: Vec<(String, String)>,
+    /// With `inner_cv` and a grid: every parameter set (name, effective parameters) in grid
+    /// order; empty otherwise.
+    pub(super) candidates: Vec<(String, Vec<(String, String)>)>,
 }
 
 /// Runs the experiment from entry point `from` (with `[grasp_benchmark]`, each selected run's
@@ -278,21 +286,31 @@ pub fn run_holding(
 
     // Validate every learner's parameters before any work.
     let mut runs = Vec::new();
-    for (si, set) in exp.feature_sets.iter().enumerate() {
-        for (li, l) in exp.learners.iter().enumerate() {
-            let params = adapters::learner_values(&l.name, &l.params, exp.seed).map_err(|e| {
+    for cell in exp.runs() {
+        let l = &exp.learners[cell.learner];
+        let mut checked = Vec::new();
+        for p in &cell.candidates {
+            let params = adapters::learner_values(&l.name, &p.params, exp.seed).map_err(|e| {
                 PipelineError::Config {
                     path: exp.file.clone(),
-                    message: format!("[[learner]] {}: {e}", l.label),
+                    message: format!("[[learner]] {}: {e}", p.name),
                 }
             })?;
-            runs.push(RunSpec {
-                id: format!("{}/{}", set.name, l.label),
-                set: si,
-                learner: li,
-                params,
-            });
+            checked.push((p.name.clone(), params));
         }
+        runs.push(RunSpec {
+            id: cell.id,
+            label: cell.label,
+            grid_of: cell.grid_of,
+            set: cell.set,
+            learner: cell.learner,
+            params: checked[0].1.clone(),
+            candidates: if checked.len() > 1 {
+                checked
+            } else {
+                Vec::new()
+            },
+        });
     }
     let roles: Vec<&str> = match exp.separate_test() {
         Some(_) => vec!["train", "test"],

@@ -1,6 +1,7 @@
 //! Stage 4: the folds of the protocol ([`topograsp_learn::protocol`]) and one model per
 //! (feature set, learner, fold).
 
+use super::select::Selection;
 use super::*;
 
 /// Metadata of a model artifact (`info.json` beside `model.bin`).
@@ -11,6 +12,9 @@ pub(super) struct ModelInfo {
     pub(super) n_train: usize,
     pub(super) build_seconds: f64,
     pub(super) params: Vec<(String, String)>,
+    /// Under `inner_cv`: how this fold's parameter set was chosen.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(super) selection: Option<Selection>,
 }
 
 /// One fold: training rows and test rows. For a separate test set: all training rows and
@@ -72,7 +76,9 @@ pub(super) fn chunks_of(exp: &Experiment, meta: &FeatureMeta) -> Result<Vec<u8>>
     })
 }
 
-/// Stage 4: one model per (feature set, learner, fold).
+/// Stage 4: one model per (feature set, learner, fold); under `inner_cv` a run with a grid
+/// first chooses each fold's parameter set ([`select::select`]), then fits it on the fold's
+/// training rows (the choice is kept in the model's `info.json`).
 pub(super) fn models_stage(
     ctx: &mut Ctx<'_>,
     runs: &[RunSpec],
@@ -97,16 +103,35 @@ pub(super) fn models_stage(
             done += 1;
             ctx.progress
                 .item(&format!("models: {item} ({done} / {total})"));
-            let key = KeyBuilder::new("models", MODELS_FORMAT)
+            let mut params = &r.params;
+            let mut selection = None;
+            if let (Some(cv), false) = (&exp.inner_cv, r.candidates.is_empty()) {
+                if loaded.as_ref().map(|(s, _)| *s) != Some(r.set) {
+                    loaded = Some((
+                        r.set,
+                        read_features(&ctx.cache, fk, &format!("train/{}", set.name))?,
+                    ));
+                }
+                let all = &loaded.as_ref().expect("loaded").1;
+                let train = all.subset(&fold.train);
+                let sel = select::select(ctx, r, cv, fk, fold_key, f, &train)?;
+                params = &r.candidates[sel.chosen].1;
+                selection = Some(sel);
+            }
+            let mut kb = KeyBuilder::new("models", MODELS_FORMAT)
                 .key("features", fk)
                 .key("folds", fold_key)
                 .json("fold", &f)
                 .text("learner", &l.name)
-                .json("params", &r.params)
+                .json("params", params)
                 .text("scale", exp.scale.name())
                 .json("seed", &exp.seed)
-                .text("learn", adapters::LEARN_VERSION)
-                .finish();
+                .text("learn", adapters::LEARN_VERSION);
+            if let Some(sel) = &selection {
+                // the grid it was chosen from is part of what the model is
+                kb = kb.json("selection", sel);
+            }
+            let key = kb.finish();
             match ctx.find("models", &item, &key) {
                 Ok(_) => ctx.event("models", &item, &key, CacheStatus::Reused),
                 Err(status) => {
@@ -123,7 +148,7 @@ pub(super) fn models_stage(
                         all.subset(&fold.train)
                     };
                     let t = Instant::now();
-                    let model = adapters::fit(&l.name, &r.params, exp.scale, &set.spec, &train)
+                    let model = adapters::fit(&l.name, params, exp.scale, &set.spec, &train)
                         .map_err(|e| PipelineError::stage("models", item.clone(), e))?;
                     let build_seconds = t.elapsed().as_secs_f64();
                     let info = ModelInfo {
@@ -131,7 +156,8 @@ pub(super) fn models_stage(
                         fold: f,
                         n_train: train.n_rows(),
                         build_seconds,
-                        params: r.params.clone(),
+                        params: params.clone(),
+                        selection: selection.clone(),
                     };
                     ctx.cache.store("models", &key, |tmp| {
                         adapters::model_save(&model, &tmp.join("model.bin"))

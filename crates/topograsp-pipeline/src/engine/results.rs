@@ -86,6 +86,7 @@ pub(super) fn results_stage(
             let mut build_seconds = 0.0;
             let mut predict_seconds = 0.0;
             let mut n_train = 0;
+            let mut selections = Vec::new();
             for (f, (fold, mk)) in folds.iter().zip(model_keys).enumerate() {
                 let mdir = ctx.saved(
                     "models",
@@ -95,6 +96,7 @@ pub(super) fn results_stage(
                 )?;
                 let info: ModelInfo = read_json(&mdir.join("info.json"), "results")?;
                 build_seconds += info.build_seconds;
+                selections.extend(info.selection);
                 n_train = n_train.max(info.n_train);
                 let model = adapters::model_load(&mdir.join("model.bin"))
                     .map_err(|e| PipelineError::stage("results", r.id.clone(), e))?;
@@ -139,14 +141,29 @@ pub(super) fn results_stage(
                 None => Vec::new(),
             };
             let n_test = rows.len();
+            let inner_cv = match (&exp.inner_cv, r.candidates.is_empty()) {
+                (Some(cv), false) => Some(InnerCvScores {
+                    metric: cv.metric.name().into(),
+                    folds: cv.folds,
+                    sets: r.candidates.iter().map(|(n, _)| n.clone()).collect(),
+                    scores: selections.iter().map(|s| s.scores.clone()).collect(),
+                    chosen: selections.iter().map(|s| s.chosen).collect(),
+                }),
+                _ => None,
+            };
+            // the parameters of the first fold's model (each fold's under inner_cv: `inner_cv`)
+            let params = match selections.first() {
+                Some(s) => r.candidates[s.chosen].1.clone(),
+                None => r.params.clone(),
+            };
             let run = RunResult {
                 id: r.id.clone(),
                 feature_set: set.name.clone(),
                 feature_spec: set.spec.clone(),
                 n_features: test_all.n_features(),
                 learner: l.name.clone(),
-                label: l.label.clone(),
-                params: r.params.clone(),
+                label: r.label.clone(),
+                params,
                 scale: exp.scale.name().into(),
                 protocol: exp.protocol.describe(),
                 n_train,
@@ -166,6 +183,8 @@ pub(super) fn results_stage(
                 model_keys: model_keys.iter().map(|k| k.0.clone()).collect(),
                 result_key: key.0.clone(),
                 grasps: None,
+                grid_of: r.grid_of.clone(),
+                inner_cv,
             };
             let a = ResultArtifact { run, correct };
             ctx.cache.store("results", &key, |tmp| {

@@ -112,6 +112,28 @@ pub struct RunResult {
     /// experiment has none or leaves the run out.
     #[serde(default)]
     pub grasps: Option<GraspSuccess>,
+    /// For one parameter set of a learner's grid run without `inner_cv`: the learner's label
+    /// (the report gathers the grid's runs in one table).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid_of: Option<String>,
+    /// Under `inner_cv`, for a learner with a grid: every set's inner scores and the choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inner_cv: Option<InnerCvScores>,
+}
+
+/// How `inner_cv` chose a run's parameter set in each outer fold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InnerCvScores {
+    /// The metric maximised (`accuracy`, `f1`, `auroc`, `precision`, `recall`).
+    pub metric: String,
+    /// Inner folds.
+    pub folds: usize,
+    /// The parameter sets' names, in grid order.
+    pub sets: Vec<String>,
+    /// Per outer fold, each set's mean metric over the inner folds (in `sets` order).
+    pub scores: Vec<Vec<f64>>,
+    /// Per outer fold, the index into `sets` of the chosen set.
+    pub chosen: Vec<usize>,
 }
 
 /// McNemar's exact test between the best run and another run on the same test instances.
@@ -476,6 +498,8 @@ pub(crate) mod tests {
             model_keys: vec!["k1".into()],
             result_key: "r1".into(),
             grasps: None,
+            grid_of: None,
+            inner_cv: None,
         }
     }
 

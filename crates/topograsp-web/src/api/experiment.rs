@@ -166,18 +166,21 @@ fn checked(root: &Root, body: &ExperimentBody) -> AppResult<(Experiment, PathBuf
         .map_err(|e| ApiError::invalid("bad experiment", &e))?;
     confine(root, &exp)?;
     for l in &exp.learners {
-        adapters::learner_values(&l.name, &l.params, exp.seed).map_err(|e| {
-            ApiError::new(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                "bad experiment",
-                format!(
-                    "{}: [[learner]] {}: {}",
-                    file.display(),
-                    l.label,
-                    crate::error::chain(e.as_ref())
-                ),
-            )
-        })?;
+        // every set of a parameter grid (the one set of a learner without lists)
+        for p in l.param_sets() {
+            adapters::learner_values(&l.name, &p.params, exp.seed).map_err(|e| {
+                ApiError::new(
+                    StatusCode::UNPROCESSABLE_ENTITY,
+                    "bad experiment",
+                    format!(
+                        "{}: [[learner]] {}: {}",
+                        file.display(),
+                        p.name,
+                        crate::error::chain(e.as_ref())
+                    ),
+                )
+            })?;
+        }
     }
     Ok((exp, file))
 }
@@ -194,7 +197,7 @@ pub(crate) async fn check(
         "output": s.root.relative(&exp.output),
         "protocol": protocol_json(&exp.protocol),
         "scale": exp.scale.name(),
-        "runs": exp.feature_sets.len() * exp.learners.len(),
+        "runs": exp.runs().len(),
     })))
 }
 
