@@ -106,24 +106,72 @@ fn inner_cv_chooses_the_set_with_the_best_inner_metric_in_every_outer_fold() {
     )
     .unwrap();
     same_scores(run0, &plain.runs[0]);
-    // a rerun reuses the selections and the models
+    // each outer fold selected, then fitted its model
+    let events = |r: &topograsp_pipeline::results::Results| -> Vec<(String, String, String)> {
+        r.cache
+            .iter()
+            .filter(|e| e.stage == "select" || e.stage == "models")
+            .map(|e| {
+                (
+                    e.stage.clone(),
+                    e.item.clone(),
+                    e.status.as_str().to_string(),
+                )
+            })
+            .collect()
+    };
+    let ev = |s: &str, i: &str, st: &str| (s.to_string(), i.to_string(), st.to_string());
+    assert_eq!(
+        events(&r),
+        [
+            ev("select", "CF/tree fold 1", "computed"),
+            ev("models", "CF/tree fold 1", "computed"),
+            ev("select", "CF/tree fold 2", "computed"),
+            ev("models", "CF/tree fold 2", "computed"),
+        ]
+    );
+    // a rerun reuses the models, whose info keeps the selections: nothing is selected again
     let again = run(&exp, Entry::Pcd, &NoProgress).unwrap();
     assert_eq!(again.runs[0].inner_cv, run0.inner_cv);
-    let statuses: Vec<_> = again
-        .cache
-        .iter()
-        .filter(|e| e.stage == "select" || e.stage == "models")
-        .map(|e| (e.stage.as_str(), e.item.as_str(), e.status.as_str()))
-        .collect();
     assert_eq!(
-        statuses,
+        events(&again),
         [
-            ("select", "CF/tree fold 1", "reused"),
-            ("models", "CF/tree fold 1", "reused"),
-            ("select", "CF/tree fold 2", "reused"),
-            ("models", "CF/tree fold 2", "reused"),
+            ev("models", "CF/tree fold 1", "reused"),
+            ev("models", "CF/tree fold 2", "reused"),
         ]
     );
     let html = std::fs::read_to_string(dir.path().join("cv/report.html")).unwrap();
     assert!(html.contains("Parameter grid: tree"), "no grid table");
+}
+
+#[test]
+fn a_grid_under_inner_cv_sharded_over_two_merges_to_the_single_run() {
+    use topograsp_pipeline::engine::{merge, run_stage_shard};
+    use topograsp_pipeline::shard::{Shard, Stage};
+    let dir = tempfile::tempdir().unwrap();
+    let cv = "inner_cv = { folds = 2, metric = \"auroc\" }";
+    let learners = format!("{GRID}[[learner]]\nname = \"knn\"\nparams = {{ k = [1, 5] }}\n");
+    let one = run(
+        &experiment(dir.path(), "one", "grouped-kfold", &learners, cv),
+        Entry::Pcd,
+        &NoProgress,
+    )
+    .unwrap();
+    let exp = experiment(dir.path(), "sharded", "grouped-kfold", &learners, cv);
+    for stage in [Stage::Data, Stage::Grids, Stage::Features, Stage::Models] {
+        for k in 1..=2 {
+            let shard = Shard::new(k, 2).unwrap();
+            run_stage_shard(&exp, &exp.output, stage, shard, &NoProgress).unwrap();
+        }
+    }
+    let merged = merge(&exp, &exp.output, &NoProgress).unwrap();
+    assert_eq!(merged.runs.len(), 2);
+    for (a, b) in one.runs.iter().zip(&merged.runs) {
+        assert_eq!(a.id, b.id);
+        same_scores(a, b);
+        assert_eq!(a.inner_cv, b.inner_cv);
+        assert!(a.inner_cv.is_some());
+        assert_eq!(a.model_keys, b.model_keys);
+        assert_eq!(a.result_key, b.result_key);
+    }
 }

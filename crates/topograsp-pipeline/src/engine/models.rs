@@ -78,7 +78,8 @@ pub(super) fn chunks_of(exp: &Experiment, meta: &FeatureMeta) -> Result<Vec<u8>>
 
 /// Stage 4: one model per (feature set, learner, fold); under `inner_cv` a run with a grid
 /// first chooses each fold's parameter set ([`select::select`]), then fits it on the fold's
-/// training rows (the choice is kept in the model's `info.json`).
+/// training rows (the choice is kept in the model's `info.json`; the model's key names the
+/// candidates, not the choice, so it is known before the selection runs).
 pub(super) fn models_stage(
     ctx: &mut Ctx<'_>,
     runs: &[RunSpec],
@@ -88,52 +89,44 @@ pub(super) fn models_stage(
     out: &mut BTreeMap<String, Vec<Key>>,
 ) -> Result<()> {
     let exp = ctx.exp;
-    let total = runs.len() * folds.len();
+    let total = ctx.owned_count(Stage::Models, runs.len() * folds.len());
     let mut done = 0;
     ctx.progress.stage("models", total as u64);
     let mut loaded: Option<(usize, Dataset)> = None;
-    for r in runs {
+    for (ri, r) in runs.iter().enumerate() {
         let set = &exp.feature_sets[r.set];
         let l = &exp.learners[r.learner];
         let fk = &feat_keys[&format!("train/{}", set.name)];
         let mut keys = Vec::new();
         for (f, fold) in folds.iter().enumerate() {
-            ctx.check_cancelled()?;
             let item = format!("{} fold {}", r.id, f + 1);
-            done += 1;
-            ctx.progress
-                .item(&format!("models: {item} ({done} / {total})"));
-            let mut params = &r.params;
-            let mut selection = None;
-            if let (Some(cv), false) = (&exp.inner_cv, r.candidates.is_empty()) {
-                if loaded.as_ref().map(|(s, _)| *s) != Some(r.set) {
-                    loaded = Some((
-                        r.set,
-                        read_features(&ctx.cache, fk, &format!("train/{}", set.name))?,
-                    ));
-                }
-                let all = &loaded.as_ref().expect("loaded").1;
-                let train = all.subset(&fold.train);
-                let sel = select::select(ctx, r, cv, fk, fold_key, f, &train)?;
-                params = &r.candidates[sel.chosen].1;
-                selection = Some(sel);
-            }
+            let position = ri * folds.len() + f;
             let mut kb = KeyBuilder::new("models", MODELS_FORMAT)
                 .key("features", fk)
                 .key("folds", fold_key)
                 .json("fold", &f)
                 .text("learner", &l.name)
-                .json("params", params)
+                .json("params", &r.params)
                 .text("scale", exp.scale.name())
                 .json("seed", &exp.seed)
                 .text("learn", adapters::LEARN_VERSION);
-            if let Some(sel) = &selection {
-                // the grid it was chosen from is part of what the model is
-                kb = kb.json("selection", sel);
+            if let (Some(cv), false) = (&exp.inner_cv, r.candidates.is_empty()) {
+                // the model is the one the selection among these sets picks: known before the
+                // selection runs, so every shard can name every unit's key
+                kb = kb.json("candidates", &r.candidates).json("inner_cv", cv);
             }
             let key = kb.finish();
+            if !ctx.handles(Stage::Models, position) {
+                keys.push(key);
+                continue;
+            }
+            ctx.check_cancelled()?;
+            done += 1;
+            ctx.progress
+                .item(&format!("models: {item} ({done} / {total})"));
             match ctx.find("models", &item, &key) {
                 Ok(_) => ctx.event("models", &item, &key, CacheStatus::Reused),
+                Err(_) if !ctx.may_compute(Stage::Models, position, &item) => {}
                 Err(status) => {
                     if loaded.as_ref().map(|(s, _)| *s) != Some(r.set) {
                         loaded = Some((
@@ -147,6 +140,13 @@ pub(super) fn models_stage(
                     } else {
                         all.subset(&fold.train)
                     };
+                    let mut params = &r.params;
+                    let mut selection = None;
+                    if let (Some(cv), false) = (&exp.inner_cv, r.candidates.is_empty()) {
+                        let sel = select::select(ctx, r, cv, fk, fold_key, f, &train)?;
+                        params = &r.candidates[sel.chosen].1;
+                        selection = Some(sel);
+                    }
                     let t = Instant::now();
                     let model = adapters::fit(&l.name, params, exp.scale, &set.spec, &train)
                         .map_err(|e| PipelineError::stage("models", item.clone(), e))?;
