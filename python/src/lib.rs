@@ -48,6 +48,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipeline::check_experiment, m)?)?;
     m.add_function(wrap_pyfunction!(pipeline::json_to_toml, m)?)?;
     m.add_function(wrap_pyfunction!(pipeline::run_experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(pipeline::run_stage_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(pipeline::merge_experiment, m)?)?;
     m.add_class::<planner::Planner>()?;
     m.add_function(wrap_pyfunction!(planner::planner_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(debug_panic, m)?)?;

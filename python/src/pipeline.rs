@@ -1,5 +1,6 @@
 //! Experiments: `topograsp run` from Python, with a progress callback and cancellation
-//! (the callback raising, or Ctrl-C, stops the run cleanly; the cache stays valid).
+//! (the callback raising, or Ctrl-C, stops the run cleanly; the cache stays valid); and the
+//! sharded run (`run_stage_shard`, `merge`) that `topograsp.ray` spreads over a cluster.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -9,6 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use topograsp_pipeline::config::EXAMPLE;
 use topograsp_pipeline::engine::{self, Entry, Progress};
+use topograsp_pipeline::shard::{Shard, Stage};
 use topograsp_pipeline::{Experiment, PipelineError};
 
 use crate::errors::{detached, py_err, value_err, Failure};
@@ -174,5 +176,103 @@ pub fn run_experiment(
         Err(()) => Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
             PipelineError::Cancelled.to_string(),
         )),
+    }
+}
+
+impl PyProgress {
+    fn new(callback: Option<Py<PyAny>>) -> PyProgress {
+        PyProgress {
+            callback,
+            stopped: AtomicBool::new(false),
+            error: Mutex::new(None),
+            stage: Mutex::new((String::new(), 0, 0)),
+        }
+    }
+
+    /// The exception the callback raised (or Ctrl-C), if any: it wins over the run's result.
+    fn take_error(&self) -> Option<PyErr> {
+        self.error.lock().unwrap_or_else(|p| p.into_inner()).take()
+    }
+}
+
+/// The experiment of `text` with its output folder `output` when given.
+fn experiment_at(
+    text: &str,
+    path: &std::path::Path,
+    output: Option<PathBuf>,
+) -> PyResult<Experiment> {
+    let mut exp = Experiment::parse(text, path).map_err(py_err)?;
+    if let Some(o) = output {
+        exp.output = o;
+    }
+    Ok(exp)
+}
+
+fn cancelled_err() -> PyErr {
+    pyo3::exceptions::PyKeyboardInterrupt::new_err(PipelineError::Cancelled.to_string())
+}
+
+/// Computes the units of `stage` (`data`, `grids`, `features`, `models`, `grasps`) that shard
+/// `shard` (`"K/N"`) owns into the output folder's cache, as `topograsp run --stage STAGE
+/// --shard K/N` does; returns the shard's report (`shards/<stage>-<K>of<N>.json`) as JSON text.
+/// The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (text, path, stage, shard, output=None, progress=None))]
+pub fn run_stage_shard(
+    py: Python<'_>,
+    text: &str,
+    path: PathBuf,
+    stage: &str,
+    shard: &str,
+    output: Option<PathBuf>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let stage: Stage = stage.parse().map_err(|e| value_err(format!("{e}")))?;
+    let shard: Shard = shard.parse().map_err(|e| value_err(format!("{e}")))?;
+    let exp = experiment_at(text, &path, output)?;
+    let observer = PyProgress::new(progress);
+    let result = detached(py, || {
+        match engine::run_stage_shard(&exp, &exp.output, stage, shard, &observer) {
+            Ok(r) => Ok(Ok(r)),
+            Err(PipelineError::Cancelled) => Ok(Err(())),
+            Err(e) => Err(Failure::of(&e)),
+        }
+    });
+    if let Some(e) = observer.take_error() {
+        return Err(e);
+    }
+    match result? {
+        Ok(r) => serde_json::to_string(&r).map_err(py_err),
+        Err(()) => Err(cancelled_err()),
+    }
+}
+
+/// The merge of shard runs (`topograsp run --merge`): the whole run with every unit cached;
+/// returns `(results.json's text, the summary table)`, or raises naming the missing units.
+#[pyfunction]
+#[pyo3(signature = (text, path, output=None, progress=None))]
+pub fn merge_experiment(
+    py: Python<'_>,
+    text: &str,
+    path: PathBuf,
+    output: Option<PathBuf>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(String, String)> {
+    let exp = experiment_at(text, &path, output)?;
+    let observer = PyProgress::new(progress);
+    let result = detached(py, || match engine::merge(&exp, &exp.output, &observer) {
+        Ok(r) => Ok(Ok(r)),
+        Err(PipelineError::Cancelled) => Ok(Err(())),
+        Err(e) => Err(Failure::of(&e)),
+    });
+    if let Some(e) = observer.take_error() {
+        return Err(e);
+    }
+    match result? {
+        Ok(r) => {
+            let json = serde_json::to_string(&r).map_err(py_err)?;
+            Ok((json, r.summary_table()))
+        }
+        Err(()) => Err(cancelled_err()),
     }
 }

@@ -181,6 +181,20 @@ def run_experiment(
     output: Optional[str] = None,
     progress: Optional[object] = None,
 ) -> Tuple[str, str]: ...
+def run_stage_shard(
+    text: str,
+    path: str,
+    stage: str,
+    shard: str,
+    output: Optional[str] = None,
+    progress: Optional[object] = None,
+) -> str: ...
+def merge_experiment(
+    text: str,
+    path: str,
+    output: Optional[str] = None,
+    progress: Optional[object] = None,
+) -> Tuple[str, str]: ...
 
 # planner
 def planner_defaults(haf_grasping_compat: bool) -> str: ...
