@@ -84,7 +84,7 @@ def main() -> None:
     empty_task = (time.perf_counter() - t) / 200
 
     text = experiment(work / "x", a.scenes, a.test_scenes, a.sets, a.learners)
-    single, on_ray, stages = [], [], {}
+    single, on_ray, stages, single_stages = [], [], {}, {}
     runs = 0
     for i in range(a.repeat):
         for kind in ("single", "ray"):
@@ -93,6 +93,7 @@ def main() -> None:
             if kind == "single":
                 r = topograsp.run(text, output=out)
                 single.append(time.perf_counter() - t)
+                single_stages = dict(r["stage_seconds"])
             else:
                 s: dict = {}
                 r = tray.run(text, output=str(out), stage_seconds=s)
@@ -129,6 +130,11 @@ def main() -> None:
         "single_seconds": min(single),
         "ray_seconds": min(on_ray),
         "ray_stage_seconds": stages,
+        "single_stage_seconds": single_stages,
+        "cache_bytes": {
+            d.name: sum(f.stat().st_size for f in d.rglob("*") if f.is_file())
+            for d in sorted((work / "ray-0" / "cache").iterdir())
+        },
         "load_before": load_before,
         "load_after": load_after,
     }
