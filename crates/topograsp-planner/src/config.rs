@@ -159,7 +159,7 @@ impl EvalKernel {
 /// | `object_min_height_m` | 0.01 | >= 0 | with a fitted opening: a cell belongs to the object when it is this much above the window's lowest cell |
 /// | `max_opening_m` | `None` = no limit | > 0 | with a fitted opening: wider grasps are not returned (the gripper's stroke) |
 /// | `finger_depth_m` | 0.01 | >= 0 | finger points sit this far below the highest cell near the centre |
-/// | `centre_on_object` | false | | with a fitted opening: each returned grasp slides across the closing line to the middle of the object's extent there (at most 14 cells; see docs/planner.md) |
+/// | `centre_on_object` | true | | with a fitted opening: each returned grasp slides across the closing line to the middle of the object's extent there (at most 14 cells; see docs/planner.md) |
 /// | `haf_grasping_quirks` | false | | haf_grasping's exact search (see below) |
 /// | `haf_show_only_best_grasp` | false | needs `haf_grasping_quirks` and [`Evaluation::Votes`] | haf_grasping's `show_only_best_grasp`: the roll loop stops after the first roll whose best value is at least [`HAF_GRASPVAL_TOP`] (119) |
 ///
@@ -212,8 +212,8 @@ pub struct PlannerConfig {
     /// Depth of the finger points below the local top, metres.
     pub finger_depth_m: f64,
     /// With a fitted opening: slide each returned grasp to the middle of the object across
-    /// the closing line.
-    #[serde(default)]
+    /// the closing line (the default: see docs/benchmark.md).
+    #[serde(default = "centring_default")]
     pub centre_on_object: bool,
     /// haf_grasping's exact search, in its own arithmetic (see the table above).
     pub haf_grasping_quirks: bool,
@@ -277,7 +277,7 @@ impl Default for PlannerConfig {
             object_min_height_m: 0.01,
             max_opening_m: None,
             finger_depth_m: 0.01,
-            centre_on_object: false,
+            centre_on_object: true,
             haf_grasping_quirks: false,
             haf_show_only_best_grasp: false,
         }
@@ -522,6 +522,11 @@ impl PlannerConfig {
         let d = (x * x + y * y).sqrt().ceil() as usize;
         d + d % 2
     }
+}
+
+/// `centre_on_object`'s default when a configuration leaves it out.
+fn centring_default() -> bool {
+    true
 }
 
 #[cfg(test)]

@@ -7,7 +7,8 @@
 //! centre of mass and the object turns out of the fingers. The refit is model-agnostic and
 //! cheap (it runs for the few grasps the search returns, not per window): on the roll's grid,
 //! the columns (across the closing line) whose cells between the fingers stand on the object
-//! form a run through the centre; the window is moved to the run's middle (at most
+//! form a run through the centre (ending where the column's top jumps by more than
+//! [`RUN_STEP_M`], the seam between touching objects); the window is moved to the run's middle (at most
 //! [`MAX_SHIFT_CELLS`] = 14 cells away) and the fingers are fitted there again. When the
 //! moved window gives no grasp (the object is not bounded there along the closing line, or
 //! too wide) the grasp stays where the search found it.
@@ -17,6 +18,13 @@ use topograsp_grid::HeightGrid;
 
 /// The farthest the refit moves a window, cells (a window's side).
 pub const MAX_SHIFT_CELLS: usize = WINDOW;
+
+/// The largest jump, metres, between the tops of neighbouring columns of one object run: where
+/// two objects touch, their tops differ, and a run through both would put the middle on the
+/// seam. Chosen on validation tables (`bench grasps --seed 1001`, not the reported preset):
+/// 3, 5, 7.5, 10 and 15 mm gave success@1 72.5, 72.3, 71.4, 71.2 and 70.7 %; 5 mm is the
+/// largest step within noise of the best, about the simulated Kinect's depth noise at 1 m.
+pub const RUN_STEP_M: f32 = 0.005;
 
 /// The column corner the window centred on corner (`i`, `j`) should move to: the middle of
 /// the object's run across the closing line, or `None` when that is `j` itself, no object run
@@ -34,13 +42,21 @@ pub(crate) fn centred_column(
     let object = |b: usize| -> bool {
         (lo + 1..hi).any(|a| (g.get(a, b) as f64) > base as f64 + min_height_m)
     };
+    // the column's top between the fingers: the run stops where it jumps, since touching
+    // objects of different heights meet there
+    let top = |b: usize| -> f32 {
+        (lo + 1..hi)
+            .map(|a| g.get(a, b))
+            .fold(f32::NEG_INFINITY, f32::max)
+    };
+    let same = |b: usize, next: usize| object(next) && (top(next) - top(b)).abs() <= RUN_STEP_M;
     let start = [j - 1, j].into_iter().find(|&b| object(b))?;
     let mut first = start;
-    while first > 0 && object(first - 1) {
+    while first > 0 && same(first, first - 1) {
         first -= 1;
     }
     let mut last = start;
-    while last + 1 < g.cols && object(last + 1) {
+    while last + 1 < g.cols && same(last, last + 1) {
         last += 1;
     }
     // the run's middle as a cell corner: columns first..=last span corners first..last + 1
@@ -98,6 +114,35 @@ mod tests {
         // on a 40-column grid full of box the middle (20) is 13 away from 7; from 21 it is 1
         let g = grid((16, 21), (0, 39));
         assert_eq!(centred(&g, 21), Some(20));
+    }
+
+    #[test]
+    fn the_run_stops_where_a_touching_object_is_taller() {
+        // a 5 cm box on columns 8..=19 touching an 8 cm box on columns 20..=31
+        let mut g = grid((16, 21), (8, 31));
+        for a in 16..=21 {
+            for b in 20..=31 {
+                g.set(a, b, 0.08);
+            }
+        }
+        // from corner 12 the run is columns 8..=19 (corners 8..20): its middle is corner 14
+        assert_eq!(centred(&g, 12), Some(14));
+        // from corner 28, columns 20..=31: the middle is corner 26
+        assert_eq!(centred(&g, 28), Some(26));
+        // a jump of 5 mm is still one object (e.g. a sloped top); 6 mm is not
+        let mut g = grid((16, 21), (8, 31));
+        for a in 16..=21 {
+            for b in 20..=31 {
+                g.set(a, b, 0.055);
+            }
+        }
+        assert_eq!(centred(&g, 12), Some(20));
+        for a in 16..=21 {
+            for b in 20..=31 {
+                g.set(a, b, 0.056);
+            }
+        }
+        assert_eq!(centred(&g, 12), Some(14));
     }
 
     #[test]

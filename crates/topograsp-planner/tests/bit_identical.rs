@@ -148,6 +148,9 @@ fn searches_equal_the_recorded_ones_bit_for_bit() {
                 top_n: 12,
                 haf_grasping_quirks: *compat,
                 haf_show_only_best_grasp: *best_only,
+                // the golden file predates the centring refit (now the default): it records
+                // the search itself, which the refit leaves alone
+                centre_on_object: false,
                 ..base
             };
             let p = Planner::new(model.clone(), cfg).unwrap();

@@ -349,12 +349,15 @@ fn centre_on_object_closes_across_the_middle_of_a_long_box() {
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         v["grasps"][0].clone()
     };
-    let centred = best(&["--centre-on-object"]);
+    // centring is the default; the bare flag and an explicit `true` say the same
+    let centred = best(&[]);
+    assert_eq!(best(&["--centre-on-object"]), centred);
+    assert_eq!(best(&["--centre-on-object", "true"]), centred);
     let c = |g: &serde_json::Value, k: usize| g["center"][k].as_f64().unwrap();
     assert!((c(&centred, 1) + 0.03).abs() <= 0.005 + 1e-9, "{centred}");
     assert!((c(&centred, 0) - 0.02).abs() <= 0.005 + 1e-9, "{centred}");
     // without it the same window is returned where the search found it, off the middle
-    let plain = best(&[]);
+    let plain = best(&["--centre-on-object", "false"]);
     assert_eq!(plain["score"], centred["score"]);
     assert!((c(&plain, 1) + 0.03).abs() > 0.02, "{plain}");
 }

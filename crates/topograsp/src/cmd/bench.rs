@@ -98,7 +98,8 @@ pub struct GraspsArgs {
     #[arg(long, default_value_t = 5, value_name = "K")]
     pub top_k: usize,
     /// The methods besides `model`: a comma list of haf-votes, heuristic, random,
-    /// model-centred (`model` with the planner's --centre-on-object refit), or `none`.
+    /// model-uncentred (`model` without the planner's centring refit, `topograsp grasp
+    /// --centre-on-object false`), or `none`.
     #[arg(
         long,
         default_value = "haf-votes,heuristic,random",
@@ -221,17 +222,17 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
                 a.finger_depth / 100.0,
             ))),
             "random" => methods.push(Method::random(&planner_cfg, a.seed)?),
-            "model-centred" => methods.push(Method::planner(
-                "model-centred",
+            "model-uncentred" => methods.push(Method::planner(
+                "model-uncentred",
                 load_model(&a.model)?,
                 PlannerConfig {
-                    centre_on_object: true,
+                    centre_on_object: false,
                     ..model_cfg.clone()
                 },
             )?),
             other => bail!(
                 "--baselines: unknown method {other:?}; expected haf-votes, heuristic, random, \
-                 model-centred or none"
+                 model-uncentred or none"
             ),
         }
     }

@@ -122,10 +122,19 @@ pub struct GraspArgs {
     #[arg(long, value_name = "CM")]
     pub max_opening: Option<f64>,
     /// Slide each returned grasp across the closing line to the middle of the object there
-    /// (fitted openings only; at most 14 cm): a patch model does not know where along a long
-    /// object to close. On the 500 `bench` tables it raises the built-in model's success@1
-    /// from 55.2 to 62.8 % (single objects 44.0 to 70.6 %), see docs/planner.md.
-    #[arg(long)]
+    /// (fitted openings only; at most 14 cm; the object's run ends where its top jumps by more
+    /// than 5 mm, at a touching neighbour): a patch model does not know where along a long
+    /// object to close. On by default: on the 500 `bench` tables it raises the built-in model's
+    /// success@1 from 55.2 to 72.4 %, see docs/benchmark.md. `--centre-on-object false`
+    /// returns the search's windows as they are.
+    #[arg(
+        long,
+        value_name = "BOOL",
+        num_args = 0..=1,
+        default_value_t = true,
+        default_missing_value = "true",
+        action = clap::ArgAction::Set
+    )]
     pub centre_on_object: bool,
     /// Output format.
     #[arg(long, default_value = "text", value_parser = ["text", "json"])]
