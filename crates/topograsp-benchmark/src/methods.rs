@@ -99,6 +99,9 @@ impl Method {
     pub fn haf_votes(config: &PlannerConfig) -> Result<Method> {
         let cfg = PlannerConfig {
             evaluation: Evaluation::Votes,
+            // haf_grasping closes where its best window is: the planner's centring refit is
+            // ours (with it, this baseline's success@1 on the bench tables is 70.0 %, not 52.6 %)
+            centre_on_object: false,
             ..config.clone()
         };
         Method::planner("haf-votes", GraspModel::builtin_haf_shaf_svm()?, cfg)
