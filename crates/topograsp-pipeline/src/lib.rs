@@ -41,6 +41,7 @@ pub mod lock;
 pub mod report;
 pub mod results;
 pub mod scenes;
+pub mod shard;
 
 pub use config::Experiment;
 pub use error::{PipelineError, Result};
