@@ -47,6 +47,13 @@ pub enum PipelineError {
         /// Who holds it (`held by process 1234`).
         holder: String,
     },
+    /// A shard run or a merge needed artifacts that are not in the cache: the message names
+    /// the units, the shard that should have made them and the command that makes them.
+    #[error("{message}")]
+    Missing {
+        /// What is missing and what to run.
+        message: String,
+    },
     /// An I/O error with the file it concerns; a full disk says so and what to do.
     #[error("{path}: {source}{}", full_disk_hint(source))]
     Io {

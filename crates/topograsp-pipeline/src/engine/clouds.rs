@@ -26,6 +26,20 @@ pub(super) fn clouds_stage(
                 .text("generator", adapters::SYNTH_VERSION)
                 .finish();
             let item = format!("synth {preset} seed {seed}");
+            let position = match ctx.data_keys.iter().position(|k| *k == key) {
+                Some(p) => p,
+                None => {
+                    ctx.data_keys.push(key.clone());
+                    ctx.data_keys.len() - 1
+                }
+            };
+            let part_key = KeyBuilder::new("clouds-part", CLOUDS_FORMAT)
+                .key("clouds", &key)
+                .text("part", part)
+                .finish();
+            if !ctx.handles(Stage::Data, position) {
+                return Ok((part_key, Some(ctx.cache.dir("clouds", &key).join(part))));
+            }
             let dir = match ctx.find("clouds", &item, &key) {
                 Ok(dir) => {
                     if !ctx
@@ -36,6 +50,9 @@ pub(super) fn clouds_stage(
                         ctx.event("clouds", &item, &key, CacheStatus::Reused);
                     }
                     dir
+                }
+                Err(_) if !ctx.may_compute(Stage::Data, position, &item) => {
+                    ctx.cache.dir("clouds", &key)
                 }
                 Err(status) => {
                     ctx.check_cancelled()?;
@@ -58,10 +75,6 @@ pub(super) fn clouds_stage(
                 }
             };
             // the part (train or test) is its own source
-            let part_key = KeyBuilder::new("clouds-part", CLOUDS_FORMAT)
-                .key("clouds", &key)
-                .text("part", part)
-                .finish();
             Ok((part_key, Some(dir.join(part))))
         }
         Source::Manifest { dir } => {

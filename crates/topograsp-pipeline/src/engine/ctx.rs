@@ -9,6 +9,12 @@ pub(super) struct Ctx<'a> {
     pub(super) progress: &'a dyn Progress,
     pub(super) events: Vec<CacheEvent>,
     pub(super) stage_seconds: Vec<(String, f64)>,
+    /// What this run may compute ([`Plan::Full`] for `topograsp run`).
+    pub(super) plan: Plan,
+    /// Units needed and not computed under `plan`, reported at the end of their stage.
+    pub(super) missing: Vec<MissingUnit>,
+    /// The distinct synth datasets met so far: a data unit's position is its index here.
+    pub(super) data_keys: Vec<Key>,
 }
 
 impl Ctx<'_> {

@@ -54,14 +54,18 @@ pub(super) fn features_stage(
     out: &mut BTreeMap<String, Key>,
 ) -> Result<()> {
     let exp = ctx.exp;
-    ctx.progress
-        .stage("features", (roles.len() * exp.feature_sets.len()) as u64);
-    for role in roles {
+    let total = ctx.owned_count(Stage::Features, roles.len() * exp.feature_sets.len());
+    ctx.progress.stage("features", total as u64);
+    for (ri, role) in roles.iter().enumerate() {
         let gk = &grid_keys[*role];
         let mut grids: Option<(GridDataset, GridInfo)> = None;
-        for set in &exp.feature_sets {
+        for (si, set) in exp.feature_sets.iter().enumerate() {
             ctx.check_cancelled()?;
             let item = format!("{role}/{}", set.name);
+            let position = ri * exp.feature_sets.len() + si;
+            if !ctx.handles(Stage::Features, position) {
+                continue;
+            }
             ctx.progress.item(&format!("features: {item}"));
             let key = KeyBuilder::new("features", FEATURES_FORMAT)
                 .key("grids", gk)
@@ -73,6 +77,7 @@ pub(super) fn features_stage(
                 .finish();
             match ctx.find("features", &item, &key) {
                 Ok(_) => ctx.event("features", &item, &key, CacheStatus::Reused),
+                Err(_) if !ctx.may_compute(Stage::Features, position, &item) => {}
                 Err(status) => {
                     if grids.is_none() {
                         let dir = ctx.saved("grids", role, gk, Entry::Pcd)?;

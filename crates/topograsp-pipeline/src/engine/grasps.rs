@@ -61,7 +61,7 @@ pub(super) fn grasps_stage(
     gb: &GraspBenchmark,
     runs: &[RunSpec],
     model_keys: &BTreeMap<String, Vec<Key>>,
-) -> Result<(BTreeMap<String, GraspSuccess>, GraspSuccess)> {
+) -> Result<(BTreeMap<String, GraspSuccess>, Option<GraspSuccess>)> {
     let exp = ctx.exp;
     let (source, tables_key) = tables_of(gb)?;
     let planner = table_planner_config(
@@ -103,13 +103,17 @@ pub(super) fn grasps_stage(
     let mut found: BTreeMap<String, GraspSuccess> = BTreeMap::new();
     let mut methods = Vec::new();
     let mut pending: Vec<(String, Key, CacheStatus)> = Vec::new();
-    for (item, key) in &wanted {
+    for (position, (item, key)) in wanted.iter().enumerate() {
+        if !ctx.handles(Stage::Grasps, position) {
+            continue;
+        }
         match ctx.find("grasps", item, key) {
             Ok(dir) => {
                 let a: GraspArtifact = read_json(&dir.join("grasps.json"), "grasps")?;
                 ctx.event("grasps", item, key, CacheStatus::Reused);
                 found.insert(item.clone(), a.success);
             }
+            Err(_) if !ctx.may_compute(Stage::Grasps, position, item) => {}
             Err(status) => {
                 let method = if item == "heuristic" {
                     Method::heuristic(table_heuristic_config(&gb.gripper, gb.finger_depth_m))
@@ -164,6 +168,7 @@ pub(super) fn grasps_stage(
             found.insert(item, a.success);
         }
     }
-    let heuristic = found.remove("heuristic").expect("the heuristic is wanted");
+    // not there when another shard owns it, or (a merge) when it is missing
+    let heuristic = found.remove("heuristic");
     Ok((found, heuristic))
 }

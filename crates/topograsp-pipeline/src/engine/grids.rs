@@ -8,9 +8,11 @@ pub(super) struct GridInfo {
     pub(super) skipped: Vec<(String, String)>,
 }
 
-/// Stage 2: the grid dataset of one role.
+/// Stage 2: the grid dataset of one role, the unit at `position` of the stage (its role's
+/// index).
 pub(super) fn grids_stage(
     ctx: &mut Ctx<'_>,
+    position: usize,
     role: &str,
     src: &Source,
     src_key: &Key,
@@ -24,8 +26,12 @@ pub(super) fn grids_stage(
         .json("resolution_m", &exp.grid_resolution_m)
         .json("flips", &exp.augment_flips)
         .finish();
+    if !ctx.handles(Stage::Grids, position) {
+        return Ok(key);
+    }
     if let Some(p) = match ctx.find("grids", role, &key) {
         Ok(p) => Some(p),
+        Err(_) if !ctx.may_compute(Stage::Grids, position, role) => None,
         Err(status) => {
             let (data, skipped) = match src {
                 Source::Grids { dir } => {

@@ -28,7 +28,9 @@ mod features;
 mod grasps;
 mod grids;
 mod models;
+mod plan;
 mod results;
+mod sharded;
 
 use self::clouds::{clouds_stage, hash_folder};
 use self::ctx::{read_json, write_json, Ctx};
@@ -36,11 +38,14 @@ use self::features::{features_stage, read_features, read_meta, FeatureMeta};
 use self::grasps::grasps_stage;
 use self::grids::{grids_stage, GridInfo};
 use self::models::{folds_of, models_stage, Fold, ModelInfo};
+use self::plan::{MissingUnit, Plan};
 use self::results::{mcnemar_table, results_stage, save_planner_model};
+pub use self::sharded::{merge, merge_holding, run_stage_shard, ShardReport, UnitReport};
 use crate::results::{
     CacheEvent, CacheStatus, DataSize, McNemarRow, McNemarTable, PlannerPick, Results, RunResult,
     Scores, PLANNER_MODEL_FILE,
 };
+use crate::shard::Stage;
 use topograsp_learn::protocol::{FoldSummary, Protocol, SplitRows};
 use topograsp_learn::split::Split;
 
@@ -226,8 +231,23 @@ pub fn run_holding(
     progress: &dyn Progress,
     lock: &RunLock,
 ) -> Result<Results> {
-    let out = exp.output.clone();
-    let own = RunLock::path_in(&out);
+    check_lock(&exp.output, lock)?;
+    match execute(exp, from, progress, Plan::Full)? {
+        Executed::Results(r) => Ok(*r),
+        Executed::Shard(_) => unreachable!("a full run runs every stage"),
+    }
+}
+
+/// What [`execute`] ended with: the results of a whole run (or a merge), or the cache log of a
+/// shard run.
+enum Executed {
+    Results(Box<Results>),
+    Shard(Vec<CacheEvent>),
+}
+
+/// Checks that `lock` is `out`'s run lock.
+fn check_lock(out: &Path, lock: &RunLock) -> Result<()> {
+    let own = RunLock::path_in(out);
     // the same file, however the two paths are spelled (relative, absolute, through links)
     let same = match (
         std::fs::canonicalize(lock.path()),
@@ -247,10 +267,24 @@ pub fn run_holding(
             ),
         ));
     }
+    Ok(())
+}
+
+/// The stages of a run, doing what `plan` allows: everything, one shard's units of one stage
+/// (then it returns after that stage), or (a merge) nothing but the results.
+fn execute(exp: &Experiment, from: Entry, progress: &dyn Progress, plan: Plan) -> Result<Executed> {
+    let out = exp.output.clone();
+    let sharded = match plan {
+        Plan::Shard { stage, .. } => Some(stage),
+        _ => None,
+    };
     let started = Instant::now();
     let cache = Cache::new(out.join("cache"));
-    cache.clean_temporaries();
-    crate::cache::remove_temporary_files(&out);
+    if sharded.is_none() {
+        // shard runs share the folder with other shards: their folders under construction stay
+        cache.clean_temporaries();
+        crate::cache::remove_temporary_files(&out);
+    }
     let old_state = State::read(&out);
     let mut ctx = Ctx {
         exp,
@@ -258,6 +292,28 @@ pub fn run_holding(
         progress,
         events: Vec::new(),
         stage_seconds: Vec::new(),
+        plan,
+        missing: Vec::new(),
+        data_keys: Vec::new(),
+    };
+    // a shard run ends after its stage, with the log of that stage's artifacts
+    let done_with = |ctx: &mut Ctx<'_>, stage: Stage| -> Result<Option<Executed>> {
+        ctx.check_missing(stage)?;
+        Ok((sharded == Some(stage)).then(|| {
+            Executed::Shard(
+                ctx.events
+                    .iter()
+                    .filter(|e| e.stage == stage.cache_stage())
+                    .cloned()
+                    .collect(),
+            )
+        }))
+    };
+    let write_state = |state: &State| -> Result<()> {
+        match sharded {
+            Some(_) => Ok(()),
+            None => state.write(&out),
+        }
     };
     let mut state = State {
         format: STATE_FORMAT,
@@ -322,13 +378,21 @@ pub fn run_holding(
                 }
                 Ok(())
             })?;
+            if let Some(e) = done_with(&mut ctx, Stage::Data)? {
+                return Ok(e);
+            }
             ctx.timed("grids", |ctx| {
-                for ((role, src), (src_key, dir)) in sources.iter().zip(&cloud_dirs) {
-                    let k = grids_stage(ctx, role, src, src_key, dir.as_deref())?;
+                for (position, ((role, src), (src_key, dir))) in
+                    sources.iter().zip(&cloud_dirs).enumerate()
+                {
+                    let k = grids_stage(ctx, position, role, src, src_key, dir.as_deref())?;
                     keys.insert(role.to_string(), k);
                 }
                 Ok(())
             })?;
+            if let Some(e) = done_with(&mut ctx, Stage::Grids)? {
+                return Ok(e);
+            }
             keys
         }
         Entry::Grids => {
@@ -351,7 +415,7 @@ pub fn run_holding(
         Entry::Features | Entry::Model => need_old(from.as_str())?.grids,
     };
     state.grids = grid_keys.clone();
-    state.write(&out)?;
+    write_state(&state)?;
 
     // Stage 3: features.
     let mut feat_keys: BTreeMap<String, Key> = BTreeMap::new();
@@ -360,6 +424,9 @@ pub fn run_holding(
             ctx.timed("features", |ctx| {
                 features_stage(ctx, &roles, &grid_keys, &mut feat_keys)
             })?;
+            if let Some(e) = done_with(&mut ctx, Stage::Features)? {
+                return Ok(e);
+            }
         }
         Entry::Features | Entry::Model => {
             let old = need_old(from.as_str())?;
@@ -381,7 +448,7 @@ pub fn run_holding(
         }
     }
     state.features = feat_keys.clone();
-    state.write(&out)?;
+    write_state(&state)?;
 
     // Sizes and splits come from the first feature set's matrices (every set has the same rows).
     let first = &exp.feature_sets[0].name;
@@ -418,10 +485,24 @@ pub fn run_holding(
             ctx.timed("models", |ctx| {
                 models_stage(ctx, &runs, &feat_keys, &folds, &fold_key, &mut model_keys)
             })?;
+            if let Some(e) = done_with(&mut ctx, Stage::Models)? {
+                return Ok(e);
+            }
         }
     }
     state.models = model_keys.clone();
-    state.write(&out)?;
+    write_state(&state)?;
+    if sharded == Some(Stage::Grasps) {
+        // the grasps stage runs before the results, which a shard run never computes
+        let Some(gb) = &exp.grasp_benchmark else {
+            return Err(PipelineError::Config {
+                path: exp.file.clone(),
+                message: "--stage grasps: the experiment has no [grasp_benchmark] table".into(),
+            });
+        };
+        ctx.timed("grasps", |ctx| grasps_stage(ctx, gb, &runs, &model_keys))?;
+        return Ok(done_with(&mut ctx, Stage::Grasps)?.expect("a grasps shard ends here"));
+    }
 
     // Stage 5: results.
     let mut run_results = Vec::new();
@@ -445,6 +526,14 @@ pub fn run_holding(
     if let Some(gb) = &exp.grasp_benchmark {
         let (per_run, heuristic) =
             ctx.timed("grasps", |ctx| grasps_stage(ctx, gb, &runs, &model_keys))?;
+        ctx.check_missing(Stage::Grasps)?;
+        let heuristic = heuristic.ok_or_else(|| {
+            PipelineError::stage(
+                "grasps",
+                "heuristic",
+                "the heuristic's benchmark is missing",
+            )
+        })?;
         for rr in &mut run_results {
             rr.grasps = per_run.get(&rr.id).cloned();
         }
@@ -486,7 +575,7 @@ pub fn run_holding(
     let rp = out.join("report.html");
     topograsp_io::write_bytes_atomic(&rp, html.as_bytes())
         .map_err(|e| PipelineError::io(&rp, e))?;
-    Ok(results)
+    Ok(Executed::Results(Box::new(results)))
 }
 
 #[cfg(test)]

@@ -82,21 +82,18 @@ pub(super) fn models_stage(
     out: &mut BTreeMap<String, Vec<Key>>,
 ) -> Result<()> {
     let exp = ctx.exp;
-    let total = runs.len() * folds.len();
+    let total = ctx.owned_count(Stage::Models, runs.len() * folds.len());
     let mut done = 0;
     ctx.progress.stage("models", total as u64);
     let mut loaded: Option<(usize, Dataset)> = None;
-    for r in runs {
+    for (ri, r) in runs.iter().enumerate() {
         let set = &exp.feature_sets[r.set];
         let l = &exp.learners[r.learner];
         let fk = &feat_keys[&format!("train/{}", set.name)];
         let mut keys = Vec::new();
         for (f, fold) in folds.iter().enumerate() {
-            ctx.check_cancelled()?;
             let item = format!("{} fold {}", r.id, f + 1);
-            done += 1;
-            ctx.progress
-                .item(&format!("models: {item} ({done} / {total})"));
+            let position = ri * folds.len() + f;
             let key = KeyBuilder::new("models", MODELS_FORMAT)
                 .key("features", fk)
                 .key("folds", fold_key)
@@ -107,8 +104,17 @@ pub(super) fn models_stage(
                 .json("seed", &exp.seed)
                 .text("learn", adapters::LEARN_VERSION)
                 .finish();
+            if !ctx.handles(Stage::Models, position) {
+                keys.push(key);
+                continue;
+            }
+            ctx.check_cancelled()?;
+            done += 1;
+            ctx.progress
+                .item(&format!("models: {item} ({done} / {total})"));
             match ctx.find("models", &item, &key) {
                 Ok(_) => ctx.event("models", &item, &key, CacheStatus::Reused),
+                Err(_) if !ctx.may_compute(Stage::Models, position, &item) => {}
                 Err(status) => {
                     if loaded.as_ref().map(|(s, _)| *s) != Some(r.set) {
                         loaded = Some((

@@ -10,6 +10,7 @@ use topograsp_pipeline::config::EXAMPLE;
 use topograsp_pipeline::engine::{self, Entry, Progress};
 use topograsp_pipeline::lock::LockWait;
 use topograsp_pipeline::results::{CacheStatus, Results, PICK_RULE, PLANNER_MODEL_FILE};
+use topograsp_pipeline::shard::{Shard, Stage};
 use topograsp_pipeline::Experiment;
 
 /// Arguments of `topograsp init`.
@@ -62,6 +63,32 @@ pub struct RunArgs {
     /// per stage, work item and end of stage, for logs and scripts).
     #[arg(long, value_name = "STYLE", default_value = "auto", value_parser = ["auto", "plain"])]
     progress: String,
+    /// Run one stage only, for a sharded run: `data` (synth generation), `grids`, `features`,
+    /// `models` or `grasps`, with `--shard K/N` (default 1/1, the whole stage). The stages before
+    /// it must be complete in the output folder's cache. Its artifacts go into that cache as a
+    /// whole run makes them; the shard's report goes to `<output>/shards/STAGE-KofN.json`.
+    /// Shards of one stage may run at once (on machines sharing the folder); run `--merge`
+    /// when every stage's shards are done. See "Sharding" in the README.
+    #[arg(long, value_name = "STAGE", value_parser = parse_stage, conflicts_with_all = ["merge", "from"])]
+    stage: Option<Stage>,
+    /// With --stage: compute the stage's units that shard K of N owns (round robin over the
+    /// stage's unit order: units K-1, K-1+N, ...; K = 1..=N). Re-running a shard reuses what it
+    /// had finished.
+    #[arg(long, value_name = "K/N", requires = "stage", value_parser = parse_shard)]
+    shard: Option<Shard>,
+    /// Assemble the shards: the whole run with every stage's artifacts already cached (none is
+    /// computed; only the results), writing results.json, results.csv and report.html as one
+    /// `topograsp run` does. Fails naming the missing units and the shard that did not finish.
+    #[arg(long, conflicts_with = "from")]
+    merge: bool,
+}
+
+fn parse_stage(s: &str) -> std::result::Result<Stage, String> {
+    s.parse::<Stage>().map_err(|e| e.to_string())
+}
+
+fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
+    s.parse::<Shard>().map_err(|e| e.to_string())
 }
 
 /// Arguments of `topograsp demo`.
@@ -165,7 +192,53 @@ fn execute(exp: &Experiment, from: Entry, style: Style) -> Result<ExitCode> {
         LockWait::Refuse
     };
     let results = engine::run_with_lock(exp, from, &bars, wait)?;
-    print_cache_summary(&results);
+    print_results(exp, &results)
+}
+
+/// `run --stage STAGE --shard K/N`: one shard of one stage; a line saying what it did.
+fn execute_shard(exp: &Experiment, stage: Stage, shard: Shard, style: Style) -> Result<ExitCode> {
+    let bars = Bars {
+        bar: Mutex::new(None),
+        plain: style.plain,
+    };
+    let report = engine::run_stage_shard(exp, &exp.output, stage, shard, &bars)?;
+    let units = match report.units.len() {
+        1 => "1 unit".to_string(),
+        n => format!("{n} units"),
+    };
+    println!(
+        "shard {shard} of stage {stage}: {units} ({} computed, {} reused) in {}",
+        report.computed(),
+        report.reused(),
+        exp.output.join("cache").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `run --merge`: the results of the shards.
+fn execute_merge(exp: &Experiment, style: Style) -> Result<ExitCode> {
+    let bars = Bars {
+        bar: Mutex::new(None),
+        plain: style.plain,
+    };
+    let results = if style.wait {
+        let lock = topograsp_pipeline::lock::RunLock::acquire(
+            &exp.output,
+            LockWait::Wait,
+            &|line| bars.warn(line),
+            &|| false,
+        )?;
+        engine::merge_holding(exp, &exp.output, &bars, &lock)?
+    } else {
+        engine::merge(exp, &exp.output, &bars)?
+    };
+    print_results(exp, &results)
+}
+
+/// The summary of a finished run (or merge) on stdout, the cache summary on stderr; exit 1
+/// when input files were skipped.
+fn print_results(exp: &Experiment, results: &Results) -> Result<ExitCode> {
+    print_cache_summary(results);
     let mut out = std::io::stdout().lock();
     out.write_all(results.summary_table().as_bytes())?;
     let dir = &exp.output;
@@ -234,6 +307,12 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
         wait: a.wait,
         plain: a.progress == "plain",
     };
+    if let Some(stage) = a.stage {
+        return execute_shard(&exp, stage, a.shard.unwrap_or(Shard::WHOLE), style);
+    }
+    if a.merge {
+        return execute_merge(&exp, style);
+    }
     execute(&exp, a.from, style)
 }
 
