@@ -38,6 +38,7 @@ pub mod engine;
 pub mod error;
 pub mod evaluate;
 pub mod lock;
+pub mod merge;
 pub mod report;
 pub mod results;
 pub mod scenes;

@@ -202,6 +202,55 @@ pub fn generate_split(
     dir: &Path,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SplitSummary> {
+    generate_split_part(cfg, name, split_id, n, &|_| true, dir, progress)
+}
+
+/// Generates the whole dataset like [`generate`], but only the scenes whose index `owns`
+/// accepts (one shard of a sharded generation): each written scene is byte for byte the one
+/// [`generate`] writes, and each split's manifest lists the written scenes in index order,
+/// with the chunks dealt among them alone (the merge of all shards deals them again over
+/// every scene, as [`generate`] does).
+pub fn generate_part(
+    cfg: &SynthConfig,
+    out_dir: &Path,
+    owns: &(dyn Fn(u64) -> bool + Sync),
+    progress: &(dyn Fn() + Sync),
+) -> Result<Summary> {
+    cfg.validate()?;
+    let mut splits = Vec::new();
+    for &(name, id) in &SPLITS {
+        let n = if name == "train" {
+            cfg.train_scenes
+        } else {
+            cfg.test_scenes
+        };
+        if n == 0 {
+            continue;
+        }
+        remove_manifest(&out_dir.join(name))?;
+        splits.push(generate_split_part(
+            cfg,
+            name,
+            id,
+            n,
+            owns,
+            &out_dir.join(name),
+            progress,
+        )?);
+    }
+    Ok(Summary { splits })
+}
+
+/// [`generate_split`] for the scenes of `0..n` that `owns` accepts.
+fn generate_split_part(
+    cfg: &SynthConfig,
+    name: &str,
+    split_id: u64,
+    n: usize,
+    owns: &(dyn Fn(u64) -> bool + Sync),
+    dir: &Path,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SplitSummary> {
     cfg.validate()?;
     remove_manifest(dir)?;
     for sub in ["positive", "negative"] {
@@ -209,7 +258,8 @@ pub fn generate_split(
         std::fs::create_dir_all(&d).map_err(|source| SynthError::Io { path: d, source })?;
     }
     let targets = targets(cfg, split_id, n);
-    let records: Vec<Result<(SceneRecord, Cause)>> = (0..n)
+    let owned: Vec<usize> = (0..n).filter(|&i| owns(i as u64)).collect();
+    let records: Vec<Result<(SceneRecord, Cause)>> = owned
         .into_par_iter()
         .map(|i| {
             let (rec, points, target) = split_scene(cfg, split_id, i as u64, targets[i]);
@@ -226,7 +276,7 @@ pub fn generate_split(
             Ok((rec, target))
         })
         .collect();
-    let mut scenes = Vec::with_capacity(n);
+    let mut scenes = Vec::with_capacity(records.len());
     let mut off_target = 0;
     let mut chunks = ChunkDealer::default();
     for r in records {

@@ -52,6 +52,8 @@ enum Command {
     Compare(cmd::eval::CompareArgs),
     /// Predict labels and scores for every instance of a feature file.
     Predict(cmd::eval::PredictArgs),
+    /// Assemble the outputs of `synth`, `grids` or `features extract` run with `--shard K/N`.
+    Merge(cmd::merge::MergeArgs),
     /// Write a commented experiment file to start from.
     Init(cmd::run::InitArgs),
     /// Run an experiment file: grids, features, models, results and a report.
@@ -89,6 +91,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Cv(a) => cmd::eval::cv(a),
         Command::Compare(a) => cmd::eval::compare(a),
         Command::Predict(a) => cmd::eval::predict(a),
+        Command::Merge(a) => cmd::merge::merge(a),
         Command::Init(a) => cmd::run::init(a),
         Command::Run(a) => cmd::run::run(a),
         Command::Demo(a) => cmd::run::demo(a),

@@ -93,3 +93,10 @@ mod tests {
         );
     }
 }
+
+/// The clap value parser of `--shard K/N` (1-based shard K of N; the message says what is
+/// expected).
+pub fn parse_shard(s: &str) -> Result<topograsp_pipeline::shard::Shard, String> {
+    s.parse::<topograsp_pipeline::shard::Shard>()
+        .map_err(|e| e.to_string())
+}

@@ -98,6 +98,11 @@ pub struct ExtractArgs {
     /// names, labels, groups, sources; with --grid every label is 0 = unlabelled).
     #[arg(short = 'o', long = "output", value_name = "OUT")]
     pub output: Option<PathBuf>,
+    /// With --grids and -o: extract only the rows of shard K of N (dataset rows K-1, K-1+N,
+    /// ...), plus OUT.shard.json. `topograsp merge features OUT SHARD_FILE...` makes the file
+    /// one process writes (in the format of OUT's extension).
+    #[arg(long, value_name = "K/N", requires_all = ["grids", "output"], value_parser = crate::cmd::common::parse_shard)]
+    pub shard: Option<topograsp_pipeline::shard::Shard>,
 }
 
 /// Arguments of `topograsp features generate`.
@@ -161,6 +166,9 @@ fn extract(a: ExtractArgs) -> Result<ExitCode> {
     if let Some(dir) = &a.grids {
         let ds = GridDataset::read(dir)
             .with_context(|| format!("reading grid dataset {}", dir.display()))?;
+        if let (Some(shard), Some(out)) = (a.shard, &a.output) {
+            return extract_shard(&a.defs, &set, dir, &ds, shard, out, format);
+        }
         let features = set
             .extract_dataset(&ds)
             .with_context(|| format!("extracting features of {}", dir.display()))?;
@@ -249,6 +257,57 @@ fn extract(a: ExtractArgs) -> Result<ExitCode> {
             w.flush()?;
         }
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `features extract --grids DIR --shard K/N -o OUT`: the shard's rows and `OUT.shard.json`
+/// (an empty shard writes the sidecar only).
+fn extract_shard(
+    defs: &DefsArgs,
+    set: &FeatureSet,
+    dir: &Path,
+    ds: &GridDataset,
+    shard: topograsp_pipeline::shard::Shard,
+    out: &Path,
+    format: Format,
+) -> Result<ExitCode> {
+    use topograsp_pipeline::cache::hash_file;
+    use topograsp_pipeline::merge::{job_key, owned_rows, Kind, ShardSidecar};
+    let mut grids_hash = String::new();
+    for f in ["grids.npy", "index.csv", "meta.json"] {
+        let p = dir.join(f);
+        let (n, h) = hash_file(&p).with_context(|| format!("reading {}", p.display()))?;
+        grids_hash.push_str(&format!("{f} {n} {h};"));
+    }
+    let job = job_key(
+        Kind::Features,
+        &[
+            ("spec", set.spec().to_string()),
+            ("haf_count", defs.haf_count.to_string()),
+            ("compat", defs.haf_grasping_compat.to_string()),
+            ("grids", grids_hash),
+            ("format", format!("{format:?}")),
+        ],
+    );
+    let part = owned_rows(ds, shard);
+    if !part.is_empty() {
+        let features = set
+            .extract_dataset(&part)
+            .with_context(|| format!("extracting features of {}", dir.display()))?;
+        files::write_features(out, &features, &part.sources, format)
+            .with_context(|| format!("writing {}", out.display()))?;
+    }
+    ShardSidecar::new(Kind::Features, shard, ds.len(), job).write(out)?;
+    eprintln!(
+        "shard {shard}: wrote {} of {} rows x {} features ({}) to {} (+ {}, {})",
+        part.len(),
+        ds.len(),
+        set.len(),
+        set.spec(),
+        out.display(),
+        files::meta_path(out).display(),
+        ShardSidecar::path_of(Kind::Features, out).display()
+    );
     Ok(ExitCode::SUCCESS)
 }
 

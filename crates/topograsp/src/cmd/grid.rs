@@ -187,6 +187,11 @@ pub struct GridsArgs {
     pub augment: Augment,
     #[command(flatten)]
     pub grid: GridOptions,
+    /// Build only the grids of shard K of N of the scenes (round robin in the order the
+    /// scenes are listed: positives then negatives by file name, or the manifest's order).
+    /// `topograsp merge grids OUT SHARD_DIR...` makes the dataset one process writes.
+    #[arg(long, value_name = "K/N", value_parser = crate::cmd::common::parse_shard)]
+    pub shard: Option<topograsp_pipeline::shard::Shard>,
 }
 
 /// Arguments of `topograsp show`.
@@ -346,6 +351,11 @@ pub fn grids(a: GridsArgs) -> Result<ExitCode> {
         _ => bail!("give --positive DIR and --negative DIR, or --dataset SYNTH_DIR"),
     };
     let flips = a.augment == Augment::Flips;
+    let all_items = items;
+    let items = match a.shard {
+        Some(shard) => topograsp_pipeline::merge::owned_items(&all_items, shard),
+        None => all_items.clone(),
+    };
     let pb = progress(items.len() as u64, "grids");
     let started = std::time::Instant::now();
     // What each reader accepted but found odd, collected from the parallel reads and reported
@@ -380,6 +390,20 @@ pub fn grids(a: GridsArgs) -> Result<ExitCode> {
     eprintln!("{}", batch_summary(&notes, skipped.len(), items.len()));
     ds.write_with_fill(&a.output, Some(cfg.fill))
         .with_context(|| format!("writing the grid dataset {}", a.output.display()))?;
+    if let Some(shard) = a.shard {
+        use topograsp_pipeline::merge::{job_key, rows_per_item, Kind, ShardSidecar};
+        let job = job_key(
+            Kind::Grids,
+            &[
+                ("items", format!("{all_items:?}")),
+                ("grid", format!("{cfg:?}")),
+                ("flips", flips.to_string()),
+            ],
+        );
+        let mut sidecar = ShardSidecar::new(Kind::Grids, shard, all_items.len(), job);
+        sidecar.rows = rows_per_item(&items, &ds);
+        sidecar.write(&a.output)?;
+    }
     let meta = ds.meta(Some(cfg.fill));
     println!(
         "{}: {} grids of {}x{} ({} clouds{}), {} positive, {} negative, {} groups; {} skipped; {:.2} s",

@@ -9,6 +9,7 @@ pub mod grid;
 pub mod import;
 pub mod judge;
 pub mod learners;
+pub mod merge;
 pub mod run;
 pub mod serve;
 pub mod synth;

@@ -74,7 +74,7 @@ pub struct RunArgs {
     /// With --stage: compute the stage's units that shard K of N owns (round robin over the
     /// stage's unit order: units K-1, K-1+N, ...; K = 1..=N). Re-running a shard reuses what it
     /// had finished.
-    #[arg(long, value_name = "K/N", requires = "stage", value_parser = parse_shard)]
+    #[arg(long, value_name = "K/N", requires = "stage", value_parser = super::common::parse_shard)]
     shard: Option<Shard>,
     /// Assemble the shards: the whole run with every stage's artifacts already cached (none is
     /// computed; only the results), writing results.json, results.csv and report.html as one
@@ -85,10 +85,6 @@ pub struct RunArgs {
 
 fn parse_stage(s: &str) -> std::result::Result<Stage, String> {
     s.parse::<Stage>().map_err(|e| e.to_string())
-}
-
-fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
-    s.parse::<Shard>().map_err(|e| e.to_string())
 }
 
 /// Arguments of `topograsp demo`.

@@ -182,6 +182,12 @@ pub struct SynthArgs {
     /// Table scenes (--preset bench only).
     #[command(flatten)]
     pub table: TableArgs,
+    /// Generate only the scenes of shard K of N: scene i of each split when i % N = K - 1
+    /// (patch presets only). `topograsp merge synth OUT SHARD_DIR...` makes the dataset one
+    /// process writes (the shards' manifests deal chunks among their own scenes; the merge
+    /// deals them over all).
+    #[arg(long, value_name = "K/N", value_parser = crate::cmd::common::parse_shard)]
+    pub shard: Option<topograsp_pipeline::shard::Shard>,
 }
 
 /// The generator's parameters from the arguments.
@@ -355,6 +361,11 @@ fn synth_tables(a: &SynthArgs) -> Result<ExitCode> {
 
 pub fn synth(a: SynthArgs) -> Result<ExitCode> {
     if a.preset == PresetArg::Bench {
+        if a.shard.is_some() {
+            bail!(
+                "--shard is an option of the patch presets (thesis, small), not of --preset bench"
+            );
+        }
         return synth_tables(&a);
     }
     let cfg = config_from(&a)?;
@@ -362,10 +373,28 @@ pub fn synth(a: SynthArgs) -> Result<ExitCode> {
     if total == 0 {
         bail!("nothing to generate: --scenes and --test-scenes are both 0");
     }
-    let bar = progress(total, "scenes");
+    let owned = match a.shard {
+        Some(s) => (s.len_of(cfg.train_scenes) + s.len_of(cfg.test_scenes)) as u64,
+        None => total,
+    };
+    let bar = progress(owned, "scenes");
     let started = std::time::Instant::now();
-    let summary = topograsp_synth::generate(&cfg, &a.output, &|| bar.inc(1))
-        .with_context(|| format!("cannot write the dataset to {}", a.output.display()))?;
+    let summary = match a.shard {
+        None => topograsp_synth::generate(&cfg, &a.output, &|| bar.inc(1)),
+        Some(shard) => topograsp_synth::dataset::generate_part(
+            &cfg,
+            &a.output,
+            &|i| shard.owns(i as usize),
+            &|| bar.inc(1),
+        ),
+    }
+    .with_context(|| format!("cannot write the dataset to {}", a.output.display()))?;
+    if let Some(shard) = a.shard {
+        use topograsp_pipeline::merge::{job_key, Kind, ShardSidecar};
+        let job = job_key(Kind::Synth, &[("config", serde_json::to_string(&cfg)?)]);
+        ShardSidecar::new(Kind::Synth, shard, total as usize, job).write(&a.output)?;
+    }
+    let total = owned;
     bar.finish_and_clear();
     let secs = started.elapsed().as_secs_f64();
     eprintln!(
