@@ -177,8 +177,9 @@ impl Cache {
     }
 
     /// Builds an artifact: `fill` writes files into an empty temporary folder; then the manifest
-    /// is written and the folder renamed to `stage/key` (replacing a corrupt one). On error
-    /// nothing is left behind.
+    /// is written and the folder renamed to `stage/key` (replacing a corrupt one; when another
+    /// process stored a valid one meanwhile, as shards sharing a folder may, that one stays and
+    /// the new copy is dropped). On error nothing is left behind.
     pub fn store<F>(&self, stage: &str, key: &Key, fill: F) -> Result<PathBuf>
     where
         F: FnOnce(&Path) -> Result<()>,
@@ -217,9 +218,22 @@ impl Cache {
             topograsp_io::write_bytes_atomic(&mp, &text).map_err(|e| PipelineError::io(&mp, e))?;
             let dest = self.dir(stage, key);
             if dest.exists() {
+                if check(&dest, stage, key).is_ok() {
+                    // another run (a shard sharing the folder) stored it meanwhile: keep
+                    // theirs, which readers may be using (same inputs, same bytes)
+                    std::fs::remove_dir_all(&tmp).map_err(|e| PipelineError::io(&tmp, e))?;
+                    return Ok(dest);
+                }
                 std::fs::remove_dir_all(&dest).map_err(|e| PipelineError::io(&dest, e))?;
             }
-            std::fs::rename(&tmp, &dest).map_err(|e| PipelineError::io(&dest, e))?;
+            if let Err(e) = std::fs::rename(&tmp, &dest) {
+                // the same race, one step later: their rename came between ours and the check
+                if check(&dest, stage, key).is_ok() {
+                    std::fs::remove_dir_all(&tmp).map_err(|e| PipelineError::io(&tmp, e))?;
+                    return Ok(dest);
+                }
+                return Err(PipelineError::io(&dest, e));
+            }
             Ok(dest)
         })();
         if result.is_err() {
@@ -415,6 +429,31 @@ mod tests {
         assert_eq!(cache.lookup("t", &k), Lookup::Valid(p.clone()));
         assert_eq!(std::fs::read(p.join("a.bin")).unwrap(), vec![9u8]);
         assert!(!p.join("sub").exists());
+    }
+
+    #[test]
+    fn a_valid_artifact_another_process_stored_meanwhile_is_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let cache = Cache::new(dir.path());
+        let k = key("shared");
+        let first = cache
+            .store("t", &k, |d| {
+                std::fs::write(d.join("a"), "first").unwrap();
+                Ok(())
+            })
+            .unwrap();
+        // a second shard computed the same unit at the same time and stores it after
+        let second = cache
+            .store("t", &k, |d| {
+                std::fs::write(d.join("a"), "second").unwrap();
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(first, second);
+        assert_eq!(std::fs::read_to_string(first.join("a")).unwrap(), "first");
+        assert_eq!(cache.lookup("t", &k), Lookup::Valid(first));
+        // its temporary folder is gone
+        assert_eq!(std::fs::read_dir(dir.path().join("t")).unwrap().count(), 1);
     }
 
     #[test]
