@@ -26,23 +26,13 @@ pub const IMPORT_VERSION: &str = concat!("import ", env!("CARGO_PKG_VERSION"));
 /// A saved model: the learner's model file.
 pub type Model = topograsp_learn::model_file::ModelFile;
 
-/// Scenes a synth preset generates (train + test).
-pub fn synth_scenes(preset: &str, scenes: Option<usize>, test_scenes: Option<usize>) -> u64 {
-    let cfg = topograsp_synth::Preset::from_name(preset)
-        .map(|p| p.config())
-        .unwrap_or_default();
-    (scenes.unwrap_or(cfg.train_scenes) + test_scenes.unwrap_or(cfg.test_scenes)) as u64
-}
-
-/// Generates a synth preset (`train/` and `test/`) into `dir`.
-pub fn synth_generate(
+/// The generator's parameters of a synth preset with these overrides.
+pub fn synth_config(
     preset: &str,
     seed: u64,
     scenes: Option<usize>,
     test_scenes: Option<usize>,
-    dir: &Path,
-    tick: &(dyn Fn() + Sync),
-) -> Result<(), Cause> {
+) -> Result<topograsp_synth::SynthConfig, Cause> {
     let p = topograsp_synth::Preset::from_name(preset)
         .ok_or_else(|| format!("unknown synth preset {preset:?} (expected thesis or small)"))?;
     let mut cfg = p.config();
@@ -53,7 +43,47 @@ pub fn synth_generate(
     if let Some(n) = test_scenes {
         cfg.test_scenes = n;
     }
-    topograsp_synth::generate(&cfg, dir, tick).map_err(Cause::from)?;
+    Ok(cfg)
+}
+
+/// Generates scenes `range` of split `split` (`train` or `test`) of `cfg` into `dir` (one
+/// block of a sharded generation).
+pub fn synth_generate_block(
+    cfg: &topograsp_synth::SynthConfig,
+    split: &str,
+    range: std::ops::Range<usize>,
+    dir: &Path,
+    tick: &(dyn Fn() + Sync),
+) -> Result<(), Cause> {
+    let (name, id) = topograsp_synth::dataset::SPLITS
+        .into_iter()
+        .find(|(n, _)| *n == split)
+        .ok_or_else(|| format!("no split {split:?}"))?;
+    let n = if name == "train" {
+        cfg.train_scenes
+    } else {
+        cfg.test_scenes
+    };
+    topograsp_synth::dataset::generate_split_part(
+        cfg,
+        name,
+        id,
+        n,
+        &|i| range.contains(&(i as usize)),
+        &dir.join(name),
+        tick,
+    )
+    .map_err(Cause::from)?;
+    Ok(())
+}
+
+/// Generates the whole synth dataset of `cfg` (`train/` and `test/`) into `dir`.
+pub fn synth_generate(
+    cfg: &topograsp_synth::SynthConfig,
+    dir: &Path,
+    tick: &(dyn Fn() + Sync),
+) -> Result<(), Cause> {
+    topograsp_synth::generate(cfg, dir, tick).map_err(Cause::from)?;
     Ok(())
 }
 

@@ -16,6 +16,10 @@
 //!   [`engine::run`] refuses with [`PipelineError::Locked`] while another run holds it;
 //!   [`engine::run_with_lock`] with [`lock::LockWait::Wait`] waits for it instead;
 //!   [`engine::run_holding`] runs with a lock the caller took ([`lock::RunLock::acquire`]).
+//! * Shards ([`shard`]): [`engine::run_stage_shard`] computes shard K of N of one stage into
+//!   the cache exactly as a whole run would, [`engine::merge`] is the whole run with every
+//!   artifact cached (naming missing units and unfinished shards); [`merge`] assembles the
+//!   shards of the stand-alone `synth`, `grids` and `features extract`.
 //! * Protocols, folds and fold summaries are `topograsp_learn::protocol`'s, the same as
 //!   `topograsp cv`'s; [`scenes`] gives the labelled scenes of a source.
 //!

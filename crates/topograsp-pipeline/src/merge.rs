@@ -285,100 +285,112 @@ pub fn merge_synth(out: &Path, shards: &[PathBuf]) -> Result<Vec<(String, usize)
     let shards = check_shards(Kind::Synth, out, shards)?;
     let mut counts = Vec::new();
     for (split, _) in topograsp_synth::dataset::SPLITS {
-        let present: Vec<bool> = shards
+        let parts: Vec<PathBuf> = shards.iter().map(|(_, d)| d.join(split)).collect();
+        let present = parts
             .iter()
-            .map(|(_, d)| {
-                d.join(split)
-                    .join(topograsp_synth::manifest::MANIFEST_FILE)
-                    .is_file()
-            })
-            .collect();
-        if !present.iter().any(|p| *p) {
-            continue;
+            .any(|d| d.join(topograsp_synth::manifest::MANIFEST_FILE).is_file());
+        if present {
+            let n = assemble_split(&out.join(split), &parts, out)?;
+            counts.push((split.to_string(), n));
         }
-        let dest = out.join(split);
-        let manifest_path = dest.join(topograsp_synth::manifest::MANIFEST_FILE);
-        // the manifest marks a complete folder: away first, written last
-        match std::fs::remove_file(&manifest_path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(PipelineError::io(&manifest_path, e));
-            }
-            _ => {}
+    }
+    Ok(counts)
+}
+
+/// Writes the split folder `dest` from split folders `parts` that together hold every scene
+/// of the split once (shards or blocks of one generation): scene files copied, the manifest
+/// with every scene in index order and chunks dealt over them all, as the generator writes
+/// it. `what` names the output in errors. Returns the number of scenes.
+pub fn assemble_split(dest: &Path, parts: &[PathBuf], what: &Path) -> Result<usize> {
+    let split = dest
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let manifest_path = dest.join(topograsp_synth::manifest::MANIFEST_FILE);
+    // the manifest marks a complete folder: away first, written last
+    match std::fs::remove_file(&manifest_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(PipelineError::io(&manifest_path, e));
         }
-        let mut records = Vec::new();
-        let mut config = None;
-        let mut seed = 0;
-        for (_, d) in &shards {
-            let m = Manifest::read(&d.join(split)).map_err(|e| merge_error(out, e.to_string()))?;
-            match &config {
-                None => {
-                    config = Some(m.config);
-                    seed = m.seed;
-                }
-                Some(c) if *c != m.config || seed != m.seed => {
-                    return Err(merge_error(
-                        out,
-                        format!(
-                            "{}: generated with other parameters than the first shard's",
-                            Manifest::file_in(&d.join(split)).display()
-                        ),
-                    ));
-                }
-                _ => {}
+        _ => {}
+    }
+    let mut records = Vec::new();
+    let mut config = None;
+    let mut seed = 0;
+    let mut name = split.clone();
+    for d in parts {
+        let m = Manifest::read(d).map_err(|e| merge_error(what, e.to_string()))?;
+        match &config {
+            None => {
+                config = Some(m.config);
+                seed = m.seed;
+                name = m.split.clone();
             }
-            for r in m.scenes {
-                records.push((r, d.join(split)));
-            }
-        }
-        let config = config.expect("one shard at least");
-        let n = if split == "train" {
-            config.train_scenes
-        } else {
-            config.test_scenes
-        };
-        records.sort_by_key(|(r, _)| r.index);
-        for (i, (r, dir)) in records.iter().enumerate() {
-            if r.index != i as u64 {
+            Some(c) if *c != m.config || seed != m.seed => {
                 return Err(merge_error(
-                    out,
+                    what,
                     format!(
-                        "{split}: scene {i} is not in any shard (found scene {} from {} instead)",
-                        r.index,
-                        dir.display()
+                        "{}: generated with other parameters than {}'s",
+                        Manifest::file_in(d).display(),
+                        parts[0].display()
                     ),
                 ));
             }
+            _ => {}
         }
-        if records.len() != n {
+        for r in m.scenes {
+            records.push((r, d.clone()));
+        }
+    }
+    let Some(config) = config else {
+        return Err(merge_error(what, "no part to assemble"));
+    };
+    let n = if name == "train" {
+        config.train_scenes
+    } else {
+        config.test_scenes
+    };
+    records.sort_by_key(|(r, _)| r.index);
+    for (i, (r, dir)) in records.iter().enumerate() {
+        if r.index != i as u64 {
             return Err(merge_error(
-                out,
+                what,
                 format!(
-                    "{split}: the shards hold {} scenes, the generator's parameters {n}",
-                    records.len()
+                    "{split}: scene {i} is in no part (found scene {} in {} instead)",
+                    r.index,
+                    dir.display()
                 ),
             ));
         }
-        for sub in ["positive", "negative"] {
-            let d = dest.join(sub);
-            std::fs::create_dir_all(&d).map_err(|e| PipelineError::io(&d, e))?;
-        }
-        let mut dealer = ChunkDealer::default();
-        let mut scenes = Vec::with_capacity(n);
-        for (mut r, dir) in records {
-            let src = Manifest::scene_path(&dir, &r);
-            let bytes = std::fs::read(&src).map_err(|e| PipelineError::io(&src, e))?;
-            let to = Manifest::scene_path(&dest, &r);
-            topograsp_io::write_bytes_atomic(&to, &bytes).map_err(|e| PipelineError::io(&to, e))?;
-            r.chunk = dealer.next(r.label);
-            scenes.push(r);
-        }
-        remove_stale_scenes(&dest, &scenes)?;
-        Manifest::new(seed, split, config, scenes)
-            .write(&dest)
-            .map_err(|e| merge_error(out, e.to_string()))?;
-        counts.push((split.to_string(), n));
     }
-    Ok(counts)
+    if records.len() != n {
+        return Err(merge_error(
+            what,
+            format!(
+                "{split}: the parts hold {} scenes, the generator's parameters {n}",
+                records.len()
+            ),
+        ));
+    }
+    for sub in ["positive", "negative"] {
+        let d = dest.join(sub);
+        std::fs::create_dir_all(&d).map_err(|e| PipelineError::io(&d, e))?;
+    }
+    let mut dealer = ChunkDealer::default();
+    let mut scenes = Vec::with_capacity(n);
+    for (mut r, dir) in records {
+        let src = Manifest::scene_path(&dir, &r);
+        let bytes = std::fs::read(&src).map_err(|e| PipelineError::io(&src, e))?;
+        let to = Manifest::scene_path(dest, &r);
+        topograsp_io::write_bytes_atomic(&to, &bytes).map_err(|e| PipelineError::io(&to, e))?;
+        r.chunk = dealer.next(r.label);
+        scenes.push(r);
+    }
+    remove_stale_scenes(dest, &scenes)?;
+    Manifest::new(seed, &name, config, scenes)
+        .write(dest)
+        .map_err(|e| merge_error(what, e.to_string()))?;
+    Ok(n)
 }
 
 /// Removes `scene_*.pcd` files under `dir/positive` and `dir/negative` that `scenes` does not

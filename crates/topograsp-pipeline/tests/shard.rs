@@ -13,7 +13,7 @@ use topograsp_pipeline::{Experiment, PipelineError};
 
 /// 2 feature sets x 2 learners, 2-fold cross-validation: 8 model units.
 const KFOLD: &str = "output = \"out\"\nseed = 4\n[data]\n\
-    synth = { preset = \"small\", seed = 9, scenes = 24, test_scenes = 4 }\n\
+    synth = { preset = \"small\", seed = 9, scenes = 40, test_scenes = 4 }\n\
     [test]\nprotocol = \"kfold\"\ntest_portion = 0.5\n\
     [features]\nsets = [\"cf\", \"dicf,bcf\"]\n\
     [[learner]]\nname = \"knn\"\n[[learner]]\nname = \"tree\"\n";
@@ -116,12 +116,12 @@ fn shards_of_every_stage_merged_equal_one_run_for_several_n() {
         let dir = tempfile::tempdir().unwrap();
         let exp = experiment(dir.path(), KFOLD);
         let computed = sharded(&exp, n);
-        // every unit computed exactly once over the shards: 1 synth dataset, 1 role, 2 roles
-        // x sets, 4 runs x 2 folds
+        // every unit computed exactly once over the shards: 3 blocks of scenes (train 0-31,
+        // 32-39, test 0-3), 1 role, 1 role x 2 sets, 4 runs x 2 folds
         assert_eq!(
             computed,
             [
-                (Stage::Data, 1),
+                (Stage::Data, 3),
                 (Stage::Grids, 1),
                 (Stage::Features, 2),
                 (Stage::Models, 8)
@@ -152,11 +152,12 @@ fn the_grasps_stage_shards_too() {
     let dir = tempfile::tempdir().unwrap();
     let exp = experiment(dir.path(), GRASPS);
     let computed = sharded(&exp, 2);
-    // the heuristic and the 2 tree runs; train and test grids; 2 roles x 2 sets; 4 models
+    // the heuristic and the 2 tree runs; train and test grids; 2 roles x 2 sets; 4 models;
+    // one block of each split
     assert_eq!(
         computed,
         [
-            (Stage::Data, 1),
+            (Stage::Data, 2),
             (Stage::Grids, 2),
             (Stage::Features, 4),
             (Stage::Models, 4),
@@ -241,7 +242,45 @@ fn a_stopped_shard_run_again_reuses_what_it_finished_and_missing_shards_are_name
 fn a_shard_needs_the_stages_before_it() {
     let dir = tempfile::tempdir().unwrap();
     let exp = experiment(dir.path(), KFOLD);
-    engine::run_stage_shard(&exp, &exp.output, Stage::Data, Shard::WHOLE, &NoProgress).unwrap();
+    // the data stage's units are blocks of 32 scenes: shard 1/2 makes train 0-31 and test 0-3
+    let r = engine::run_stage_shard(
+        &exp,
+        &exp.output,
+        Stage::Data,
+        Shard::new(1, 2).unwrap(),
+        &NoProgress,
+    )
+    .unwrap();
+    let items: Vec<&str> = r.units.iter().map(|u| u.item.as_str()).collect();
+    assert_eq!(
+        items,
+        [
+            "synth small seed 9 train scenes 0-31",
+            "synth small seed 9 test scenes 0-3"
+        ]
+    );
+    let e = engine::run_stage_shard(&exp, &exp.output, Stage::Grids, Shard::WHOLE, &NoProgress)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        format!(
+            "shard 1/1 of stage grids needs every artifact of stage data, and 1 unit of stage \
+             data not in the cache {}/cache/clouds-blocks: synth small seed 9 train scenes 32-39; run \
+             `topograsp run {} --stage data --shard K/N` for every K first (or a whole \
+             `topograsp run`)",
+            exp.output.display(),
+            exp.file.display()
+        )
+    );
+    engine::run_stage_shard(
+        &exp,
+        &exp.output,
+        Stage::Data,
+        Shard::new(2, 2).unwrap(),
+        &NoProgress,
+    )
+    .unwrap();
     let shard = Shard::new(2, 3).unwrap();
     let e = engine::run_stage_shard(&exp, &exp.output, Stage::Features, shard, &NoProgress)
         .unwrap_err()

@@ -241,8 +241,9 @@ pub fn generate_part(
     Ok(Summary { splits })
 }
 
-/// [`generate_split`] for the scenes of `0..n` that `owns` accepts.
-fn generate_split_part(
+/// [`generate_split`] for the scenes of `0..n` that `owns` accepts (one block or shard of a
+/// split; see [`generate_part`]).
+pub fn generate_split_part(
     cfg: &SynthConfig,
     name: &str,
     split_id: u64,

@@ -13,8 +13,11 @@ pub(super) struct Ctx<'a> {
     pub(super) plan: Plan,
     /// Units needed and not computed under `plan`, reported at the end of their stage.
     pub(super) missing: Vec<MissingUnit>,
-    /// The distinct synth datasets met so far: a data unit's position is its index here.
-    pub(super) data_keys: Vec<Key>,
+    /// The distinct synth datasets met so far, with the position of their first block among
+    /// the data stage's units.
+    pub(super) data_keys: Vec<(Key, usize)>,
+    /// The number of blocks of the last of `data_keys`.
+    pub(super) data_last_len: usize,
 }
 
 impl Ctx<'_> {

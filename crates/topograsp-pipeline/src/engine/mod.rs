@@ -295,6 +295,7 @@ fn execute(exp: &Experiment, from: Entry, progress: &dyn Progress, plan: Plan) -
         plan,
         missing: Vec::new(),
         data_keys: Vec::new(),
+        data_last_len: 0,
     };
     // a shard run ends after its stage, with the log of that stage's artifacts
     let done_with = |ctx: &mut Ctx<'_>, stage: Stage| -> Result<Option<Executed>> {

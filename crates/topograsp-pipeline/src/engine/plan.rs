@@ -116,7 +116,14 @@ impl Ctx<'_> {
         let units = if n == 1 { "unit" } else { "units" };
         let what = format!(
             "{n} {units} of stage {stage} not in the cache {}: {}",
-            self.cache.root().join(stage.cache_stage()).display(),
+            self.cache
+                .root()
+                .join(match stage {
+                    // the data stage's units are blocks of scenes
+                    Stage::Data => "clouds-blocks",
+                    s => s.cache_stage(),
+                })
+                .display(),
             names.join(", ")
         );
         let exp_file = self.exp.file.display();

@@ -69,6 +69,13 @@ pub fn progress(len: u64, what: &str) -> ProgressBar {
     pb
 }
 
+/// The clap value parser of `--shard K/N` (1-based shard K of N; the message says what is
+/// expected).
+pub fn parse_shard(s: &str) -> Result<topograsp_pipeline::shard::Shard, String> {
+    s.parse::<topograsp_pipeline::shard::Shard>()
+        .map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,11 +99,4 @@ mod tests {
             "{e}"
         );
     }
-}
-
-/// The clap value parser of `--shard K/N` (1-based shard K of N; the message says what is
-/// expected).
-pub fn parse_shard(s: &str) -> Result<topograsp_pipeline::shard::Shard, String> {
-    s.parse::<topograsp_pipeline::shard::Shard>()
-        .map_err(|e| e.to_string())
 }
