@@ -290,7 +290,7 @@ pub fn merge_synth(out: &Path, shards: &[PathBuf]) -> Result<Vec<(String, usize)
             .iter()
             .any(|d| d.join(topograsp_synth::manifest::MANIFEST_FILE).is_file());
         if present {
-            let n = assemble_split(&out.join(split), &parts, out)?;
+            let n = assemble_split(&out.join(split), &parts, out, false)?;
             counts.push((split.to_string(), n));
         }
     }
@@ -300,8 +300,10 @@ pub fn merge_synth(out: &Path, shards: &[PathBuf]) -> Result<Vec<(String, usize)
 /// Writes the split folder `dest` from split folders `parts` that together hold every scene
 /// of the split once (shards or blocks of one generation): scene files copied, the manifest
 /// with every scene in index order and chunks dealt over them all, as the generator writes
-/// it. `what` names the output in errors. Returns the number of scenes.
-pub fn assemble_split(dest: &Path, parts: &[PathBuf], what: &Path) -> Result<usize> {
+/// it. `what` names the output in errors. With `link`, scene files are hard links to the parts'
+/// where the file system allows (the cache, whose files are never changed in place), else
+/// copies. Returns the number of scenes.
+pub fn assemble_split(dest: &Path, parts: &[PathBuf], what: &Path, link: bool) -> Result<usize> {
     let split = dest
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -380,9 +382,15 @@ pub fn assemble_split(dest: &Path, parts: &[PathBuf], what: &Path) -> Result<usi
     let mut scenes = Vec::with_capacity(n);
     for (mut r, dir) in records {
         let src = Manifest::scene_path(&dir, &r);
-        let bytes = std::fs::read(&src).map_err(|e| PipelineError::io(&src, e))?;
         let to = Manifest::scene_path(dest, &r);
-        topograsp_io::write_bytes_atomic(&to, &bytes).map_err(|e| PipelineError::io(&to, e))?;
+        let linked = link && {
+            let _ = std::fs::remove_file(&to);
+            std::fs::hard_link(&src, &to).is_ok()
+        };
+        if !linked {
+            let bytes = std::fs::read(&src).map_err(|e| PipelineError::io(&src, e))?;
+            topograsp_io::write_bytes_atomic(&to, &bytes).map_err(|e| PipelineError::io(&to, e))?;
+        }
         r.chunk = dealer.next(r.label);
         scenes.push(r);
     }

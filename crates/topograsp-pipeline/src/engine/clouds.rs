@@ -221,7 +221,7 @@ fn synth_clouds(
                         .map(|(_, d)| d.clone())
                         .collect();
                     if !parts.is_empty() {
-                        crate::merge::assemble_split(&tmp.join(split), &parts, tmp)?;
+                        crate::merge::assemble_split(&tmp.join(split), &parts, tmp, true)?;
                     }
                 }
                 Ok(())
