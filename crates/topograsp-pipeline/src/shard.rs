@@ -16,8 +16,8 @@
 //! With more shards than units some shards own nothing, which is fine (they finish at once).
 //!
 //! Shard outputs are ordinary outputs of the same formats (a synth folder, a grid dataset, a
-//! feature file, content-addressed cache artifacts); [`crate::merge`] assembles them into the
-//! bytes one process writes.
+//! feature file, content-addressed cache artifacts); [`crate::merge`] (stand-alone commands)
+//! and [`crate::engine::merge`] (experiments) assemble them into the bytes one process writes.
 
 use std::fmt;
 use std::str::FromStr;
@@ -157,8 +157,9 @@ impl From<Shard> for String {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Stage {
-    /// The point clouds: a synth source's generation (one unit per synth dataset); other
-    /// sources are read where they are and have no unit.
+    /// The point clouds: a synth source's generation, one unit per block of
+    /// `SYNTH_BLOCK_SCENES` (32) scenes of each split; other sources are read where they are
+    /// and have no unit.
     Data,
     /// One grid dataset per role (`train`, and `test` with a separate test set).
     Grids,

@@ -1,5 +1,6 @@
 //! Stage 1: the point clouds of each source exist (a synth preset is generated into the
-//! cache), and the key of their contents.
+//! cache, whole or, in a shard run, by blocks of scenes assembled later), and the key of their
+//! contents.
 
 use super::*;
 

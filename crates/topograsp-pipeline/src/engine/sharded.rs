@@ -58,8 +58,8 @@ impl ShardReport {
 /// can run at once in one folder; writes no `state.json` and no results.
 ///
 /// Units of the models stage are (feature set, learner, parameter set, fold); of features,
-/// (role, feature set); of grids, the roles; of data, the synth datasets to generate; of grasps
-/// (with `[grasp_benchmark]`), the heuristic and each selected run.
+/// (role, feature set); of grids, the roles; of data, blocks of 32 scenes of each split of a
+/// synth source; of grasps (with `[grasp_benchmark]`), the heuristic and each selected run.
 pub fn run_stage_shard(
     exp: &Experiment,
     out: &Path,
