@@ -100,13 +100,22 @@ def learner_table(n_features, seed):
     ]
 
 
-def best(repeat, f):
-    """(the smallest wall time of `repeat` calls of f, f's last result)."""
-    times, out = [], None
+CPU = {}
+
+
+def best(repeat, f, cpu_key=None):
+    """(the smallest wall time of `repeat` calls of f, f's last result). With cpu_key, the
+    smallest CPU time of the process over one call (every thread: rayon's and the BLAS's) is
+    kept in CPU[cpu_key]: on a machine shared with other work it moves far less than wall
+    time (a thread that waits for a core costs wall time, not CPU time)."""
+    times, cpus, out = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         out = f()
         times.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    if cpu_key is not None:
+        CPU[cpu_key] = min(cpus)
     return min(times), out
 
 
@@ -214,7 +223,7 @@ def main():
     table = [t for t in learner_table(xtr.shape[1], args.seed) if not wanted or t[0] in wanted]
     hdr = (f"{'topograsp':<21} {'scikit-learn':<29} {'fit s tg':>9} {'sk':>8} {'x':>6} "
            f"{'pred s tg':>9} {'sk':>8} {'x':>6} {'batch tg':>9} {'sk':>8} {'x':>6} "
-           f"{'acc tg':>7} {'sk':>7} {'AUC tg':>7} {'sk':>7}")
+           f"{'acc tg':>7} {'sk':>7} {'AUC tg':>7} {'sk':>7} {'batch CPU tg':>12} {'sk':>8} {'x':>6}")
     print(hdr)
     print("-" * len(hdr), flush=True)
     rows = []
@@ -226,21 +235,25 @@ def main():
         sk_fit, est = best(args.repeat, lambda: factory().fit(xtr, ytr))
         tg_pred, s_tg = best(args.repeat, lambda: tg_scores(model, kind, xte))
         sk_pred, s_sk = best(args.repeat, lambda: sk_scores(est, kind, xte))
-        tg_batch, _ = best(args.repeat, lambda: tg_scores(model, kind, batch))
-        sk_batch, _ = best(args.repeat, lambda: sk_scores(est, kind, batch))
+        tg_batch, _ = best(args.repeat, lambda: tg_scores(model, kind, batch), "tg")
+        sk_batch, _ = best(args.repeat, lambda: sk_scores(est, kind, batch), "sk")
         acc_tg, auc_tg = quality(yte, s_tg, kind)
         acc_sk, auc_sk = quality(yte, s_sk, kind)
         row = {"learner": name, "params": params, "sklearn": skname,
                "fit_s": [tg_fit, sk_fit], "predict_s": [tg_pred, sk_pred],
-               "batch_s": [tg_batch, sk_batch], "accuracy": [acc_tg, acc_sk],
+               "batch_s": [tg_batch, sk_batch], "batch_cpu_s": [CPU["tg"], CPU["sk"]],
+               "accuracy": [acc_tg, acc_sk],
                "auroc": [auc_tg, auc_sk]}
         rows.append(row)
         print(f"{label:<21} {skname:<29} {tg_fit:>9.3f} {sk_fit:>8.3f} {sk_fit / tg_fit:>6.1f} "
               f"{tg_pred:>9.4f} {sk_pred:>8.4f} {sk_pred / tg_pred:>6.1f} "
               f"{tg_batch:>9.4f} {sk_batch:>8.4f} {sk_batch / tg_batch:>6.1f} "
-              f"{acc_tg:>7.4f} {acc_sk:>7.4f} {auc_tg:>7.4f} {auc_sk:>7.4f}", flush=True)
+              f"{acc_tg:>7.4f} {acc_sk:>7.4f} {auc_tg:>7.4f} {auc_sk:>7.4f} "
+              f"{CPU['tg']:>12.4f} {CPU['sk']:>8.4f} {CPU['sk'] / max(CPU['tg'], 1e-9):>6.1f}",
+              flush=True)
     print("x = scikit-learn seconds / topograsp seconds (> 1: topograsp faster); targets: "
-          "fit x >= 2 (k-NN excepted), batch x >= 2")
+          "fit x >= 2 (k-NN excepted), batch x >= 2; batch CPU = CPU seconds of the process "
+          "(all threads) for the fastest batch call")
     for r in rows:
         fit_x = r["fit_s"][1] / r["fit_s"][0]
         batch_x = r["batch_s"][1] / r["batch_s"][0]

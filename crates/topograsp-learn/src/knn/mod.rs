@@ -13,8 +13,8 @@
 //! among rows at exactly equal distance.
 //!
 //! **Brute force** is a blocked `f32` matrix product (`||q||² + ||t||² - 2 q·t`, on data centred on
-//! the training mean, by the `matrixmultiply` crate's SIMD kernels), parallel over blocks of query
-//! rows. The product only *selects candidates*: with a rigorous rounding-error bound `e_j` for
+//! the training mean, by the `gemm` crate's SIMD kernels: AVX-512 where the CPU has it), parallel
+//! over blocks of query rows. The product only *selects candidates*: with a rigorous rounding-error bound `e_j` for
 //! each approximate distance, every training row whose lower bound `d̃_j - e_j` is not above the
 //! k-th smallest upper bound is rechecked exactly in `f64`. No cancellation error can therefore
 //! change an answer. Values beyond 1e30 do not survive the f32 product: when the training rows
@@ -255,10 +255,22 @@ impl Best {
     }
 }
 
-/// Query rows per block of the brute-force product.
-const QUERY_BLOCK: usize = 128;
-/// Training rows per block of the brute-force product (keeps the block of products in cache).
-const TRAIN_BLOCK: usize = 2048;
+/// Most query rows per block of the brute-force product (a block is one parallel task).
+/// `--example knn_product` measured the blocks side by side: 512 x 256 gave about 140 GFLOP
+/// per CPU-second, 128 x 2048 (the sizes before issue 21) 111, on this project's machine.
+const QUERY_BLOCK: usize = 512;
+/// Fewest query rows per block, when a small batch is split so that every core gets work.
+const QUERY_BLOCK_MIN: usize = 64;
+/// Training rows per block of the brute-force product (keeps the block of products and the
+/// packed training block in the core's L2 cache).
+const TRAIN_BLOCK: usize = 256;
+
+/// Query rows per block for `n_q` queries: [`QUERY_BLOCK`], or fewer (not below
+/// [`QUERY_BLOCK_MIN`]) so that each of rayon's threads gets about four blocks.
+fn query_block(n_q: usize) -> usize {
+    let per = n_q.div_ceil(4 * rayon::current_num_threads().max(1));
+    per.clamp(QUERY_BLOCK_MIN, QUERY_BLOCK)
+}
 /// Approximate distances tested at once for a candidate.
 const SCAN_CHUNK: usize = 32;
 
@@ -424,11 +436,12 @@ impl KnnModel {
         let du = (d as f64 + 2.0) * u;
         let gamma = du / (1.0 - du);
         let n_q = x.n_rows();
-        let blocks: Vec<usize> = (0..n_q).step_by(QUERY_BLOCK).collect();
+        let qb = query_block(n_q);
+        let blocks: Vec<usize> = (0..n_q).step_by(qb).collect();
         let per_block: Vec<Vec<Vec<(f64, u32)>>> = blocks
             .par_iter()
             .map(|&start| {
-                let m = QUERY_BLOCK.min(n_q - start);
+                let m = qb.min(n_q - start);
                 let mut q32 = vec![0.0f32; m * d];
                 let mut margin = vec![0.0f64; m];
                 for r in 0..m {
@@ -458,25 +471,33 @@ impl KnnModel {
                     for r in 0..m {
                         g[r * nc..(r + 1) * nc].copy_from_slice(&t_norm2_f32[c0..c0 + nc]);
                     }
+                    // g = g - 2 q32 bt[:, c0..c0 + nc], on this thread (the blocks are the
+                    // parallel tasks).
                     // SAFETY: q32 holds m x d (row-major), bt holds d x n_t (row-major) of
                     // which columns c0..c0+nc are read, g holds at least m x nc (row-major,
-                    // row stride nc), so every access of the product is in bounds.
+                    // row stride nc) and aliases neither, so every access of the product is in
+                    // bounds.
                     unsafe {
-                        matrixmultiply::sgemm(
+                        gemm::gemm(
                             m,
-                            d,
                             nc,
-                            -2.0,
-                            q32.as_ptr(),
-                            d as isize,
-                            1,
-                            bt.as_ptr().add(c0),
-                            n_t as isize,
-                            1,
-                            1.0,
+                            d,
                             g.as_mut_ptr(),
-                            nc as isize,
                             1,
+                            nc as isize,
+                            true,
+                            q32.as_ptr(),
+                            1,
+                            d as isize,
+                            bt.as_ptr().add(c0),
+                            1,
+                            n_t as isize,
+                            1.0f32,
+                            -2.0f32,
+                            false,
+                            false,
+                            false,
+                            gemm::Parallelism::None,
                         );
                     }
                     for r in 0..m {
@@ -644,6 +665,45 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn brute_blocks_of_queries_and_training_rows_equal_an_exact_scan() {
+        // More queries than one full block (512) and training rows over several blocks (256),
+        // with exact duplicates on both sides of a block boundary: the neighbours, their order
+        // and the ties (lower index first) are the exact scan's, however the blocks fall.
+        let d = 24;
+        let mut train = random(700, d, 77);
+        for j in 0..40 {
+            let row = train.row(200 + j).to_vec();
+            train.features_mut()[(260 + j) * d..(261 + j) * d].copy_from_slice(&row);
+        }
+        let test = random(1_100, d, 78);
+        let m = KnnParams {
+            k: 4,
+            algorithm: KnnAlgorithm::Brute,
+            ..Default::default()
+        }
+        .fit(&train)
+        .unwrap();
+        let got = m.kneighbors(test.features()).unwrap();
+        for q in 0..test.n_rows() {
+            assert_eq!(got[q], naive(&train, test.row(q), 4), "q={q}");
+        }
+        // A duplicated training row as the query: both copies at distance 0, lower index first.
+        let got = m
+            .kneighbors(MatRef::new(train.row(210), d).unwrap())
+            .unwrap();
+        assert_eq!(&got[0][..2], &[(210, 0.0), (270, 0.0)]);
+    }
+
+    #[test]
+    fn query_blocks_split_small_batches_and_cap_large_ones() {
+        let threads = rayon::current_num_threads();
+        assert_eq!(query_block(1), QUERY_BLOCK_MIN);
+        assert_eq!(query_block(1_000_000), QUERY_BLOCK);
+        let n = 300 * 4 * threads;
+        assert_eq!(query_block(n), 300);
     }
 
     #[test]

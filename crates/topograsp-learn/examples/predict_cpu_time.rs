@@ -1,0 +1,115 @@
+//! Bulk predict on the planner-sized batch of `bench/compare_sklearn_py.py` (22,188 rows x 343
+//! features, in memory) for every learner, as wall time and as CPU time of the whole process
+//! (all threads, Linux `/proc/self/stat`), which a machine shared with other work disturbs far
+//! less than wall time. The rates against the machine's limits (`--example machine_limits`) go
+//! into the "know the limit" table of docs/benchmarks.md: bytes of rows read per CPU-second for
+//! the linear models, rows per CPU-second for the trees, FLOP per CPU-second of the distance
+//! product for k-NN (2 n_queries n_train d) and of the kernel rows for svm-rbf.
+//!
+//! `cargo run --release -p topograsp-learn --example predict_cpu_time [-- LEARNER...]`
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+use topograsp_learn::learners::{AnyModel, LearnerSpec};
+use topograsp_learn::{Dataset, Model};
+
+const TRAIN: usize = 11_476;
+const QUERIES: usize = 22_188;
+const D: usize = 343;
+
+/// Labels from a few informative features, the rest noise, all in [0, 1] (min-max scaled).
+fn synthetic(n: usize, seed: u64) -> Dataset {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut x = Vec::with_capacity(n * D);
+    let mut y = Vec::with_capacity(n);
+    for _ in 0..n {
+        let row: Vec<f64> = (0..D).map(|_| rng.random_range(0.0..1.0)).collect();
+        let s =
+            row[0] + 0.8 * row[1] - 0.6 * row[2] * row[3] - 0.6 + 0.3 * rng.random_range(-1.0..1.0);
+        x.extend_from_slice(&row);
+        y.push(if s > 0.0 { 1 } else { -1 });
+    }
+    Dataset::new(x, D, y).expect("valid synthetic data")
+}
+
+/// CPU seconds of this process so far (user + system, all threads).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+fn main() {
+    let wanted: Vec<String> = std::env::args().skip(1).collect();
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "{QUERIES} query rows x {D} features, models fitted on {TRAIN} rows; load average {}",
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let train = synthetic(TRAIN, 1);
+    let test = synthetic(QUERIES, 2);
+    let bytes = (QUERIES * D * 8) as f64;
+    println!(
+        "{:<11} {:>9} {:>9} {:>5}  rate per CPU-second",
+        "learner", "wall ms", "CPU ms", "reps"
+    );
+    for name in [
+        "svm-linear",
+        "sgd",
+        "logistic",
+        "tree",
+        "forest",
+        "knn",
+        "svm-rbf",
+    ] {
+        if !wanted.is_empty() && !wanted.iter().any(|w| w == name) {
+            continue;
+        }
+        let spec = LearnerSpec::parse(name, &[]).expect("a learner");
+        let model = spec.fit(&train).expect("fits");
+        let x = test.features();
+        model.decision_function(x).expect("predicts"); // warm-up (k-NN's f32 copy)
+        let reps = match name {
+            "knn" | "svm-rbf" => 1,
+            _ => 20,
+        };
+        let (c0, w0) = (cpu_s(), Instant::now());
+        let mut check = 0.0;
+        for _ in 0..reps {
+            check += model.decision_function(x).expect("predicts")[QUERIES / 2];
+        }
+        let wall = w0.elapsed().as_secs_f64() / reps as f64;
+        let cpu = (cpu_s() - c0) / reps as f64;
+        let rate = match name {
+            "knn" => format!(
+                "{:.1} GFLOP/CPU-s of the distance product",
+                2.0 * (QUERIES * TRAIN * D) as f64 / cpu * 1e-9
+            ),
+            "svm-rbf" => {
+                let n_sv = match &model {
+                    AnyModel::SvmRbf(m) => m.coef.len(),
+                    _ => 0,
+                };
+                format!(
+                    "{:.1} GFLOP/CPU-s of kernel rows ({n_sv} support vectors)",
+                    2.0 * (QUERIES * n_sv * D) as f64 / cpu * 1e-9
+                )
+            }
+            "tree" | "forest" => format!("{:.1} M rows/CPU-s", QUERIES as f64 / cpu * 1e-6),
+            _ => format!("{:.1} GB/CPU-s of rows read", bytes / cpu * 1e-9),
+        };
+        println!(
+            "{name:<11} {:>9.2} {:>9.2} {reps:>5}  {rate}  (checksum {check:.4})",
+            wall * 1e3,
+            cpu * 1e3
+        );
+    }
+}
