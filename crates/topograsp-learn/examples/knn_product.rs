@@ -1,7 +1,7 @@
 //! The f32 matrix product at the heart of k-NN's brute-force search, by the two crates that can
 //! do it, side by side in one run: `matrixmultiply` (AVX2 + FMA kernels; the search used it
 //! until issue 21) and `gemm` (AVX-512 kernels when the CPU has them; the search uses it now).
-//! The shape is the search's: blocks of 128 query rows times blocks of 2,048 training rows
+//! The shape is the search's: blocks of 512 query rows times blocks of 256 training rows
 //! (stored transposed, d x n_train), d = 343, the product added to a block of norms, each
 //! block on one thread and the blocks on both cores through rayon, for 22,188 queries against
 //! 11,476 training rows (the planner-sized batch of `bench/compare_sklearn_py.py` against the
@@ -42,7 +42,7 @@ enum Crate {
 
 /// Every block product of the search; returns a checksum of the products.
 fn run(which: Crate, q: &[f32], bt: &[f32], norms: &[f32]) -> f64 {
-    let (query_block, train_block) = (block("QUERY_BLOCK", 128), block("TRAIN_BLOCK", 2048));
+    let (query_block, train_block) = (block("QUERY_BLOCK", 512), block("TRAIN_BLOCK", 256));
     let starts: Vec<usize> = (0..N_Q).step_by(query_block).collect();
     starts
         .par_iter()
@@ -110,8 +110,8 @@ fn main() {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "{N_Q} queries x {N_T} training rows x {D} features (f32), blocks {} x {}; load average {}",
-        block("QUERY_BLOCK", 128),
-        block("TRAIN_BLOCK", 2048),
+        block("QUERY_BLOCK", 512),
+        block("TRAIN_BLOCK", 256),
         load.split_whitespace()
             .take(3)
             .collect::<Vec<_>>()
