@@ -13,8 +13,8 @@
 //! among rows at exactly equal distance.
 //!
 //! **Brute force** is a blocked `f32` matrix product (`||q||² + ||t||² - 2 q·t`, on data centred on
-//! the training mean, by the `matrixmultiply` crate's SIMD kernels), parallel over blocks of query
-//! rows. The product only *selects candidates*: with a rigorous rounding-error bound `e_j` for
+//! the training mean, by the `gemm` crate's SIMD kernels: AVX-512 where the CPU has it), parallel
+//! over blocks of query rows. The product only *selects candidates*: with a rigorous rounding-error bound `e_j` for
 //! each approximate distance, every training row whose lower bound `d̃_j - e_j` is not above the
 //! k-th smallest upper bound is rechecked exactly in `f64`. No cancellation error can therefore
 //! change an answer. Values beyond 1e30 do not survive the f32 product: when the training rows
@@ -29,6 +29,7 @@
 //! `proba - 0.5`, so an exact tie (possible for even `k`) predicts -1 as scikit-learn does.
 //! With `weights = distance`, neighbours at distance 0 (if any) get weight 1 and all others 0.
 
+mod brute;
 mod kdtree;
 
 use crate::params::{bad_value, choice, count, learner_params, Choice, Params};
@@ -255,13 +256,6 @@ impl Best {
     }
 }
 
-/// Query rows per block of the brute-force product.
-const QUERY_BLOCK: usize = 128;
-/// Training rows per block of the brute-force product (keeps the block of products in cache).
-const TRAIN_BLOCK: usize = 2048;
-/// Approximate distances tested at once for a candidate.
-const SCAN_CHUNK: usize = 32;
-
 impl KnnModel {
     /// Number of neighbours that vote.
     pub fn k(&self) -> usize {
@@ -338,198 +332,6 @@ impl KnnModel {
             .into_iter()
             .map(|l| l.into_iter().map(|(d, i)| (i as usize, d)).collect())
             .collect())
-    }
-
-    /// Builds the f32 copy of the training rows that [`Self::brute`] multiplies with.
-    fn prepare(&self) -> Prepared {
-        let d = self.n_features;
-        let n_t = self.y.len();
-        // Centre on the training mean: distances are unchanged and the norms (hence the
-        // rounding-error bound of the f32 product) are smaller.
-        let mut mean = vec![0.0f64; d];
-        for row in self.x.chunks_exact(d) {
-            for (m, v) in mean.iter_mut().zip(row) {
-                *m += v;
-            }
-        }
-        for m in &mut mean {
-            *m /= n_t as f64;
-        }
-        // The centred training rows in f32, transposed (d x n_t, row-major) so that the
-        // product's packing reads contiguous memory.
-        let mut bt = vec![0.0f32; d * n_t];
-        bt.par_chunks_mut(n_t).enumerate().for_each(|(c, out)| {
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = (self.x[j * d + c] - mean[c]) as f32;
-            }
-        });
-        let t_norm2: Vec<f64> = self
-            .x
-            .par_chunks(d)
-            .map(|row| {
-                row.iter()
-                    .zip(&mean)
-                    .map(|(v, m)| {
-                        let f = (v - m) as f32 as f64;
-                        f * f
-                    })
-                    .sum()
-            })
-            .collect();
-        // ||t||^2 in f32, broadcast into every product block (the product then yields
-        // ||t||^2 - 2 q.t directly).
-        let t_norm2_f32: Vec<f32> = t_norm2.iter().map(|&v| v as f32).collect();
-        let max_t_norm = t_norm2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
-        Prepared {
-            mean,
-            bt,
-            t_norm2_f32,
-            max_t_norm,
-        }
-    }
-
-    fn brute(&self, x: MatRef<'_>) -> Vec<Vec<(f64, u32)>> {
-        let d = self.n_features;
-        let n_t = self.y.len();
-        let k = self.k;
-        let train_big = *self
-            .train_big
-            .0
-            .get_or_init(|| self.x.iter().any(|v| v.abs() > F32_SAFE));
-        if train_big || x.data.iter().any(|v| v.abs() > F32_SAFE) {
-            // Values out of f32 range: plain exact scan.
-            return (0..x.n_rows())
-                .into_par_iter()
-                .map(|q| {
-                    let mut best = Best::new(k);
-                    for (j, t) in self.x.chunks_exact(d).enumerate() {
-                        best.offer(sq_dist(x.row(q), t), j as u32);
-                    }
-                    best.items
-                })
-                .collect();
-        }
-        let Prepared {
-            mean,
-            bt,
-            t_norm2_f32,
-            max_t_norm,
-        } = self.prepared.0.get_or_init(|| self.prepare());
-        let max_t_norm = *max_t_norm;
-        // Error bound of the approximate squared distance ||q32||^2 + ||t32||^2 - 2 g:
-        // rounding q and t to f32 moves the distance by at most 2u(|q| + |t|)^2, and the f32
-        // dot product g (any summation order, FMA or not) errs by at most gamma_d |q| |t|,
-        // counted twice; the whole bound is doubled for safety.
-        let u = f32::EPSILON as f64 / 2.0;
-        let du = (d as f64 + 2.0) * u;
-        let gamma = du / (1.0 - du);
-        let n_q = x.n_rows();
-        let blocks: Vec<usize> = (0..n_q).step_by(QUERY_BLOCK).collect();
-        let per_block: Vec<Vec<Vec<(f64, u32)>>> = blocks
-            .par_iter()
-            .map(|&start| {
-                let m = QUERY_BLOCK.min(n_q - start);
-                let mut q32 = vec![0.0f32; m * d];
-                let mut margin = vec![0.0f64; m];
-                for r in 0..m {
-                    let row = x.row(start + r);
-                    let mut qn2 = 0.0f64;
-                    for c in 0..d {
-                        let v = (row[c] - mean[c]) as f32;
-                        q32[r * d + c] = v;
-                        qn2 += (v as f64) * (v as f64);
-                    }
-                    let (qn, tn) = (qn2.sqrt() * (1.0 + 1e-6), max_t_norm * (1.0 + 1e-6));
-                    // Plus the f32 rounding of ||t||^2 and of the sum ||t||^2 - 2 q.t.
-                    let e = 2.0
-                        * (2.0 * gamma * qn * tn
-                            + 2.0 * u * (qn + tn) * (qn + tn)
-                            + 4.0 * u * (tn * tn + 2.0 * qn * tn))
-                        + 1e-9 * (qn2 + tn * tn);
-                    // Candidates lie within twice the bound of the k-th approximate distance.
-                    margin[r] = 2.0 * e;
-                }
-                // Per query: the k smallest approximate values so far and every candidate.
-                let mut kth: Vec<Vec<f64>> = vec![Vec::with_capacity(k + 1); m];
-                let mut cand: Vec<Vec<(f64, u32)>> = vec![Vec::new(); m];
-                let mut g = vec![0.0f32; m * TRAIN_BLOCK.min(n_t)];
-                for c0 in (0..n_t).step_by(TRAIN_BLOCK) {
-                    let nc = TRAIN_BLOCK.min(n_t - c0);
-                    for r in 0..m {
-                        g[r * nc..(r + 1) * nc].copy_from_slice(&t_norm2_f32[c0..c0 + nc]);
-                    }
-                    // SAFETY: q32 holds m x d (row-major), bt holds d x n_t (row-major) of
-                    // which columns c0..c0+nc are read, g holds at least m x nc (row-major,
-                    // row stride nc), so every access of the product is in bounds.
-                    unsafe {
-                        matrixmultiply::sgemm(
-                            m,
-                            d,
-                            nc,
-                            -2.0,
-                            q32.as_ptr(),
-                            d as isize,
-                            1,
-                            bt.as_ptr().add(c0),
-                            n_t as isize,
-                            1,
-                            1.0,
-                            g.as_mut_ptr(),
-                            nc as isize,
-                            1,
-                        );
-                    }
-                    for r in 0..m {
-                        let top = &mut kth[r];
-                        let cands = &mut cand[r];
-                        let grow = &g[r * nc..(r + 1) * nc];
-                        let mut limit = if top.len() == k {
-                            top[k - 1]
-                        } else {
-                            f64::INFINITY
-                        };
-                        for (ci, chunk) in grow.chunks(SCAN_CHUNK).enumerate() {
-                            // Most chunks hold no candidate: a branch-free test first.
-                            let thr = (limit + margin[r]) as f32;
-                            if !chunk.iter().fold(false, |acc, &v| acc | (v <= thr)) {
-                                continue;
-                            }
-                            for (jj, &gv) in chunk.iter().enumerate() {
-                                // ||q||^2 is the same for every j: left out.
-                                let a = gv as f64;
-                                if a <= limit + margin[r] {
-                                    let j = c0 + ci * SCAN_CHUNK + jj;
-                                    cands.push((a, j as u32));
-                                    if a < limit || top.len() < k {
-                                        let p = top.partition_point(|&v| v <= a);
-                                        top.insert(p, a);
-                                        top.truncate(k);
-                                        if top.len() == k {
-                                            limit = top[k - 1];
-                                        }
-                                    }
-                                }
-                            }
-                        }
-                    }
-                }
-                let mut out = Vec::with_capacity(m);
-                for r in 0..m {
-                    let limit = kth[r][k - 1] + margin[r];
-                    let qrow = x.row(start + r);
-                    let mut best = Best::new(k);
-                    for &(a, j) in &cand[r] {
-                        if a <= limit {
-                            let j = j as usize;
-                            best.offer(sq_dist(qrow, &self.x[j * d..(j + 1) * d]), j as u32);
-                        }
-                    }
-                    out.push(best.items);
-                }
-                out
-            })
-            .collect();
-        per_block.into_iter().flatten().collect()
     }
 
     fn proba_of(&self, neighbours: &[(f64, u32)]) -> f64 {
@@ -644,6 +446,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn brute_blocks_of_queries_and_training_rows_equal_an_exact_scan() {
+        // More queries than one full block (512) and training rows over several blocks (256),
+        // with exact duplicates on both sides of a block boundary: the neighbours, their order
+        // and the ties (lower index first) are the exact scan's, however the blocks fall.
+        let d = 24;
+        let mut train = random(700, d, 77);
+        for j in 0..40 {
+            let row = train.row(200 + j).to_vec();
+            train.features_mut()[(260 + j) * d..(261 + j) * d].copy_from_slice(&row);
+        }
+        let test = random(1_100, d, 78);
+        let m = KnnParams {
+            k: 4,
+            algorithm: KnnAlgorithm::Brute,
+            ..Default::default()
+        }
+        .fit(&train)
+        .unwrap();
+        let got = m.kneighbors(test.features()).unwrap();
+        for q in 0..test.n_rows() {
+            assert_eq!(got[q], naive(&train, test.row(q), 4), "q={q}");
+        }
+        // A duplicated training row as the query: both copies at distance 0, lower index first.
+        let got = m
+            .kneighbors(MatRef::new(train.row(210), d).unwrap())
+            .unwrap();
+        assert_eq!(&got[0][..2], &[(210, 0.0), (270, 0.0)]);
     }
 
     #[test]
