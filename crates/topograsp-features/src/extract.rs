@@ -6,7 +6,9 @@
 //! ring statistics (sum, weighted sum, max, min per ring) are gathered once when it has circle
 //! features. A rectangle sum is then four loads from a fixed-size table by `u8` offsets, and
 //! a circle feature a few operations on the ring statistics. Nothing is allocated per window or
-//! per feature; outputs go into caller-provided contiguous rows.
+//! per feature; outputs go into caller-provided contiguous rows. Batches of windows are
+//! evaluated eight at a time, one window per vector lane, with the same arithmetic per lane
+//! (`extract/lanes.rs`).
 //!
 //! Heights are `f32`; sums are accumulated in `f64`, which holds the sum of 196 `f32` heights
 //! of ordinary magnitude exactly, so a rectangle sum equals the plain cell-by-cell sum.
@@ -14,6 +16,9 @@
 use crate::circles::{rings, RINGS};
 use crate::defs::{FeatureDef, NamedFeature};
 use crate::WINDOW;
+
+mod lanes;
+pub(crate) use lanes::{LaneScratch, LANES};
 
 /// Cells of a window.
 pub const CELLS: usize = WINDOW * WINDOW;

@@ -10,7 +10,7 @@ use topograsp_grid::dataset::GridDataset;
 use topograsp_grid::{HeightGrid, IntegralImage};
 
 use crate::defs::{check_name, circle_family, NamedFeature};
-use crate::extract::{Program, Scratch, CELLS};
+use crate::extract::{LaneScratch, Program, Scratch, CELLS, LANES};
 use crate::fischinger::{parse_fischinger, HAF_GRASPING_HAF_COUNT};
 use crate::tomldefs::parse_toml_defs;
 use crate::{Family, FeatureError, Result, WINDOW};
@@ -249,11 +249,8 @@ impl FeatureSet {
         data.par_chunks_mut(n_left * nf)
             .enumerate()
             .for_each(|(top, row)| {
-                let mut s = Scratch::new();
-                for (left, out) in row.chunks_exact_mut(nf).enumerate() {
-                    self.program.load(&grid.cells, grid.cols, top, left, &mut s);
-                    self.program.eval(&mut s, out);
-                }
+                let origins: Vec<usize> = (0..n_left).map(|left| top * grid.cols + left).collect();
+                self.eval_origins(&grid.cells, grid.cols, &origins, row);
             });
         Ok((n_top, n_left))
     }
@@ -285,12 +282,12 @@ impl FeatureSet {
         data.par_chunks_mut(BLOCK * nf)
             .zip(windows.par_chunks(BLOCK))
             .for_each(|(rows, ws)| {
-                let mut s = Scratch::new();
-                for (out, &w) in rows.chunks_exact_mut(nf).zip(ws) {
-                    self.program
-                        .load(&grid.cells, grid.cols, w / n_left, w % n_left, &mut s);
-                    self.program.eval(&mut s, out);
-                }
+                // Checked above: every window of the mask fits the grid.
+                let origins: Vec<usize> = ws
+                    .iter()
+                    .map(|&w| (w / n_left) * grid.cols + w % n_left)
+                    .collect();
+                self.eval_origins(&grid.cells, grid.cols, &origins, rows);
             });
         Ok(MaskedWindowFeatures {
             n_top,
@@ -299,6 +296,54 @@ impl FeatureSet {
             windows,
             data,
         })
+    }
+
+    /// Features of the windows `windows` (`top * n_left + left`, any order, repeats allowed) of
+    /// `grid` into `out` (`windows.len()` rows of [`FeatureSet::len`] values, row-major), on the
+    /// calling thread: the same values as [`FeatureSet::extract_windows_masked`], for a caller
+    /// that splits the work itself and writes straight into its own matrix (the planner).
+    pub fn extract_windows_into(
+        &self,
+        grid: &HeightGrid,
+        windows: &[usize],
+        out: &mut [f64],
+    ) -> Result<()> {
+        check_fits(grid.rows, grid.cols, 0, 0)?;
+        check_cells(grid)?;
+        let (n_top, n_left) = (grid.rows - WINDOW + 1, grid.cols - WINDOW + 1);
+        if let Some(&w) = windows.iter().find(|&&w| w >= n_top * n_left) {
+            return Err(FeatureError::Shape(format!(
+                "window {w} is not one of the {n_top} x {n_left} = {} windows of a {} x {} grid",
+                n_top * n_left,
+                grid.rows,
+                grid.cols
+            )));
+        }
+        if out.len() != windows.len() * self.len() {
+            return Err(FeatureError::Shape(format!(
+                "the output holds {} values, expected {} windows x {} features = {}",
+                out.len(),
+                windows.len(),
+                self.len(),
+                windows.len() * self.len()
+            )));
+        }
+        let origins: Vec<usize> = windows
+            .iter()
+            .map(|&w| (w / n_left) * grid.cols + w % n_left)
+            .collect();
+        self.eval_origins(&grid.cells, grid.cols, &origins, out);
+        Ok(())
+    }
+
+    /// The windows whose top-left cells are `origins` (offsets into `cells`, a row-major
+    /// layout with `cols` columns; every window fits) into `out` (one row each), eight at a time.
+    fn eval_origins(&self, cells: &[f32], cols: usize, origins: &[usize], out: &mut [f64]) {
+        let nf = self.len();
+        let mut s = LaneScratch::new();
+        for (os, rows) in origins.chunks(LANES).zip(out.chunks_mut(LANES * nf)) {
+            self.program.eval_block(cells, cols, os, &mut s, rows);
+        }
     }
 
     /// Features of the centred 14 x 14 window of each of `n = grids.len() / (rows * cols)`
@@ -321,13 +366,11 @@ impl FeatureSet {
         data.par_chunks_mut(BLOCK * nf)
             .enumerate()
             .for_each(|(b, rows_out)| {
-                let mut s = Scratch::new();
-                for (k, out) in rows_out.chunks_exact_mut(nf).enumerate() {
-                    let g = b * BLOCK + k;
-                    self.program
-                        .load(&grids[g * per..(g + 1) * per], cols, top, left, &mut s);
-                    self.program.eval(&mut s, out);
-                }
+                // Grid g's window starts at g * per + top * cols + left of `grids`.
+                let origins: Vec<usize> = (0..rows_out.len() / nf)
+                    .map(|k| (b * BLOCK + k) * per + top * cols + left)
+                    .collect();
+                self.eval_origins(grids, cols, &origins, rows_out);
             });
         Ok(data)
     }
