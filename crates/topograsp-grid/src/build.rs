@@ -247,7 +247,7 @@ fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
 }
 
 /// Replaces the "empty" marker (negative infinity) by the fill value.
-fn apply_fill(cells: &mut [f32], fill: Fill) {
+pub(crate) fn apply_fill(cells: &mut [f32], fill: Fill) {
     let value = match fill {
         Fill::Zero => 0.0,
         Fill::Nan => f32::NAN,

@@ -39,12 +39,14 @@ pub mod flip;
 pub mod haf;
 pub mod integral;
 pub mod picture;
+pub mod turned;
 
 pub use build::{build_grid, build_grid_into, build_grid_transformed, build_grid_turned_into};
 pub use config::{Fill, GridConfig};
 pub use error::{GridError, Result};
 pub use flip::{reproductions, Flip};
 pub use integral::IntegralImage;
+pub use turned::{build_grid_turned_columns_into, TurnablePoints};
 
 use serde::{Deserialize, Serialize};
 

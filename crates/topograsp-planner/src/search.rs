@@ -28,7 +28,10 @@
 use rayon::prelude::*;
 use topograsp_cloud::RigidTransform;
 use topograsp_features::WINDOW;
-use topograsp_grid::{build_grid_turned_into, GridConfig, HeightGrid, IntegralImage};
+use topograsp_grid::{
+    build_grid_turned_columns_into, build_grid_turned_into, GridConfig, HeightGrid, IntegralImage,
+    TurnablePoints,
+};
 use topograsp_learn::{MatRef, Model};
 
 use crate::choice::{evaluate, missing_value, select, Grasp, GraspCell, GraspSearch, RollScores};
@@ -44,13 +47,28 @@ pub(crate) fn grid_config(cfg: &PlannerConfig) -> GridConfig {
 pub(crate) struct Near {
     /// The points, in the order of the input cloud.
     pub(crate) points: Vec<[f32; 3]>,
-    /// `order[starts[b]..starts[b + 1]]`: the points (indices into `points`) of bucket `b`,
-    /// buckets row-major over `side x side` squares of `bucket_m` from `origin_m` in x and y.
+    /// For the search ([`Near::for_search`]): the points that can land in a window the search
+    /// scores, in the same order, or `None` when the search bins every point.
+    inner: Option<Inner>,
+    /// For the search: the binned points ([`Near::binned`]) as columns, for the rolls' grids.
+    columns: TurnablePoints,
+    /// `order[starts[b]..starts[b + 1]]`: the points (indices into `inner` when there is one,
+    /// else `points`) of bucket `b`, buckets row-major over `side x side` squares of
+    /// `bucket_m` from `origin_m` in x and y.
     order: Vec<u32>,
     starts: Vec<u32>,
     side: usize,
     bucket_m: f64,
     origin_m: f64,
+}
+
+/// The points within reach of the scored windows, and how far a rectangle sum of the grid
+/// binned from them (or from all points) may be from the exact sum.
+struct Inner {
+    points: Vec<[f32; 3]>,
+    /// A bound on the rounding error of any rectangle sum of any roll's `IntegralImage`,
+    /// whether of the grid of all points or of `points` (metres).
+    sum_error_m: f64,
 }
 
 impl Near {
@@ -62,6 +80,66 @@ impl Near {
     /// instead of per roll, and dropping the far points (most of a table scene), make the
     /// per-roll grids several times cheaper.
     pub(crate) fn new(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
+        let (near, radius_m) = Near::all_points(cfg, points);
+        Near::index(near, None, radius_m, cfg.resolution_m)
+    }
+
+    /// [`Near::new`] for the search, which reads a grid only inside the windows it scores:
+    /// only the points within reach of such a window are binned and indexed (about half of
+    /// the grid's disc for the default area). Those cells of the grid are then the same; the
+    /// emptiness test's rectangle sums could still differ in their last bits (the whole grid's
+    /// prefix sums round differently), so [`roll_windows`] checks each against the bound kept
+    /// here and bins every point for a roll where a sum is that close to the threshold. Not
+    /// used with `centre_on_object` (the refit reads up to a window beyond the chosen one) or
+    /// when a height is -0 (where `max` may keep either zero, the cells could differ in sign).
+    pub(crate) fn for_search(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
+        let (near, radius_m) = Near::all_points(cfg, points);
+        let res = cfg.resolution_m;
+        let (hx, hy) = (cfg.area_m[0] / 2.0, cfg.area_m[1] / 2.0);
+        // A scored window's centre is within the search rectangle (turned by the roll), its
+        // cells within 7 cells of the centre in x and y; one more cell of margin covers the
+        // f32 rounding of the turn by far.
+        let half = (WINDOW / 2) as f64;
+        let reach_m = (hx * hx + hy * hy).sqrt() + (half * std::f64::consts::SQRT_2 + 1.0) * res;
+        let neg_zero = near.iter().any(|p| p[2].to_bits() == (-0.0f32).to_bits());
+        if cfg.centre_on_object || neg_zero || reach_m >= radius_m {
+            let mut all = Near::index(near, None, radius_m, res);
+            all.columns = TurnablePoints::new(&all.points);
+            return all;
+        }
+        let r2 = reach_m * reach_m;
+        let inner: Vec<[f32; 3]> = near
+            .iter()
+            .filter(|p| {
+                let (x, y) = (p[0] as f64, p[1] as f64);
+                x * x + y * y <= r2
+            })
+            .copied()
+            .collect();
+        // Every cell holds 0 or a point's height, so |cell| <= max |z|; each prefix sum of the
+        // table goes through at most rows + cols additions and a rectangle sum three more, so
+        // its error is below 8 (rows + cols + 3) u A with A = cells x max |z| the sum of every
+        // |cell| (u = 2^-53; a generous form of the recursive-summation bound).
+        let max_z = near.iter().fold(0.0f64, |m, p| m.max((p[2] as f64).abs()));
+        let n = cfg.grid_side() as f64;
+        let a = n * n * max_z;
+        let sum_error_m = 8.0 * (2.0 * n + 3.0) * f64::EPSILON / 2.0 * a;
+        let mut near = Near::index(
+            near,
+            Some(Inner {
+                points: inner,
+                sum_error_m,
+            }),
+            radius_m,
+            res,
+        );
+        near.columns = TurnablePoints::new(near.binned());
+        near
+    }
+
+    /// The finite points of `points` within the grid's half-diagonal, in the roll-0 grasp
+    /// frame, and that radius.
+    fn all_points(cfg: &PlannerConfig, points: &[[f32; 3]]) -> (Vec<[f32; 3]>, f64) {
         let t = cfg.grasp_frame(0.0).grasp_from_input();
         let half = cfg.grid_side() as f64 * cfg.resolution_m / 2.0;
         // A grid cell is strictly inside |x|, |y| < half; the margin only keeps points a
@@ -76,34 +154,43 @@ impl Near {
                 (q[2].is_finite() && x * x + y * y <= r2).then_some(q)
             })
             .collect();
-        Near::index(near, r2.sqrt(), cfg.resolution_m)
+        (near, r2.sqrt())
     }
 
-    /// Sorts `points` (all within `radius_m` of the origin in x, y) into buckets of
-    /// `bucket_m` (a counting sort: one pass to count, one to place).
-    fn index(points: Vec<[f32; 3]>, radius_m: f64, bucket_m: f64) -> Near {
+    /// The points the search bins (all of them, or those within reach of a scored window).
+    fn binned(&self) -> &[[f32; 3]] {
+        self.inner.as_ref().map_or(&self.points, |i| &i.points)
+    }
+
+    /// Sorts the points of the index (`inner`'s when given, else `points`; all within
+    /// `radius_m` of the origin in x, y) into buckets of `bucket_m` (a counting sort: one
+    /// pass to count, one to place).
+    fn index(points: Vec<[f32; 3]>, inner: Option<Inner>, radius_m: f64, bucket_m: f64) -> Near {
         let origin_m = -radius_m - bucket_m;
         let side = ((2.0 * (radius_m + bucket_m) / bucket_m).ceil() as usize).clamp(1, 4096);
         let bucket = |p: &[f32; 3]| -> usize {
             let b = |v: f32| (((v as f64 - origin_m) / bucket_m) as usize).min(side - 1);
             b(p[0]) * side + b(p[1])
         };
+        let indexed = inner.as_ref().map_or(&points, |i| &i.points);
         let mut starts = vec![0u32; side * side + 1];
-        for p in &points {
+        for p in indexed {
             starts[bucket(p) + 1] += 1;
         }
         for b in 0..side * side {
             starts[b + 1] += starts[b];
         }
         let mut fill = starts.clone();
-        let mut order = vec![0u32; points.len()];
-        for (i, p) in points.iter().enumerate() {
+        let mut order = vec![0u32; indexed.len()];
+        for (i, p) in indexed.iter().enumerate() {
             let b = bucket(p);
             order[fill[b] as usize] = i as u32;
             fill[b] += 1;
         }
         Near {
             points,
+            inner,
+            columns: TurnablePoints::default(),
             order,
             starts,
             side,
@@ -120,6 +207,7 @@ impl Near {
             k.clamp(0.0, (self.side - 1) as f64) as usize
         };
         let (bx0, bx1, by0, by1) = (b(x0), b(x1), b(y0), b(y1));
+        let points = self.binned();
         for bx in bx0..=bx1 {
             let row = bx * self.side;
             let (lo, hi) = (
@@ -127,7 +215,7 @@ impl Near {
                 self.starts[row + by1 + 1] as usize,
             );
             for &i in &self.order[lo..hi] {
-                f(&self.points[i as usize]);
+                f(&points[i as usize]);
             }
         }
     }
@@ -140,13 +228,16 @@ pub(crate) fn roll_grid(cfg: &PlannerConfig, near: &Near, roll_rad: f64) -> Heig
     g
 }
 
-/// One roll's grid with the windows to score and their features (unscaled).
-struct RollRows {
+/// One roll's grid with the windows to score.
+struct RollWindows {
     grid: HeightGrid,
     n_win: usize,
     windows: Vec<usize>,
-    features: Vec<f64>,
 }
+
+/// Rows per parallel task of the feature extraction and scaling (a task's rows stay in the
+/// core's cache between the two).
+const ROWS_PER_TASK: usize = 64;
 
 /// The search of [`crate::Planner::plan`] in the default mode; `points` holds a finite point.
 pub(crate) fn plan(
@@ -157,45 +248,8 @@ pub(crate) fn plan(
     let rolls = cfg.rolls_rad();
     let gcfg = grid_config(cfg);
     let n = gcfg.rows;
-    let near = Near::new(cfg, points);
-    let nf = model.features().len();
-    let per_roll: Vec<Result<RollRows>> = rolls
-        .par_iter()
-        .map(|&roll| roll_rows(model, cfg, &near, roll, &gcfg))
-        .collect();
-    let mut rows = Vec::with_capacity(rolls.len());
-    for r in per_roll {
-        rows.push(r?);
-    }
-    // Every roll's rows in one matrix, scaled and scored in one call.
-    let total: usize = rows.iter().map(|r| r.windows.len()).sum();
-    let mut x = Vec::with_capacity(total * nf);
-    for r in &mut rows {
-        x.append(&mut r.features);
-    }
-    let scores = if total > 0 {
-        let scaler = model.scaler();
-        x.par_chunks_mut(256 * nf)
-            .for_each(|c| scaler.transform_in_place(c, nf));
-        model.model().decision_function(MatRef::new(&x, nf)?)?
-    } else {
-        Vec::new()
-    };
-    let mut rs = Vec::with_capacity(rows.len());
-    let mut at = 0;
-    for r in rows {
-        let mut s = vec![f64::NAN; r.n_win * r.n_win];
-        for (&w, &d) in r.windows.iter().zip(&scores[at..at + r.windows.len()]) {
-            s[w] = if d.is_nan() { f64::NEG_INFINITY } else { d };
-        }
-        at += r.windows.len();
-        rs.push(RollScores {
-            grid: r.grid,
-            n_win: r.n_win,
-            scored: r.windows.len(),
-            scores: s,
-        });
-    }
+    let near = Near::for_search(cfg, points);
+    let rs = score_rolls(model, cfg, &near, &rolls, &gcfg)?;
     let windows_scored = rs.iter().map(|r| r.scored).sum();
     let missing = missing_value(&rs, cfg);
     let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
@@ -217,32 +271,90 @@ pub(crate) fn plan(
     })
 }
 
-/// The grid, the windows that pass the area and emptiness tests, and their features, of one
-/// roll.
-fn roll_rows(
+/// Every roll's grid and the decision value of each window it scores. The features of all
+/// rolls are written straight into one matrix (in tasks of [`ROWS_PER_TASK`] rows, each scaled
+/// while it is in cache) and scored in one call.
+fn score_rolls(
     model: &GraspModel,
     cfg: &PlannerConfig,
     near: &Near,
-    roll: f64,
+    rolls: &[f64],
     gcfg: &GridConfig,
-) -> Result<RollRows> {
-    let n = gcfg.rows;
-    let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
-    build_grid_turned_into(&near.points, roll, gcfg, &mut grid);
-    let n_win = n + 1 - WINDOW;
-    let keep = window_mask(cfg, &IntegralImage::new(&grid), roll, n);
-    let (windows, features) = if keep.iter().any(|&k| k) {
-        let f = model.features().extract_windows_masked(&grid, &keep)?;
-        (f.windows, f.data)
+) -> Result<Vec<RollScores>> {
+    let nf = model.features().len();
+    let per_roll: Vec<RollWindows> = rolls
+        .par_iter()
+        .map(|&roll| roll_windows(cfg, near, roll, gcfg))
+        .collect();
+    let total: usize = per_roll.iter().map(|r| r.windows.len()).sum();
+    let mut x = vec![0.0; total * nf];
+    let mut tasks = Vec::with_capacity(total / ROWS_PER_TASK + rolls.len());
+    let mut rest = &mut x[..];
+    for r in &per_roll {
+        let (mine, tail) = rest.split_at_mut(r.windows.len() * nf);
+        rest = tail;
+        for (ws, out) in r
+            .windows
+            .chunks(ROWS_PER_TASK)
+            .zip(mine.chunks_mut(ROWS_PER_TASK * nf))
+        {
+            tasks.push((&r.grid, ws, out));
+        }
+    }
+    let scaler = model.scaler();
+    tasks
+        .into_par_iter()
+        .try_for_each(|(grid, ws, out)| -> Result<()> {
+            model.features().extract_windows_into(grid, ws, out)?;
+            scaler.transform_in_place(out, nf);
+            Ok(())
+        })?;
+    let scores = if total > 0 {
+        model.model().decision_function(MatRef::new(&x, nf)?)?
     } else {
-        (Vec::new(), Vec::new())
+        Vec::new()
     };
-    Ok(RollRows {
+    let mut rs = Vec::with_capacity(per_roll.len());
+    let mut at = 0;
+    for r in per_roll {
+        let mut s = vec![f64::NAN; r.n_win * r.n_win];
+        for (&w, &d) in r.windows.iter().zip(&scores[at..at + r.windows.len()]) {
+            s[w] = if d.is_nan() { f64::NEG_INFINITY } else { d };
+        }
+        at += r.windows.len();
+        rs.push(RollScores {
+            grid: r.grid,
+            n_win: r.n_win,
+            scored: r.windows.len(),
+            scores: s,
+        });
+    }
+    Ok(rs)
+}
+
+/// The grid of one roll and the windows that pass the area and emptiness tests. With only
+/// the points within reach of the scored windows binned ([`Near::for_search`]), an emptiness
+/// sum within the rounding bound of the threshold sends the roll back to the grid of every
+/// point, so the windows are always those of that grid.
+fn roll_windows(cfg: &PlannerConfig, near: &Near, roll: f64, gcfg: &GridConfig) -> RollWindows {
+    let n = gcfg.rows;
+    let n_win = n + 1 - WINDOW;
+    let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
+    build_grid_turned_columns_into(&near.columns, roll, gcfg, &mut grid);
+    let margin_m = near.inner.as_ref().map_or(0.0, |i| 2.0 * i.sum_error_m);
+    let keep = match window_mask(cfg, &IntegralImage::new(&grid), roll, n, margin_m) {
+        Some(keep) => keep,
+        None => {
+            build_grid_turned_into(&near.points, roll, gcfg, &mut grid);
+            window_mask(cfg, &IntegralImage::new(&grid), roll, n, 0.0).expect("no margin, no doubt")
+        }
+    };
+    let windows = (0..keep.len()).filter(|&k| keep[k]).collect();
+    RollWindows {
         grid,
         n_win,
         windows,
-        features,
-    })
+    }
 }
 
 /// Every window the search would score, over all rolls, in search order (roll, row, column).
@@ -255,7 +367,8 @@ pub(crate) fn candidate_windows(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Vec
     let mut grid = HeightGrid::zeros(0, 0, gcfg.resolution_m);
     for (roll, &angle) in cfg.rolls_rad().iter().enumerate() {
         build_grid_turned_into(&near.points, angle, &gcfg, &mut grid);
-        let keep = window_mask(cfg, &IntegralImage::new(&grid), angle, n);
+        let keep = window_mask(cfg, &IntegralImage::new(&grid), angle, n, 0.0)
+            .expect("no margin, no doubt");
         for (k, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
             out.push(GraspCell {
                 roll,
@@ -286,8 +399,15 @@ pub(crate) fn grasp_at_window(
 }
 
 /// Which windows to score: centre inside the search rectangle and a non-empty
-/// neighbourhood.
-fn window_mask(cfg: &PlannerConfig, ii: &IntegralImage, roll: f64, n: usize) -> Vec<bool> {
+/// neighbourhood. `None` when an emptiness sum lies within `margin_m` of the threshold (the
+/// caller's doubt about its last bits).
+fn window_mask(
+    cfg: &PlannerConfig,
+    ii: &IntegralImage,
+    roll: f64,
+    n: usize,
+    margin_m: f64,
+) -> Option<Vec<bool>> {
     let res = cfg.resolution_m;
     let n_win = n + 1 - WINDOW;
     let half = WINDOW / 2;
@@ -311,12 +431,15 @@ fn window_mask(cfg: &PlannerConfig, ii: &IntegralImage, roll: f64, n: usize) -> 
                 continue;
             }
             let sum = ii.rect_sum(i - lo_off, i + hi_off - 1, j - lo_off, j + hi_off - 1);
+            if margin_m > 0.0 && (sum - cfg.empty_min_sum_m).abs() <= margin_m {
+                return None;
+            }
             if sum > cfg.empty_min_sum_m {
                 keep[t * n_win + l] = true;
             }
         }
     }
-    keep
+    Some(keep)
 }
 
 /// The grasp the search returns for a chosen window: [`grasp_at`], moved to the middle of the
@@ -494,6 +617,179 @@ fn fitted_fingers(
 mod tests {
     use super::*;
 
+    /// The search as it was before issue 21, window by window: every point binned into every
+    /// roll's grid, the mask from that grid, each window's features through the one-window
+    /// path, each roll scaled and scored on its own.
+    fn reference_scores(
+        model: &GraspModel,
+        cfg: &PlannerConfig,
+        points: &[[f32; 3]],
+    ) -> Vec<Vec<f64>> {
+        let near = Near::new(cfg, points);
+        let n = cfg.grid_side();
+        let n_win = n + 1 - WINDOW;
+        let nf = model.features().len();
+        cfg.rolls_rad()
+            .iter()
+            .map(|&roll| {
+                let grid = roll_grid(cfg, &near, roll);
+                let keep = window_mask(cfg, &IntegralImage::new(&grid), roll, n, 0.0).unwrap();
+                let kept: Vec<usize> = (0..keep.len()).filter(|&k| keep[k]).collect();
+                let mut x = vec![0.0; kept.len() * nf];
+                for (row, &w) in x.chunks_exact_mut(nf).zip(&kept) {
+                    model
+                        .features()
+                        .extract_grid_window(&grid, w / n_win, w % n_win, row)
+                        .unwrap();
+                }
+                model.scaler().transform_in_place(&mut x, nf);
+                let mut s = vec![f64::NAN; n_win * n_win];
+                if !kept.is_empty() {
+                    let d = model
+                        .model()
+                        .decision_function(MatRef::new(&x, nf).unwrap())
+                        .unwrap();
+                    for (&w, &d) in kept.iter().zip(&d) {
+                        s[w] = if d.is_nan() { f64::NEG_INFINITY } else { d };
+                    }
+                }
+                s
+            })
+            .collect()
+    }
+
+    fn assert_same_scores(
+        model: &GraspModel,
+        cfg: &PlannerConfig,
+        points: &[[f32; 3]],
+        what: &str,
+    ) {
+        let want = reference_scores(model, cfg, points);
+        let near = Near::for_search(cfg, points);
+        let got = score_rolls(model, cfg, &near, &cfg.rolls_rad(), &grid_config(cfg)).unwrap();
+        assert_eq!(got.len(), want.len());
+        for (r, (g, w)) in got.iter().zip(&want).enumerate() {
+            let gb: Vec<u64> = g.scores.iter().map(|v| v.to_bits()).collect();
+            let wb: Vec<u64> = w.iter().map(|v| v.to_bits()).collect();
+            assert_eq!(gb, wb, "{what}: roll {r}");
+        }
+    }
+
+    fn table2() -> (Vec<[f32; 3]>, PlannerConfig) {
+        let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
+        let file = haf.join("table2_mult_obj_rcs_1428580941635676.pcd");
+        assert!(
+            file.exists(),
+            "../shared/haf is needed (CI lays it beside the clone)"
+        );
+        let cloud = topograsp_cloud::read_cloud(&file).unwrap().cloud;
+        let (lo, hi) = cloud.bounds().unwrap();
+        let cfg = PlannerConfig {
+            centre_m: [
+                (lo[0] as f64 + hi[0] as f64) / 2.0,
+                (lo[1] as f64 + hi[1] as f64) / 2.0,
+                0.0,
+            ],
+            ..PlannerConfig::default()
+        };
+        (cloud.points, cfg)
+    }
+
+    #[test]
+    fn every_window_scores_as_the_window_by_window_search_did() {
+        let (points, cfg) = table2();
+        // The search really bins only the inner points on this scene (about half).
+        let near = Near::for_search(&cfg, &points);
+        let inner = near
+            .inner
+            .as_ref()
+            .expect("the inner points are used on table2");
+        assert!(
+            inner.points.len() * 10 < near.points.len() * 9,
+            "{} of {}",
+            inner.points.len(),
+            near.points.len()
+        );
+        assert!(
+            inner.sum_error_m > 0.0 && inner.sum_error_m < 1e-9,
+            "{}",
+            inner.sum_error_m
+        );
+        let forest = GraspModel::builtin().unwrap();
+        assert_same_scores(&forest, &cfg, &points, "forest");
+        let svm = GraspModel::builtin_haf_shaf_svm().unwrap();
+        let small = PlannerConfig {
+            area_m: [0.08, 0.1],
+            ..cfg.clone()
+        };
+        assert_same_scores(&svm, &small, &points, "svm, 8 x 10 cm");
+        // Other rolls and the refit (which bins every point).
+        let other = PlannerConfig {
+            roll_step_rad: 25f64.to_radians(),
+            centre_on_object: true,
+            ..cfg.clone()
+        };
+        assert!(Near::for_search(&other, &points).inner.is_none());
+        assert_same_scores(&forest, &other, &points, "forest, 25 degree rolls, refit");
+    }
+
+    #[test]
+    fn an_emptiness_sum_at_the_threshold_bins_every_point() {
+        let (points, cfg) = table2();
+        // The threshold set to one window's own emptiness sum: that roll's mask is in doubt on
+        // the inner points' grid and is taken from the grid of every point.
+        let near = Near::new(&cfg, &points);
+        let n = cfg.grid_side();
+        let roll = cfg.rolls_rad()[3];
+        let grid = roll_grid(&cfg, &near, roll);
+        let ii = IntegralImage::new(&grid);
+        let sum = ii.rect_sum(20, 27, 25, 32);
+        assert!(sum > 0.1, "{sum}");
+        let at = PlannerConfig {
+            empty_min_sum_m: sum,
+            ..cfg.clone()
+        };
+        assert!(window_mask(&at, &ii, roll, n, 1e-12).is_none());
+        assert!(window_mask(&cfg, &ii, roll, n, 1e-12).is_some());
+        assert_same_scores(
+            &GraspModel::builtin().unwrap(),
+            &at,
+            &points,
+            "threshold at a sum",
+        );
+    }
+
+    #[test]
+    fn heights_of_both_zeros_give_the_reference_scores() {
+        // A 4 x 4 x 5 cm box on a table whose heights alternate between 0 and -0 (where `max`
+        // may keep either zero): the search bins every point then, and scores as before.
+        let mut points = Vec::new();
+        for a in -90..=90 {
+            for b in -90..=90 {
+                let (x, y) = (a as f32 * 0.003, b as f32 * 0.003);
+                let on_box = x.abs() < 0.02 && (y - 0.05).abs() < 0.02;
+                let z = if on_box {
+                    0.05
+                } else if (a + b) % 2 == 0 {
+                    0.0
+                } else {
+                    -0.0
+                };
+                points.push([x, y, z]);
+            }
+        }
+        let cfg = PlannerConfig::default();
+        let near = Near::for_search(&cfg, &points);
+        let minus_zero = near
+            .points
+            .iter()
+            .any(|p| p[2].to_bits() == (-0.0f32).to_bits());
+        assert_eq!(near.inner.is_none(), minus_zero);
+        assert_same_scores(&GraspModel::builtin().unwrap(), &cfg, &points, "both zeros");
+        let svm = GraspModel::builtin_haf_shaf_svm().unwrap();
+        assert_same_scores(&svm, &cfg, &points, "both zeros, svm");
+    }
+
     #[test]
     fn fitted_fingers_find_the_object_run_near_the_centre() {
         // A 14 x 14 window centred on corner (7, 7); heights in metres.
@@ -550,7 +846,7 @@ mod tests {
                 }
             }
         }
-        let near = Near::index(pts.clone(), 0.3, 0.01);
+        let near = Near::index(pts.clone(), None, 0.3, 0.01);
         assert_eq!(near.order.len(), pts.len());
         for (k, bx) in [
             [-0.05, 0.07, 0.01, 0.03],

@@ -1,0 +1,216 @@
+//! One cloud binned at many turns about z (the planner's gripper rolls, issue 21): the points
+//! are kept as columns (x and y already in `f64`, z in `f32`) so each turn's arithmetic runs on
+//! contiguous lanes (AVX-512 or AVX2, chosen at run time) instead of unpacking `[f32; 3]`
+//! triples, with exactly the operations of [`crate::build_grid_turned_into`]: the same cells,
+//! bit for bit (tested against it).
+
+use crate::build::{apply_fill, PARALLEL_MIN_POINTS};
+use crate::{GridConfig, HeightGrid};
+
+/// A cloud's points as columns, for binning it at many turns.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TurnablePoints {
+    /// x of each point, as `f64` (exactly the `f32` value).
+    pub xs: Vec<f64>,
+    /// y of each point, as `f64`.
+    pub ys: Vec<f64>,
+    /// z of each point.
+    pub zs: Vec<f32>,
+}
+
+impl TurnablePoints {
+    /// The columns of `points` (in their order).
+    pub fn new(points: &[[f32; 3]]) -> Self {
+        TurnablePoints {
+            xs: points.iter().map(|p| p[0] as f64).collect(),
+            ys: points.iter().map(|p| p[1] as f64).collect(),
+            zs: points.iter().map(|p| p[2]).collect(),
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.zs.len()
+    }
+
+    /// Whether there is no point.
+    pub fn is_empty(&self) -> bool {
+        self.zs.is_empty()
+    }
+
+    fn split_at(&self, k: usize) -> (Cols<'_>, Cols<'_>) {
+        let c = self.cols();
+        (
+            Cols {
+                xs: &c.xs[..k],
+                ys: &c.ys[..k],
+                zs: &c.zs[..k],
+            },
+            Cols {
+                xs: &c.xs[k..],
+                ys: &c.ys[k..],
+                zs: &c.zs[k..],
+            },
+        )
+    }
+
+    fn cols(&self) -> Cols<'_> {
+        let n = self.len().min(self.xs.len()).min(self.ys.len());
+        Cols {
+            xs: &self.xs[..n],
+            ys: &self.ys[..n],
+            zs: &self.zs[..n],
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Cols<'a> {
+    xs: &'a [f64],
+    ys: &'a [f64],
+    zs: &'a [f32],
+}
+
+/// [`crate::build_grid_turned_into`] of the points `pts` (the same grid, bit for bit, split
+/// into the same two halves on rayon's pool for large clouds).
+pub fn build_grid_turned_columns_into(
+    pts: &TurnablePoints,
+    angle_rad: f64,
+    cfg: &GridConfig,
+    out: &mut HeightGrid,
+) {
+    // The same cosine and sine as RigidTransform::rot_z.
+    let (s, c) = angle_rad.sin_cos();
+    out.rows = cfg.rows;
+    out.cols = cfg.cols;
+    out.resolution_m = cfg.resolution_m;
+    out.cells.clear();
+    out.cells.reserve(cfg.rows * cfg.cols + 1);
+    out.cells.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
+    if cfg.rows > 0 && cfg.cols > 0 {
+        let n = pts.cols().zs.len();
+        if n >= PARALLEL_MIN_POINTS {
+            let (a, b) = pts.split_at(n / 2);
+            let mut scratch = vec![f32::NEG_INFINITY; cfg.rows * cfg.cols];
+            let cells = &mut out.cells;
+            rayon::join(
+                || bin_cols(a, c, s, cfg, cells),
+                || bin_cols(b, c, s, cfg, &mut scratch),
+            );
+            for (c, s) in out.cells.iter_mut().zip(scratch.iter()) {
+                *c = c.max(*s);
+            }
+        } else {
+            bin_cols(pts.cols(), c, s, cfg, &mut out.cells);
+        }
+    }
+    apply_fill(&mut out.cells, cfg.fill);
+}
+
+fn bin_cols(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<f32>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the only requirement of `bin_cols_avx512` is AVX-512F, checked.
+            unsafe { bin_cols_avx512(p, c, s, cfg, cells) };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the only requirement of `bin_cols_avx2` is AVX2, checked.
+            unsafe { bin_cols_avx2(p, c, s, cfg, cells) };
+            return;
+        }
+    }
+    bin_cols_body(p, c, s, cfg, cells);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn bin_cols_avx512(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<f32>) {
+    bin_cols_body(p, c, s, cfg, cells);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn bin_cols_avx2(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<f32>) {
+    bin_cols_body(p, c, s, cfg, cells);
+}
+
+/// Points per block (as in `build.rs`).
+const BLOCK: usize = 256;
+
+/// The loop of `build.rs`'s `bin` with the `TurnZ` mapping, on columns.
+#[inline(always)]
+fn bin_cols_body(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<f32>) {
+    let inv = 1.0 / cfg.resolution_m;
+    let (rows, cols) = (cfg.rows, cfg.cols);
+    let (nr, nc) = (rows as f64, cols as f64);
+    let (hr, hc) = (nr / 2.0, nc / 2.0);
+    let dump = rows * cols;
+    cells.push(f32::NEG_INFINITY);
+    let (Ok(dump32), Ok(cols32)) = (u32::try_from(dump), u32::try_from(cols)) else {
+        cells.truncate(dump);
+        return;
+    };
+    let mut ks = [0u32; BLOCK];
+    for ((xs, ys), zs) in
+        p.xs.chunks(BLOCK)
+            .zip(p.ys.chunks(BLOCK))
+            .zip(p.zs.chunks(BLOCK))
+    {
+        for ((&x, &y), k) in xs.iter().zip(ys).zip(ks.iter_mut()) {
+            let qx = (c * x + -s * y) as f32;
+            let qy = (s * x + c * y) as f32;
+            let tx = qx as f64 * inv + hr;
+            let ty = qy as f64 * inv + hc;
+            let inside = (tx > 0.0) & (tx < nr) & (ty > 0.0) & (ty < nc);
+            let cell = (tx as u32).wrapping_mul(cols32).wrapping_add(ty as u32);
+            *k = if inside { cell } else { dump32 };
+        }
+        for (&k, &z) in ks.iter().zip(zs) {
+            cells[k as usize] = cells[k as usize].max(z);
+        }
+    }
+    cells.truncate(dump);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::build_grid_turned_into;
+
+    #[test]
+    fn the_same_cells_as_turning_the_triples() {
+        // A spiral of points with heights of both signs, NaN and infinite heights, points on
+        // cell borders and outside the grid; small (one pass) and large (two halves) clouds.
+        for n in [1000usize, 70_000] {
+            let mut pts = Vec::with_capacity(n);
+            for k in 0..n {
+                let a = k as f32 * 0.0137;
+                let r = (k % 997) as f32 * 0.0004;
+                let z = match k % 11 {
+                    0 => f32::NAN,
+                    1 => -0.25,
+                    2 => f32::INFINITY,
+                    _ => (k % 37) as f32 * 0.003,
+                };
+                pts.push([r * a.cos(), r * a.sin(), z]);
+            }
+            pts.push([0.03, -0.28, 1.0]);
+            pts.push([0.5, 0.0, 2.0]);
+            let cols = TurnablePoints::new(&pts);
+            for cfg in [GridConfig::square(56, 0.01), GridConfig::square(13, 0.037)] {
+                for deg in [0.0f64, 15.0, 90.0, 135.0, 165.0, -33.0] {
+                    let mut want = HeightGrid::zeros(0, 0, 0.01);
+                    build_grid_turned_into(&pts, deg.to_radians(), &cfg, &mut want);
+                    let mut got = HeightGrid::zeros(3, 3, 0.5);
+                    build_grid_turned_columns_into(&cols, deg.to_radians(), &cfg, &mut got);
+                    let wb: Vec<u32> = want.cells.iter().map(|v| v.to_bits()).collect();
+                    let gb: Vec<u32> = got.cells.iter().map(|v| v.to_bits()).collect();
+                    assert_eq!((got.rows, got.cols), (want.rows, want.cols));
+                    assert_eq!(gb, wb, "{n} points, {deg} degrees");
+                }
+            }
+        }
+    }
+}
