@@ -690,6 +690,8 @@ mod tests {
                 (lo[1] as f64 + hi[1] as f64) / 2.0,
                 0.0,
             ],
+            // Without the refit, which reads a grid's whole row band (and so bins every point).
+            centre_on_object: false,
             ..PlannerConfig::default()
         };
         (cloud.points, cfg)
@@ -698,7 +700,7 @@ mod tests {
     #[test]
     fn every_window_scores_as_the_window_by_window_search_did() {
         let (points, cfg) = table2();
-        // The search really bins only the inner points on this scene (about half).
+        // The search really bins only the inner points on this scene (about four fifths).
         let near = Near::for_search(&cfg, &points);
         let inner = near
             .inner
@@ -778,7 +780,10 @@ mod tests {
                 points.push([x, y, z]);
             }
         }
-        let cfg = PlannerConfig::default();
+        let cfg = PlannerConfig {
+            centre_on_object: false,
+            ..PlannerConfig::default()
+        };
         let near = Near::for_search(&cfg, &points);
         let minus_zero = near
             .points
