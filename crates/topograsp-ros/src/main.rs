@@ -8,7 +8,10 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use topograsp_ros::haf::HafServer;
+use topograsp_ros::plan_grasps::GraspService;
 use topograsp_ros::ros1::{self, Ros1Options};
+use topograsp_ros::ros2::{self, Rmw, Ros2Options};
+use topograsp_ros::ros2_msgs::{PlanGraspsRequest, Point};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -28,6 +31,149 @@ enum Command {
     /// --haf-grasping-compat and haf_grasping's libsvm model, with haf_grasping's own search).
     /// Runs until Ctrl-C.
     Ros1(Ros1Args),
+    /// A ROS 2 node over DDS: the service plan_grasps (topograsp_msgs/srv/PlanGrasps: a
+    /// sensor_msgs/PointCloud2 and the planner's parameters in, a topograsp_msgs/GraspArray
+    /// out) and, with --cloud-topic, the topic mode (each cloud on that topic answered with a
+    /// GraspArray on --grasps-topic and RViz markers on --markers-topic). The interface
+    /// package is ros/topograsp_msgs. Runs until Ctrl-C.
+    Ros2(Ros2Args),
+}
+
+#[derive(Debug, clap::Args)]
+struct Ros2Args {
+    /// The DDS domain (default: $ROS_DOMAIN_ID, else 0).
+    #[arg(long, value_name = "ID")]
+    domain_id: Option<u16>,
+    /// The node's name.
+    #[arg(long, default_value = "topograsp")]
+    node_name: String,
+    /// The node's namespace.
+    #[arg(long, default_value = "/")]
+    namespace: String,
+    /// The service's name (relative to the namespace unless it starts with /).
+    #[arg(long, default_value = ros2::SERVICE_NAME)]
+    service: String,
+    /// The service wire format of your ROS 2 system's middleware: cyclonedds
+    /// (rmw_cyclonedds_cpp) or fastrtps (rmw_fastrtps_cpp, ROS 2's default). Default: from
+    /// $RMW_IMPLEMENTATION (rmw_cyclonedds_cpp: cyclonedds), else fastrtps. Topics are the
+    /// same for both.
+    #[arg(long, value_enum, value_name = "RMW")]
+    rmw: Option<Rmw>,
+    /// Topic mode: subscribe to this sensor_msgs/PointCloud2 topic (best effort, newest cloud
+    /// only) and answer each cloud on --grasps-topic and --markers-topic.
+    #[arg(long, value_name = "TOPIC")]
+    cloud_topic: Option<String>,
+    /// Topic mode: where the topograsp_msgs/GraspArray of each cloud goes.
+    #[arg(long, default_value = ros2::GRASPS_TOPIC, value_name = "TOPIC")]
+    grasps_topic: String,
+    /// Topic mode: where the visualization_msgs/MarkerArray of each cloud goes (finger points
+    /// and closing lines, the best grasp green).
+    #[arg(long, default_value = ros2::MARKERS_TOPIC, value_name = "TOPIC")]
+    markers_topic: String,
+    /// Topic mode: the search centre X,Y,Z in the cloud's frame, metres (default: the middle
+    /// of each cloud's x-y extent, z = 0).
+    #[arg(long, value_parser = vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    center: Option<[f64; 3]>,
+    /// Topic mode: the search area XxY, centimetres.
+    #[arg(long, default_value = "18x30", value_name = "XxY")]
+    area: String,
+    /// Topic mode: how many grasps a cloud gets at most.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    top: u32,
+    /// Topic mode: grasps must score above this.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "T",
+        allow_hyphen_values = true
+    )]
+    threshold: f64,
+    /// Advertise the node on every network interface (default: loopback only, so other
+    /// machines do not discover it). Plain DDS has no authentication, as ROS 2 itself.
+    #[arg(long)]
+    all_interfaces: bool,
+    #[command(flatten)]
+    model: model::ModelArgs,
+}
+
+fn vec3(text: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{text:?}: expected X,Y,Z (three numbers)"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        _ => Err(format!("{text:?}: expected X,Y,Z (three finite numbers)")),
+    }
+}
+
+/// `--area XxY` in centimetres -> metres.
+fn area_m(text: &str) -> Result<[f64; 2]> {
+    let parts: Vec<&str> = text.split(['x', 'X']).map(str::trim).collect();
+    let v: Vec<f64> = parts.iter().filter_map(|p| p.parse().ok()).collect();
+    match v[..] {
+        [x, y] if parts.len() == 2 && v.iter().all(|c| c.is_finite() && *c > 0.0) => {
+            Ok([x / 100.0, y / 100.0])
+        }
+        _ => anyhow::bail!("--area {text:?}: expected XxY in positive centimetres, e.g. 18x30"),
+    }
+}
+
+fn ros2(a: Ros2Args) -> Result<ExitCode> {
+    if a.model.haf_grasping_compat {
+        anyhow::bail!(
+            "--haf-grasping-compat is for the ROS 1 drop-in (topograsp-ros ros1); the ROS 2 node \
+             answers with topograsp's planner and any topograsp or libsvm model"
+        );
+    }
+    let domain_id = match a.domain_id {
+        Some(d) => d,
+        None => match std::env::var("ROS_DOMAIN_ID") {
+            Ok(v) if !v.trim().is_empty() => v.trim().parse().with_context(|| {
+                format!("$ROS_DOMAIN_ID {v:?}: expected a domain number (0..=232)")
+            })?,
+            _ => 0,
+        },
+    };
+    let rmw = a
+        .rmw
+        .unwrap_or_else(|| match std::env::var("RMW_IMPLEMENTATION").as_deref() {
+            Ok("rmw_cyclonedds_cpp") => Rmw::CycloneDds,
+            _ => Rmw::FastRtps,
+        });
+    let area = area_m(&a.area)?;
+    let mut opts = Ros2Options::new(rmw);
+    opts.domain_id = domain_id;
+    opts.node_name = a.node_name;
+    opts.namespace = a.namespace;
+    opts.service_name = a.service;
+    opts.cloud_topic = a.cloud_topic;
+    opts.grasps_topic = a.grasps_topic;
+    opts.markers_topic = a.markers_topic;
+    opts.loopback_only = !a.all_interfaces;
+    opts.topic_request = PlanGraspsRequest {
+        use_search_centre: a.center.is_some(),
+        search_centre: a
+            .center
+            .map(|c| Point {
+                x: c[0],
+                y: c[1],
+                z: c[2],
+            })
+            .unwrap_or_default(),
+        search_area_x_m: area[0],
+        search_area_y_m: area[1],
+        max_grasps: a.top,
+        min_score: a.threshold,
+        ..PlanGraspsRequest::default()
+    };
+    let service = GraspService::new(a.model.load()?);
+    let rt = tokio::runtime::Runtime::new().context("starting the async runtime")?;
+    rt.block_on(ros2::run(service, opts, async {
+        let _ = tokio::signal::ctrl_c().await;
+    }))?;
+    Ok(ExitCode::SUCCESS)
 }
 
 #[derive(Debug, clap::Args)]
@@ -74,24 +220,57 @@ fn ros1(a: Ros1Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// roslaunch's special arguments: `__name:=N` (the node's name) and `__log:=F` (ignored: the
-/// node logs on stderr) are taken out of the command line; a remapping `a:=b` is refused.
-fn ros_args(args: Vec<String>) -> Result<(Vec<String>, Option<String>)> {
-    let mut name = None;
+/// The node name and namespace a launcher gave on the command line.
+#[derive(Debug, Default, PartialEq)]
+struct LaunchNames {
+    name: Option<String>,
+    namespace: Option<String>,
+}
+
+/// Launchers' special arguments, taken out of the command line: roslaunch's `__name:=N` (the
+/// node's name) and `__log:=F` (ignored: the node logs on stderr); ros2 launch's trailing
+/// `--ros-args -r __node:=N -r __ns:=NS`. Topic remappings (`a:=b`, `-r a:=b`) and other
+/// `--ros-args` are refused.
+fn ros_args(args: Vec<String>) -> Result<(Vec<String>, LaunchNames)> {
+    let mut names = LaunchNames::default();
     let mut rest = Vec::new();
-    for a in args {
+    let mut it = args.into_iter();
+    while let Some(a) = it.next() {
+        if a == "--ros-args" {
+            while let Some(r) = it.next() {
+                match r.as_str() {
+                    "--" => break,
+                    "-r" | "--remap" => {
+                        let m = it.next().unwrap_or_default();
+                        match m.split_once(":=") {
+                            Some(("__node" | "__name", n)) => names.name = Some(n.to_string()),
+                            Some(("__ns", n)) => names.namespace = Some(n.to_string()),
+                            _ => anyhow::bail!(
+                                "--ros-args {r} {m}: topic remapping is not supported by \
+                                 topograsp-ros (use --service / --cloud-topic / --grasps-topic)"
+                            ),
+                        }
+                    }
+                    other => anyhow::bail!(
+                        "--ros-args {other}: only -r __node:=NAME and -r __ns:=NAMESPACE are \
+                         supported (parameters are command-line options, see --help)"
+                    ),
+                }
+            }
+            continue;
+        }
         match a.split_once(":=") {
-            Some(("__name", n)) => name = Some(n.to_string()),
+            Some(("__name", n)) => names.name = Some(n.to_string()),
             Some((k, _)) if k.starts_with("__") => {}
             Some(_) => anyhow::bail!("{a}: topic remapping is not supported by topograsp-ros"),
             None => rest.push(a),
         }
     }
-    Ok((rest, name))
+    Ok((rest, names))
 }
 
 fn main() -> ExitCode {
-    let (args, ros_name) = match ros_args(std::env::args().collect()) {
+    let (args, names) = match ros_args(std::env::args().collect()) {
         Ok(v) => v,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -99,15 +278,28 @@ fn main() -> ExitCode {
         }
     };
     let mut cli = Cli::parse_from(args);
-    if let (Some(n), Command::Ros1(a)) = (ros_name, &mut cli.command) {
-        a.node_name = if n.starts_with('/') {
-            n
-        } else {
-            format!("/{n}")
-        };
+    match &mut cli.command {
+        Command::Ros1(a) => {
+            if let Some(n) = names.name {
+                a.node_name = if n.starts_with('/') {
+                    n
+                } else {
+                    format!("/{n}")
+                };
+            }
+        }
+        Command::Ros2(a) => {
+            if let Some(n) = names.name {
+                a.node_name = n;
+            }
+            if let Some(ns) = names.namespace {
+                a.namespace = ns;
+            }
+        }
     }
     let out = match cli.command {
         Command::Ros1(a) => ros1(a),
+        Command::Ros2(a) => ros2(a),
     };
     match out {
         Ok(code) => code,
@@ -128,7 +320,7 @@ mod tests {
 
     #[test]
     fn roslaunch_arguments_are_taken_out() {
-        let (rest, name) = ros_args(v(&[
+        let (rest, names) = ros_args(v(&[
             "topograsp-ros",
             "ros1",
             "--ignore-goal-frame",
@@ -137,11 +329,69 @@ mod tests {
         ]))
         .unwrap();
         assert_eq!(rest, v(&["topograsp-ros", "ros1", "--ignore-goal-frame"]));
-        assert_eq!(name.as_deref(), Some("grasper"));
+        assert_eq!(names.name.as_deref(), Some("grasper"));
         let err = ros_args(v(&["topograsp-ros", "ros1", "cloud:=/camera/points"])).unwrap_err();
         assert_eq!(
             err.to_string(),
             "cloud:=/camera/points: topic remapping is not supported by topograsp-ros"
+        );
+    }
+
+    #[test]
+    fn ros2_launch_arguments_are_taken_out() {
+        let (rest, names) = ros_args(v(&[
+            "topograsp-ros",
+            "ros2",
+            "--top",
+            "3",
+            "--ros-args",
+            "-r",
+            "__node:=grasper",
+            "-r",
+            "__ns:=/arm",
+        ]))
+        .unwrap();
+        assert_eq!(rest, v(&["topograsp-ros", "ros2", "--top", "3"]));
+        assert_eq!(
+            names,
+            LaunchNames {
+                name: Some("grasper".into()),
+                namespace: Some("/arm".into())
+            }
+        );
+        let err = ros_args(v(&["x", "ros2", "--ros-args", "-r", "cloud:=/camera"])).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "--ros-args -r cloud:=/camera: topic remapping is not supported by topograsp-ros \
+             (use --service / --cloud-topic / --grasps-topic)"
+        );
+        let err = ros_args(v(&["x", "ros2", "--ros-args", "-p", "a:=1"])).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "--ros-args -p: only -r __node:=NAME and -r __ns:=NAMESPACE are supported \
+             (parameters are command-line options, see --help)"
+        );
+    }
+
+    #[test]
+    fn cli_values_are_checked() {
+        assert_eq!(area_m("18x30").unwrap(), [0.18, 0.30]);
+        assert_eq!(
+            area_m("18").unwrap_err().to_string(),
+            "--area \"18\": expected XxY in positive centimetres, e.g. 18x30"
+        );
+        assert_eq!(
+            area_m("0x30").unwrap_err().to_string(),
+            "--area \"0x30\": expected XxY in positive centimetres, e.g. 18x30"
+        );
+        assert_eq!(vec3("0.1,-0.2,0").unwrap(), [0.1, -0.2, 0.0]);
+        assert_eq!(
+            vec3("1,2").unwrap_err(),
+            "\"1,2\": expected X,Y,Z (three finite numbers)"
+        );
+        assert_eq!(
+            vec3("a,2,3").unwrap_err(),
+            "\"a,2,3\": expected X,Y,Z (three numbers)"
         );
     }
 }

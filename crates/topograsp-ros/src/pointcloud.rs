@@ -95,7 +95,42 @@ impl Channel {
     }
 }
 
-fn channel(msg: &PointCloud2, name: &'static str) -> Result<Channel, CloudMsgError> {
+/// The parts of a `sensor_msgs/PointCloud2` that describe and hold its points: the same in
+/// ROS 1 and ROS 2 (only the header differs), so one decoder serves both.
+#[derive(Debug, Clone, Copy)]
+pub struct CloudLayout<'a> {
+    /// Rows (1 for an unorganised cloud).
+    pub height: u32,
+    /// Points per row.
+    pub width: u32,
+    /// The channels of a point.
+    pub fields: &'a [PointField],
+    /// Whether multi-byte values are big-endian.
+    pub is_bigendian: bool,
+    /// Bytes per point.
+    pub point_step: u32,
+    /// Bytes per row.
+    pub row_step: u32,
+    /// The points.
+    pub data: &'a [u8],
+}
+
+impl PointCloud2 {
+    /// The layout [`decode_layout`] reads.
+    pub fn layout(&self) -> CloudLayout<'_> {
+        CloudLayout {
+            height: self.height,
+            width: self.width,
+            fields: &self.fields,
+            is_bigendian: self.is_bigendian,
+            point_step: self.point_step,
+            row_step: self.row_step,
+            data: &self.data,
+        }
+    }
+}
+
+fn channel(msg: &CloudLayout<'_>, name: &'static str) -> Result<Channel, CloudMsgError> {
     let Some(index) = msg.fields.iter().position(|f| f.name == name) else {
         let found: Vec<&str> = msg.fields.iter().map(|f| f.name.as_str()).collect();
         return Err(CloudMsgError::MissingField {
@@ -142,6 +177,11 @@ fn channel(msg: &PointCloud2, name: &'static str) -> Result<Channel, CloudMsgErr
 /// (more is tolerated, as ROS does). The allocation is at most one point per `point_step` bytes
 /// of `data`. `is_dense` is not trusted: NaN points are dropped (and counted) either way.
 pub fn decode_xyz(msg: &PointCloud2) -> Result<DecodedCloud, CloudMsgError> {
+    decode_layout(&msg.layout())
+}
+
+/// [`decode_xyz`] of any cloud's layout (ROS 1's or ROS 2's `PointCloud2`).
+pub fn decode_layout(msg: &CloudLayout<'_>) -> Result<DecodedCloud, CloudMsgError> {
     let layout = |field: &'static str, message: String| CloudMsgError::BadLayout { field, message };
     let n = msg.width as u64 * msg.height as u64;
     if n == 0 {

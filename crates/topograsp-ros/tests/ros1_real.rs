@@ -4,25 +4,19 @@
 //! gets `topograsp grasp`'s grasp; in compat mode it gets haf_grasping's own answer. Without the
 //! packages this test FAILS, naming them (CI installs them: scripts/apt-packages.txt).
 
-use std::io::Read;
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+mod common;
+use common::{crate_dir, node_log, shared, v3, Proc};
 
 use topograsp_cloud::read_cloud;
 use topograsp_planner::{GraspModel, Planner, PlannerConfig};
 
 const PACKAGES: &str = "ros-core python3-rospy python3-actionlib python3-genpy \
     python3-sensor-msgs python3-geometry-msgs python3-std-msgs python3-actionlib-msgs";
-
-fn crate_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn shared(name: &str) -> PathBuf {
-    crate_dir().join("../../../shared/haf").join(name)
-}
 
 /// Debian's python3 (rospy lives in its dist-packages, not in a pyenv or venv python).
 fn python() -> PathBuf {
@@ -56,37 +50,6 @@ fn require_ros1() {
          in scripts/apt-packages.txt, which scripts/test-all.sh installs)",
         python().display()
     );
-}
-
-/// A process started in its own process group, which is killed (all of it: roscore's
-/// rosmaster and rosout too) when dropped, so a failing test leaves nothing behind.
-struct Proc(Child);
-
-impl Proc {
-    fn spawn(cmd: &mut Command, what: &str) -> Proc {
-        use std::os::unix::process::CommandExt;
-        Proc(
-            cmd.process_group(0)
-                .spawn()
-                .unwrap_or_else(|e| panic!("starting {what}: {e}")),
-        )
-    }
-}
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let group = format!("-{}", self.0.id());
-        let _ = Command::new("kill").args(["-TERM", "--", &group]).status();
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(5) {
-            if let Ok(Some(_)) = self.0.try_wait() {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        let _ = Command::new("kill").args(["-KILL", "--", &group]).status();
-        let _ = self.0.wait();
-    }
 }
 
 fn free_port() -> u16 {
@@ -165,18 +128,6 @@ fn client(master: &str, home: &Path, py: &Path, args: &[String]) -> serde_json::
     let text = String::from_utf8(out.stdout).unwrap();
     let line = text.lines().last().unwrap_or_default();
     serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {text}"))
-}
-
-fn v3(v: &serde_json::Value) -> [f64; 3] {
-    serde_json::from_value(v.clone()).unwrap()
-}
-
-fn node_log(log: &Path) -> String {
-    let mut s = String::new();
-    std::fs::File::open(log)
-        .and_then(|mut f| f.read_to_string(&mut s))
-        .ok();
-    s
 }
 
 #[test]
