@@ -48,6 +48,19 @@ pub enum GoalError {
     /// The search found nothing above the evaluation threshold.
     #[error("no grasp: {0}")]
     NoGrasp(String),
+    /// The search did not finish within `max_calculation_time`.
+    #[error(
+        "graspinput.max_calculation_time: the search took longer than {limit_s} s ({points} \
+         points); topograsp's search has no best-so-far answer (its rolls are searched \
+         together), so the goal is aborted: raise max_calculation_time (0: the node's setting, \
+         set_grasp_calculation_time_max, default 50 s)"
+    )]
+    TimedOut {
+        /// The limit, seconds.
+        limit_s: f64,
+        /// Points in the search.
+        points: usize,
+    },
 }
 
 /// The values haf_grasping's `set_*` services change. A goal whose search box is 0 x 0 takes
@@ -195,6 +208,30 @@ impl HafServer {
         Ok(cfg)
     }
 
+    /// The goal's `max_calculation_time` in seconds: 0 means the node's
+    /// (`set_grasp_calculation_time_max`, default 50 s); negative or absurd values are refused.
+    pub fn calculation_limit_s(&self, input: &GraspInput) -> Result<f64, GoalError> {
+        let d = input.max_calculation_time;
+        let s = d.seconds();
+        if d.secs == 0 && d.nsecs == 0 {
+            return Ok(self
+                .defaults
+                .lock()
+                .map(|d| d.max_calculation_s)
+                .unwrap_or(HafDefaults::default().max_calculation_s));
+        }
+        if s <= 0.0 {
+            return Err(GoalError::Field {
+                field: "max_calculation_time",
+                message: format!(
+                    "{} s {} ns: expected a positive duration (or 0 for the node's setting)",
+                    d.secs, d.nsecs
+                ),
+            });
+        }
+        Ok(s)
+    }
+
     /// Searches `input`'s cloud and returns haf_grasping's `GraspOutput` for the best grasp.
     pub fn answer(&self, input: &GraspInput) -> Result<Answer, GoalError> {
         let start = Instant::now();
@@ -215,19 +252,33 @@ impl HafServer {
         }
         let cloud = decode_xyz(&input.input_pc)?;
         let cfg = self.config_for(input)?;
+        let limit_s = self.calculation_limit_s(input)?;
         let compat = cfg.haf_grasping_quirks;
+        let min_score = cfg.min_score;
         let planner =
             Planner::new(self.model.clone(), cfg).map_err(|e| GoalError::Planner(e.to_string()))?;
+        let n_points = cloud.points.len();
         let t = Instant::now();
-        let found = planner
-            .plan(&cloud.points)
-            .map_err(|e| GoalError::Planner(e.to_string()))?;
+        // The search on a thread of its own, waited for at most the limit: past it the goal is
+        // answered (aborted) and the search's late answer is dropped when it comes.
+        let (tx, rx) = std::sync::mpsc::channel();
+        let points = cloud.points;
+        std::thread::spawn(move || {
+            let _ = tx.send(planner.plan(&points));
+        });
+        let found = match rx.recv_timeout(std::time::Duration::from_secs_f64(limit_s)) {
+            Ok(r) => r.map_err(|e| GoalError::Planner(e.to_string()))?,
+            Err(_) => {
+                return Err(GoalError::TimedOut {
+                    limit_s,
+                    points: n_points,
+                })
+            }
+        };
         let planner_seconds = t.elapsed().as_secs_f64();
         let Some(g) = found.grasps.first() else {
             return Err(GoalError::NoGrasp(format!(
-                "no grasp above the threshold {} in {} points",
-                planner.config().min_score,
-                cloud.points.len()
+                "no grasp above the threshold {min_score} in {n_points} points"
             )));
         };
         let eval = eval_of(g.score, compat);
@@ -266,7 +317,7 @@ impl HafServer {
         };
         Ok(Answer {
             output,
-            points: cloud.points.len(),
+            points: n_points,
             dropped_non_finite: cloud.dropped_non_finite,
             planner_seconds,
             total_seconds: start.elapsed().as_secs_f64(),

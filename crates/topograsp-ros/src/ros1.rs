@@ -6,7 +6,8 @@
 //! actionlib's default), `<action>/feedback` and `<action>/result`. Goals are searched one
 //! after the other in arrival order ([`HafServer::execute`] on a blocking thread); a goal
 //! cancelled before its turn is answered RECALLED; a running search (milliseconds) is not
-//! interrupted.
+//! interrupted, but a goal whose search outlasts its `max_calculation_time` is answered ABORTED
+//! at the limit ([`HafServer::answer`]).
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};

@@ -326,3 +326,38 @@ fn evals() {
     assert_eq!(eval_of(-1000.0, true), -1020);
     assert_eq!(eval_of(0.8765, false), 88);
 }
+
+#[test]
+fn max_calculation_time_is_enforced() {
+    let points = read_cloud(&shared("pcd3.pcd")).unwrap().cloud.points;
+    let centre = cli_centre(&points);
+    let server = HafServer::new(GraspModel::builtin().unwrap(), false, false);
+    let timed_out = format!(
+        "graspinput.max_calculation_time: the search took longer than 0.000000001 s ({} points); \
+         topograsp's search has no best-so-far answer (its rolls are searched together), so the \
+         goal is aborted: raise max_calculation_time (0: the node's setting, \
+         set_grasp_calculation_time_max, default 50 s)",
+        points.len()
+    );
+    // 1 ns: no search finishes in time (starting its thread alone takes microseconds).
+    let mut g = goal(&points, centre);
+    g.max_calculation_time = crate::msgs::Duration { secs: 0, nsecs: 1 };
+    assert_eq!(aborted_text(&server, g.clone()), timed_out);
+    // 0: the node's setting, 50 s by default: answered.
+    g.max_calculation_time = crate::msgs::Duration::default();
+    assert_eq!(server.calculation_limit_s(&g).unwrap(), 50.0);
+    assert!(server.answer(&g).is_ok());
+    // ... and as set_grasp_calculation_time_max sets it.
+    server.defaults().lock().unwrap().max_calculation_s = 1e-9;
+    assert_eq!(aborted_text(&server, g.clone()), timed_out);
+    // The goal's own limit wins over the node's.
+    g.max_calculation_time = crate::msgs::Duration { secs: 40, nsecs: 0 };
+    assert!(server.answer(&g).is_ok());
+    // A negative duration is a bad field.
+    g.max_calculation_time = crate::msgs::Duration { secs: -1, nsecs: 0 };
+    assert_eq!(
+        aborted_text(&server, g),
+        "graspinput.max_calculation_time: -1 s 0 ns: expected a positive duration (or 0 for the \
+         node's setting)"
+    );
+}
