@@ -1,23 +1,21 @@
-//! Per-call latency of the ROS 2 node's `plan_grasps` service (cloud in -> grasps out, as a
-//! client sees it) next to the planner's own search time on the same points, in one run.
-//! Needs a running `topograsp-ros ros2 --rmw cyclonedds` on the same `ROS_DOMAIN_ID`
-//! (bench/ros2-latency.sh starts it):
+//! The planner's own time for the ROS 2 latency bench (bench/ros2-latency.sh, docs/ros.md):
 //!
-//! `cargo run -p topograsp-ros --example ros2_latency -- SCENE.pcd [CALLS]`
+//! `cargo run -p topograsp-ros --example ros2_latency -- SCENE.pcd CALLS OUT.pcd`
 //!
-//! It reads SCENE with topograsp's reader, sends it CALLS times (default 20) as a `PlanGrasps`
-//! request over DDS on loopback (ros2-client, rmw_cyclonedds' service format) and waits for
-//! each response; then it runs `Planner::plan` CALLS times on the same points with the node's
-//! settings. Prints min / median / max of both in milliseconds.
+//! It reads SCENE with topograsp's reader, writes its finite points to OUT as an ASCII PCD (so
+//! the Python DDS peer, which reads only ASCII scenes, sends exactly these points), and runs
+//! `Planner::plan` CALLS times on them with the node's default settings (the middle of the
+//! cloud as the centre), printing min / median / max in milliseconds.
+//!
+//! The client side of the bench is the Cyclone DDS peer (tests/ros2/dds_peer.py), not a
+//! ros2-client client: RustDDS 0.15.1's writer panics sending a sample of this size (an
+//! assertion in `Message::write_to_vec_fast` while fragmenting, 65409 != 65408), which stops
+//! its participant; the node receives such clouds from Cyclone and answers (small) responses.
 
-use std::time::{Duration, Instant};
+use std::fmt::Write as _;
+use std::time::Instant;
 
-use ros2_client::dds::rustdds::DomainParticipantBuilder;
-use ros2_client::{
-    Context, Name, NodeName, NodeOptions, QosProfile, ServiceMapping, ServiceTypeName,
-};
 use topograsp_planner::{default_centre_m, GraspModel, Planner, PlannerConfig};
-use topograsp_ros::ros2_msgs::{Header, PlanGraspsRequest, PlanGraspsResponse, PointCloud2};
 
 fn stats(mut ms: Vec<f64>) -> String {
     ms.sort_by(f64::total_cmp);
@@ -29,71 +27,31 @@ fn stats(mut ms: Vec<f64>) -> String {
     )
 }
 
-#[tokio::main]
-async fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let scene = args.get(1).ok_or("usage: ros2_latency SCENE.pcd [CALLS]")?;
-    let calls: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(20);
-    let domain: u16 = std::env::var("ROS_DOMAIN_ID")
-        .ok()
-        .map(|d| d.parse())
-        .transpose()?
-        .unwrap_or(0);
-    let points = topograsp_cloud::read_cloud(std::path::Path::new(scene))?
+    let usage = "usage: ros2_latency SCENE.pcd CALLS OUT.pcd";
+    let scene = args.get(1).ok_or(usage)?;
+    let calls: usize = args.get(2).ok_or(usage)?.parse()?;
+    let out = args.get(3).ok_or(usage)?;
+    let points: Vec<[f32; 3]> = topograsp_cloud::read_cloud(std::path::Path::new(scene))?
         .cloud
-        .points;
-    let request = PlanGraspsRequest {
-        cloud: PointCloud2::xyz32(
-            &points,
-            Header {
-                frame_id: "base_link".into(),
-                ..Header::default()
-            },
-        ),
-        ..PlanGraspsRequest::default()
-    };
-
-    let participant = DomainParticipantBuilder::new(domain)
-        .with_only_networks([std::net::Ipv4Addr::LOCALHOST])
-        .build()?;
-    let context = Context::from_domain_participant(participant)?;
-    let mut node = context.new_node(
-        NodeName::new("/", "topograsp_latency_client")?,
-        NodeOptions::new().enable_rosout(false),
-    )?;
-    tokio::spawn(node.spinner()?.spin());
-    let qos = QosProfile::publisher_default();
-    let client = node.create_client::<PlanGraspsRequest, PlanGraspsResponse>(
-        ServiceMapping::Cyclone,
-        &Name::new("/", "plan_grasps")?,
-        &ServiceTypeName::new("topograsp_msgs", "PlanGrasps"),
-        qos.clone(),
-        qos,
-    )?;
-    tokio::time::timeout(Duration::from_secs(30), client.wait_for_service(&node))
-        .await
-        .map_err(|_| "no plan_grasps service after 30 s")?;
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let mut round_trip = Vec::new();
-    let mut node_planner = Vec::new();
-    for k in 0..calls {
-        let t = Instant::now();
-        let r = client
-            .async_call_service(request.clone())
-            .await
-            .map_err(|e| format!("call {k}: {e:?}"))?;
-        round_trip.push(t.elapsed().as_secs_f64() * 1e3);
-        node_planner.push(r.planner_time_s * 1e3);
-        if k == 0 {
-            eprintln!(
-                "first answer: success {}, {} grasps from {} points {:?}",
-                r.success,
-                r.grasps.grasps.len(),
-                r.points,
-                r.message
-            );
-        }
+        .points
+        .into_iter()
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .collect();
+    let mut text = format!(
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {n}\nHEIGHT 1\n\
+         VIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA ascii\n",
+        n = points.len()
+    );
+    for p in &points {
+        // Rust's shortest round-trip formatting: Python's float() and struct.pack("<f") give
+        // back these exact float32 values.
+        writeln!(text, "{} {} {}", p[0], p[1], p[2])?;
     }
+    topograsp_io::write_atomic(std::path::Path::new(out), |w| {
+        std::io::Write::write_all(w, text.as_bytes())
+    })?;
     let planner = Planner::new(
         GraspModel::builtin()?,
         PlannerConfig {
@@ -108,15 +66,7 @@ async fn main() -> Result<(), Box<dyn std::error::Error>> {
         plan.push(t.elapsed().as_secs_f64() * 1e3);
         assert!(!found.grasps.is_empty());
     }
-    println!("{scene}: {} points, {calls} calls", points.len());
-    println!(
-        "  ROS 2 request -> response (client side): {}",
-        stats(round_trip)
-    );
-    println!(
-        "  the node's planner time (in responses):  {}",
-        stats(node_planner)
-    );
-    println!("  Planner::plan alone, here:               {}", stats(plan));
+    println!("{scene}: {} finite points, {calls} calls", points.len());
+    println!("  Planner::plan alone, in this process:    {}", stats(plan));
     Ok(())
 }

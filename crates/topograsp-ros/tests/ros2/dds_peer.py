@@ -9,10 +9,14 @@ identity, which is what a reply carries when the inline QoS is absent).
 
 Usage:
   dds_peer.py service SCENE.pcd [--rmw cyclonedds|fastrtps] [--bad no-z|truncated|empty]
-                                [--centre X Y Z] [--timeout S]
+                                [--centre X Y Z] [--timeout S] [--repeat N]
+                                [--calls N]
   dds_peer.py topic SCENE.pcd [--timeout S]
 Prints one JSON object on stdout: the response (service) or the first GraspArray and
-MarkerArray received (topic), with the round-trip time in seconds.
+MarkerArray received (topic), with the round-trip time in seconds. --repeat N sends the scene's
+points N times over (a large cloud from a small file); --calls N sends the request N times and
+lists each call's time ("seconds": write to reply; "write_seconds": the write call alone, i.e.
+Python's CDR serialisation and the hand-off to DDS).
 Discovery stays on loopback: Cyclone is told to use 127.0.0.1 without multicast and to look
 for peers there (set by this script through CYCLONEDDS_URI unless it is set already).
 """
@@ -287,7 +291,7 @@ def main():
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
     dp = DomainParticipant(domain)
     deadline = time.monotonic() + timeout
-    points = read_ascii_pcd(scene)
+    points = read_ascii_pcd(scene) * int(opt("--repeat", "1"))
     out = {"points_sent": len(points)}
     if mode == "service":
         rmw = opt("--rmw", "cyclonedds")
@@ -307,19 +311,26 @@ def main():
             k = args.index("--centre")
             fields["use_search_centre"] = True
             fields["search_centre"] = Point(*(float(v) for v in args[k + 1:k + 4]))
-        if rmw == "cyclonedds":
-            fields.update(client_guid=0x1122334455667788, sequence_number=1)
-        t0 = time.monotonic()
-        writer.write(req_t(**fields))
-        resp = None
-        while resp is None and time.monotonic() < deadline:
-            for s in reader.take(N=1):
-                resp = s
+        calls = []
+        for k in range(int(opt("--calls", "1"))):
+            if rmw == "cyclonedds":
+                fields.update(client_guid=0x1122334455667788, sequence_number=k + 1)
+            request = req_t(**fields)
+            t0 = time.monotonic()
+            writer.write(request)
+            t_written = time.monotonic()
+            resp = None
+            while resp is None and time.monotonic() < deadline:
+                for s in reader.take(N=1):
+                    resp = s
+                if resp is None:
+                    time.sleep(0.0005)
             if resp is None:
-                time.sleep(0.002)
-        if resp is None:
-            sys.exit("no reply on rr/plan_graspsReply in time")
-        out["seconds"] = time.monotonic() - t0
+                sys.exit("no reply on rr/plan_graspsReply in time")
+            calls.append({"seconds": time.monotonic() - t0, "write_seconds": t_written - t0,
+                          "planner_time_s": resp.planner_time_s})
+        out["seconds"] = calls[0]["seconds"]
+        out["calls"] = calls
         if rmw == "cyclonedds":
             out["client_guid"] = resp.client_guid
             out["sequence_number"] = resp.sequence_number
