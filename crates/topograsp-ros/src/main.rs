@@ -136,6 +136,11 @@ fn ros2(a: Ros2Args) -> Result<ExitCode> {
             _ => 0,
         },
     };
+    // DDS's port mapping (7400 + 250 x domain + ...) leaves the UDP port range above 232
+    // (RustDDS panics on an overflow there).
+    if domain_id > 232 {
+        anyhow::bail!("domain {domain_id}: expected a ROS 2 domain id in 0..=232");
+    }
     let rmw = a
         .rmw
         .unwrap_or_else(|| match std::env::var("RMW_IMPLEMENTATION").as_deref() {
