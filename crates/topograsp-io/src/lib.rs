@@ -5,6 +5,8 @@
 //! * [`npy`]: read and write NumPy `.npy` arrays (format 1.0, little-endian `f32`/`f64`,
 //!   C order), so grid datasets and feature matrices open in Python with `numpy.load`.
 //! * [`limits`]: the sizes every reader accepts from a file.
+//! * [`array`]: arrays handed over in memory (numpy's dtype, shape, strides and buffer), checked
+//!   and read into row-major values.
 //!
 //! ```
 //! let dir = tempfile::tempdir().unwrap();
@@ -17,6 +19,7 @@
 //! assert_eq!(std::fs::read_to_string(&path).unwrap(), "hello\n");
 //! ```
 
+pub mod array;
 pub mod limits;
 pub mod npy;
 

@@ -31,6 +31,7 @@ mod assets;
 mod error;
 mod guard;
 mod paths;
+pub mod requests;
 mod runs;
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};

@@ -14,14 +14,14 @@ use axum::Json;
 use futures_util::Stream;
 use serde::Deserialize;
 use serde_json::{json, Value};
-use topograsp_learn::learners::{learner_table, LearnerSpec};
+use topograsp_learn::learners::learner_table;
 use topograsp_learn::protocol::Protocol;
 use topograsp_learn::scale::ScaleMethod;
 use topograsp_pipeline::config::{Source, BUILTIN_FEATURE_SETS, PRESETS};
-use topograsp_pipeline::engine::Entry;
-use topograsp_pipeline::{adapters, Experiment};
+use topograsp_pipeline::Experiment;
 
 use super::{AppResult, JsonBody};
+use crate::requests::{EvaluateBody, ExperimentBody, LearnerCheck};
 use crate::runs::RunInfo;
 use crate::{ApiError, AppState, Root};
 
@@ -45,37 +45,10 @@ pub(crate) async fn learners() -> AppResult<Json<Value>> {
     ))
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct LearnerCheck {
-    name: String,
-    #[serde(default)]
-    params: Vec<(String, String)>,
-}
-
 /// `POST /api/learners/check`: each parameter checked by the learner's own parser (the texts
 /// `topograsp train --param` prints), then all together; the effective values on success.
 pub(crate) async fn check_learner(JsonBody(c): JsonBody<LearnerCheck>) -> AppResult<Json<Value>> {
-    if let Err(e) = LearnerSpec::parse(&c.name, &[]) {
-        return Err(ApiError::invalid("unknown learner", &e));
-    }
-    let mut errors = serde_json::Map::new();
-    for (k, v) in &c.params {
-        if let Err(e) = LearnerSpec::parse(&c.name, &[(k.clone(), v.clone())]) {
-            errors.insert(k.clone(), Value::String(crate::error::chain(&e)));
-        }
-    }
-    let (ok, values, error) = match LearnerSpec::parse(&c.name, &c.params) {
-        Ok(spec) => (errors.is_empty(), Some(spec.values()), None),
-        Err(e) => (false, None, Some(crate::error::chain(&e))),
-    };
-    Ok(Json(json!({
-        "ok": ok,
-        "learner": c.name,
-        "errors": errors,
-        "error": error,
-        "values": values,
-    })))
+    Ok(Json(c.answer()?))
 }
 
 #[derive(Debug, Deserialize)]
@@ -117,19 +90,6 @@ pub(crate) async fn protocol(Query(q): Query<ProtocolQuery>) -> AppResult<Json<V
     Ok(Json(protocol_json(&p)))
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct ExperimentBody {
-    /// The experiment file's text.
-    toml: String,
-    /// Where it is (relative to the root); relative paths in it are relative to its folder.
-    #[serde(default)]
-    path: Option<String>,
-    /// Entry point for `POST /api/runs`.
-    #[serde(default)]
-    from: Option<String>,
-}
-
 /// Every path an experiment names must be inside the root.
 fn confine(root: &Root, exp: &Experiment) -> AppResult<()> {
     let check = |p: &Path, key: &str| root.check_path(&format!("{key} = {}", p.display()), p);
@@ -160,28 +120,9 @@ fn confine(root: &Root, exp: &Experiment) -> AppResult<()> {
 /// Parses and checks an experiment as `topograsp run` does (keys, values, paths inside the
 /// root, every learner's parameters).
 fn checked(root: &Root, body: &ExperimentBody) -> AppResult<(Experiment, PathBuf)> {
-    let given = body.path.as_deref().unwrap_or("experiment.toml");
-    let file = root.writable(given)?;
-    let exp = Experiment::parse(&body.toml, &file)
-        .map_err(|e| ApiError::invalid("bad experiment", &e))?;
+    let file = root.writable(body.file_name())?;
+    let exp = body.experiment(&file)?;
     confine(root, &exp)?;
-    for l in &exp.learners {
-        // every set of a parameter grid (the one set of a learner without lists)
-        for p in l.param_sets() {
-            adapters::learner_values(&l.name, &p.params, exp.seed).map_err(|e| {
-                ApiError::new(
-                    StatusCode::UNPROCESSABLE_ENTITY,
-                    "bad experiment",
-                    format!(
-                        "{}: [[learner]] {}: {}",
-                        file.display(),
-                        p.name,
-                        crate::error::chain(e.as_ref())
-                    ),
-                )
-            })?;
-        }
-    }
     Ok((exp, file))
 }
 
@@ -206,14 +147,7 @@ pub(crate) async fn start_run(
     State(s): State<Arc<AppState>>,
     JsonBody(body): JsonBody<ExperimentBody>,
 ) -> AppResult<(StatusCode, Json<RunInfo>)> {
-    let from = match body.from.as_deref() {
-        None => Entry::Pcd,
-        Some(f) => Entry::parse(f).ok_or_else(|| {
-            ApiError::bad_request(format!(
-                "bad value {f:?} for `from`; expected pcd, grids, features or model"
-            ))
-        })?,
-    };
+    let from = body.entry()?;
     let (exp, file) = checked(&s.root, &body)?;
     let output = s.root.relative(&exp.output);
     let info = s
@@ -269,15 +203,6 @@ pub(crate) async fn events(
             Some((Ok(event), (rx, false, finished)))
         });
     Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct EvaluateBody {
-    /// A model file (`topograsp train`, or a run's planner-model.tgm), relative to the root.
-    model: String,
-    /// A labelled feature file (svmlight, csv or npy with sidecar), relative to the root.
-    features: String,
 }
 
 /// `POST /api/evaluate`: mode 4, `topograsp evaluate --format json` on a model and a test set.

@@ -9,14 +9,14 @@ use std::time::Instant;
 use axum::extract::State;
 use axum::http::StatusCode;
 use axum::Json;
-use serde::Deserialize;
 use serde_json::{json, Value};
 use topograsp_cloud::read_cloud;
 use topograsp_learn::model_file::{ModelFile, MAGIC};
 use topograsp_planner::picture::GraspView;
-use topograsp_planner::{GraspModel, Planner, PlannerConfig};
+use topograsp_planner::{GraspModel, Planner};
 
 use super::{AppResult, JsonBody};
+use crate::requests::GraspBody;
 use crate::{ApiError, AppState};
 
 /// The name of the built-in model in requests.
@@ -66,42 +66,6 @@ pub(crate) async fn models(State(s): State<Arc<AppState>>) -> Json<Value> {
     }))
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct GraspBody {
-    /// The scene's cloud (PCD or PLY) relative to the root.
-    scene: String,
-    /// `builtin` (default) or a topograsp model file relative to the root.
-    #[serde(default)]
-    model: Option<String>,
-    /// Search centre in the cloud's frame, metres (default: the middle of its x-y extent).
-    #[serde(default)]
-    center: Option<[f64; 3]>,
-    /// Search area, cm (default 18 x 30).
-    #[serde(default)]
-    area_cm: Option<[f64; 2]>,
-    /// Roll step, degrees (default 15).
-    #[serde(default)]
-    roll_step_deg: Option<f64>,
-    /// Grasps returned at most (default 5).
-    #[serde(default)]
-    top: Option<usize>,
-    /// The gripper's widest opening, cm (default: none).
-    #[serde(default)]
-    max_opening_cm: Option<f64>,
-    /// Smallest distance between grasps, cm (default 2).
-    #[serde(default)]
-    min_distance_cm: Option<f64>,
-}
-
-fn field(name: &str, detail: String) -> ApiError {
-    ApiError::new(
-        StatusCode::UNPROCESSABLE_ENTITY,
-        "bad grasp option",
-        format!("{name}: {detail}"),
-    )
-}
-
 fn load_model(root: &crate::Root, given: Option<&str>) -> AppResult<(GraspModel, String)> {
     match given {
         None | Some(BUILTIN) | Some("") => {
@@ -135,61 +99,15 @@ fn plan_blocking(root: crate::Root, scene: PathBuf, b: GraspBody) -> AppResult<V
     let warnings: Vec<String> = loaded.warnings.iter().map(|w| w.to_string()).collect();
     let points = &loaded.cloud.points;
     let (model, model_name) = load_model(&root, b.model.as_deref())?;
-    let mut cfg = PlannerConfig::default();
-    if let Some([x, y]) = b.area_cm {
-        if !(x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 && x <= 200.0 && y <= 200.0) {
-            return Err(field(
-                "area_cm",
-                format!("[{x}, {y}]: expected two sizes in (0, 200] cm"),
-            ));
-        }
-        cfg.area_m = [x / 100.0, y / 100.0];
-    }
-    if let Some(r) = b.roll_step_deg {
-        if !(r.is_finite() && r > 0.0 && r <= 180.0) {
-            return Err(field(
-                "roll_step_deg",
-                format!("{r}: expected degrees in (0, 180]"),
-            ));
-        }
-        cfg.roll_step_rad = r.to_radians();
-    }
-    if let Some(t) = b.top {
-        if t == 0 || t > 100 {
-            return Err(field("top", format!("{t}: expected 1..=100 grasps")));
-        }
-        cfg.top_n = t;
-    }
-    if let Some(o) = b.max_opening_cm {
-        if !(o.is_finite() && o > 0.0) {
-            return Err(field(
-                "max_opening_cm",
-                format!("{o}: expected centimetres > 0"),
-            ));
-        }
-        cfg.max_opening_m = Some(o / 100.0);
-    }
-    if let Some(d) = b.min_distance_cm {
-        if !(d.is_finite() && d >= 0.0) {
-            return Err(field(
-                "min_distance_cm",
-                format!("{d}: expected centimetres >= 0"),
-            ));
-        }
-        cfg.nms_distance_m = d / 100.0;
-    }
-    cfg.centre_m = match b.center {
-        Some(c) if c.iter().all(|v| v.is_finite()) => c,
-        Some(c) => return Err(field("center", format!("{c:?}: expected finite metres"))),
-        None => match loaded.cloud.bounds() {
-            Some((lo, hi)) => [
-                (lo[0] as f64 + hi[0] as f64) / 2.0,
-                (lo[1] as f64 + hi[1] as f64) / 2.0,
-                0.0,
-            ],
-            None => [0.0; 3],
-        },
+    let default_centre = match loaded.cloud.bounds() {
+        Some((lo, hi)) => [
+            (lo[0] as f64 + hi[0] as f64) / 2.0,
+            (lo[1] as f64 + hi[1] as f64) / 2.0,
+            0.0,
+        ],
+        None => [0.0; 3],
     };
+    let cfg = b.planner_config(default_centre)?;
     let description = model.description().to_string();
     let planner =
         Planner::new(model, cfg).map_err(|e| ApiError::invalid("bad grasp option", &e))?;

@@ -106,9 +106,7 @@ impl<T: DeserializeOwned, S: Send + Sync> FromRequest<S> for JsonBody<T> {
             ));
         }
         let bytes = body_bytes(req, state).await?;
-        serde_json::from_slice(&bytes)
-            .map(JsonBody)
-            .map_err(|e| ApiError::bad_request(format!("the JSON body does not fit: {e}")))
+        crate::requests::decode(&bytes).map(JsonBody)
     }
 }
 
