@@ -10,8 +10,8 @@
 # fuzz/seeds/TARGET and, when ../shared/haf exists, from the reference files (read in place by
 # gen-corpus, never copied into the repository). Crashes go to fuzz/artifacts/TARGET/, the last
 # MiB of each target's output to fuzz/logs/TARGET.log, one summary line per target (with the
-# commit fuzzed) to fuzz/logs/summary.md. Every target is built once before the first runs, so
-# editing the sources while the script runs changes nothing it fuzzes. Exit status 1 when any
+# commit fuzzed) to fuzz/logs/summary.md. Every target to run is built once before the first
+# runs, so editing the sources while the script runs changes nothing it fuzzes. Exit status 1 when any
 # target found a crash, leak, timeout or out-of-memory input.
 #
 # Needs cargo-fuzz (`cargo install cargo-fuzz`); on a stable toolchain RUSTC_BOOTSTRAP=1 lets
@@ -41,10 +41,17 @@ else
 fi
 
 mkdir -p logs corpus
-# Every target (and gen-corpus) is built now, then run as a binary: `cargo fuzz run` would
+# Every target to run (and gen-corpus) is built now, then run as a binary: `cargo fuzz run` would
 # rebuild from whatever the sources are when its turn comes.
 nice -n 19 cargo build --quiet --bin gen-corpus || exit 2
-nice -n 19 cargo fuzz build || exit 2
+if [ $# -gt 0 ]; then
+    # Only the targets named (a rebuild of every target takes long on a loaded machine).
+    for t in "${targets[@]}"; do
+        nice -n 19 cargo fuzz build "$t" || exit 2
+    done
+else
+    nice -n 19 cargo fuzz build || exit 2
+fi
 bin=target/x86_64-unknown-linux-gnu/release
 commit=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- .. || echo +dirty)
 if [ -d "$shared" ]; then

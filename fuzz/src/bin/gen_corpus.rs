@@ -84,7 +84,10 @@ fn cornell(out: &Out) {
         for col in 312..328usize {
             let on_box = (316..324).contains(&col) && (238..242).contains(&row);
             let z = if on_box { -650.0 } else { -700.0 };
-            let (x, y) = (1000.0 + (row as f64 - 240.0) * 2.0, -(col as f64 - 320.0) * 2.0);
+            let (x, y) = (
+                1000.0 + (row as f64 - 240.0) * 2.0,
+                -(col as f64 - 320.0) * 2.0,
+            );
             points.push_str(&format!("{x} {y} {z} 0 {}\n", row * 640 + col));
             n += 1;
         }
@@ -114,7 +117,10 @@ fn cornell(out: &Out) {
     out.put(
         "rect_files",
         "z_txt",
-        &with_kind(2, "0100 5 bowl pcdb_0002\n0100 5 bowl pcdb_0002\n0101 7 mug pcdb_0002\n"),
+        &with_kind(
+            2,
+            "0100 5 bowl pcdb_0002\n0100 5 bowl pcdb_0002\n0101 7 mug pcdb_0002\n",
+        ),
     );
     out.put(
         "rect_files",
@@ -155,6 +161,8 @@ fn own(out: &Out) {
     grids(out);
     models(out);
     cornell(out);
+    web_requests(out);
+    python_arrays(out);
     let tmp = tempfile::tempdir().unwrap();
     // A synth split of two scenes.
     let mut cfg = topograsp_synth::Preset::Small.config();
@@ -393,5 +401,129 @@ fn models(out: &Out) {
             b.extend_from_slice(encode_rbf(m).as_bytes());
             out.put("libsvm_model", "rbf", &b);
         }
+    }
+}
+
+/// One JSON body per route of `topograsp serve` (the first byte picks the route, as
+/// `topograsp_web::requests::JSON_ROUTES` orders them).
+fn web_requests(out: &Out) {
+    use serde_json::json;
+    let bodies = [
+        (
+            "learner_check",
+            "/api/learners/check",
+            json!({"name": "svm-rbf", "params": [["c", "2"], ["gamma", "0.5"]]}),
+        ),
+        (
+            "experiment_check",
+            "/api/experiments/check",
+            json!({"toml": topograsp_pipeline::config::EXAMPLE, "path": "exp/e.toml"}),
+        ),
+        (
+            "run",
+            "/api/runs",
+            json!({"toml": topograsp_pipeline::config::EXAMPLE, "from": "grids"}),
+        ),
+        (
+            "evaluate",
+            "/api/evaluate",
+            json!({"model": "m.tgm", "features": "test.svm"}),
+        ),
+        (
+            "grasp",
+            "/api/grasp",
+            json!({"scene": "s.pcd", "model": "builtin", "center": [0.1, -0.2, 0.0],
+                   "area_cm": [18, 30], "roll_step_deg": 15, "top": 5,
+                   "max_opening_cm": 8.5, "min_distance_cm": 2}),
+        ),
+    ];
+    for (name, route, body) in bodies {
+        let at = topograsp_web::requests::JSON_ROUTES
+            .iter()
+            .position(|r| *r == route)
+            .unwrap();
+        let mut bytes = vec![at as u8];
+        bytes.extend(serde_json::to_vec_pretty(&body).unwrap());
+        out.put("web_requests", name, &bytes);
+    }
+}
+
+/// Arrays as the `python_arrays` target reads them: element type and dimensions, dtype
+/// string, length and byte stride per dimension, offset, buffer.
+fn python_arrays(out: &Out) {
+    fn array(
+        elem: u8,
+        fixed3: bool,
+        dtype: &str,
+        dims: &[(u32, i32)],
+        offset: u16,
+        buf: &[u8],
+    ) -> Vec<u8> {
+        let pick = elem | if fixed3 { 8 } else { 0 } | ((dims.len() as u8) << 4);
+        let mut b = vec![pick, dtype.len() as u8];
+        b.extend(dtype.as_bytes());
+        for &(n, s) in dims {
+            b.extend(n.to_le_bytes());
+            b.extend(s.to_le_bytes());
+        }
+        b.extend(offset.to_le_bytes());
+        b.extend(buf);
+        b
+    }
+    let f32s: Vec<u8> = (0..6)
+        .flat_map(|i| (i as f32 * 0.5).to_le_bytes())
+        .collect();
+    let f64s: Vec<u8> = [1.5f64, f64::NAN, -0.0]
+        .iter()
+        .flat_map(|x| x.to_be_bytes())
+        .collect();
+    let u64s: Vec<u8> = [7u64, u64::MAX]
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    let seeds = [
+        (
+            "points_c",
+            array(0, true, "<f4", &[(2, 12), (3, 4)], 0, &f32s),
+        ),
+        (
+            "points_fortran",
+            array(0, true, "<f4", &[(2, 4), (3, 8)], 0, &f32s),
+        ),
+        (
+            "rows_reversed",
+            array(0, false, "<f4", &[(2, -12), (3, 4)], 12, &f32s),
+        ),
+        (
+            "empty_points",
+            array(0, true, "<f4", &[(0, 12), (3, 4)], 0, &[]),
+        ),
+        (
+            "broadcast",
+            array(0, true, "<f4", &[(1 << 30, 0), (3, 4)], 0, &f32s[..12]),
+        ),
+        (
+            "big_endian_f64",
+            array(1, false, ">f8", &[(3, 8)], 0, &f64s),
+        ),
+        (
+            "labels_i8",
+            array(2, false, "|i1", &[(4, 1)], 0, &[1, 255, 1, 255]),
+        ),
+        (
+            "chunks_u8",
+            array(
+                3,
+                false,
+                "|u1",
+                &[(2, 4), (1, 2), (2, 1)],
+                0,
+                &[0, 1, 2, 3, 4, 5, 6, 7],
+            ),
+        ),
+        ("groups_u64", array(4, false, "<u8", &[(2, 8)], 0, &u64s)),
+    ];
+    for (name, bytes) in seeds {
+        out.put("python_arrays", name, &bytes);
     }
 }
