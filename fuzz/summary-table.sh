@@ -3,13 +3,32 @@
 #
 #   fuzz/summary-table.sh [--into FILE] [COMMIT ...]
 #
-# One row per run written by run-all.sh (the lines that name the commit fuzzed), only those whose commit
-# starts with one of COMMIT when given (e.g. `be178ed 1a2b3c4` for one session's runs). The
-# libFuzzer rate is `stat::average_exec_per_sec` from logs/TARGET.log when that log is of the
-# same run, else executions / fuzzing seconds. The load average is the mean (and range) of the
-# 1-minute load average over the samples in logs/loadavg.log (one a minute: time, load
-# averages, the targets running) taken while the target ran; `-` without samples.
+# One row per run written by run-all.sh (the lines that name the commit fuzzed), only those
+# whose commit starts with one of COMMIT when given (e.g. `be178ed 1a2b3c4` for one session's
+# runs). The libFuzzer rate is `stat::average_exec_per_sec` from logs/TARGET.log when that log
+# is of the same run, else executions / fuzzing seconds. The load average is the mean (and
+# range) of the 1-minute load average over the samples in logs/loadavg.log (written by
+# sample-load.sh: one a minute, with the targets running) taken while the target ran; `-`
+# without samples. With `--into FILE` (e.g. docs/reliability.md) the table replaces the lines
+# between `<!-- summary-table begin -->` and `<!-- summary-table end -->` in FILE instead of
+# going to the standard output.
 set -euo pipefail
+if [ "${1:-}" = --into ]; then
+    into=$(realpath "$2")
+    shift 2
+    grep -qx '<!-- summary-table begin -->' "$into" && grep -qx '<!-- summary-table end -->' "$into" ||
+        { echo "$into has no <!-- summary-table begin --> ... <!-- summary-table end --> lines" >&2; exit 2; }
+    table=$(mktemp)
+    "$0" "$@" >"$table"
+    awk -v table="$table" '
+        $0 == "<!-- summary-table begin -->" { print; while ((getline l < table) > 0) print l; skip = 1; next }
+        $0 == "<!-- summary-table end -->" { skip = 0 }
+        !skip { print }
+    ' "$into" >"$into.tmp"
+    mv "$into.tmp" "$into"
+    rm -f "$table"
+    exit 0
+fi
 cd "$(dirname "$0")"
 summary=logs/summary.md
 loads=logs/loadavg.log
@@ -20,7 +39,7 @@ echo '| target | executions | wall s | fuzzing s | libFuzzer rate (exec/s) | cor
 echo '|---|---|---|---|---|---|---|---|---|---|---|'
 awk -F'|' -v commits="$*" -v loads="$loads" '
 function trim(s) { gsub(/^ +| +$/, "", s); return s }
-function commas(n,   s, head, out) {
+function commas(n,   s, out) {
     # 1234567 -> 1,234,567
     s = n ""
     out = ""
