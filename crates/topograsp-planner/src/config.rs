@@ -144,7 +144,7 @@ impl EvalKernel {
 /// | `centre_m` | (0, 0, 0) | finite | search centre, input frame, metres |
 /// | `area_m` | (0.18, 0.30) | 0 < a <= 2 | the rectangle (x by y of the approach frame at roll 0) in which grasp centres are searched |
 /// | `approach` | (0, 0, 1) = straight down | finite, non-zero | approach vector (haf_grasping's convention, see `topograsp_cloud::GraspFrame`) |
-/// | `roll_step_rad` | 15 degrees | (0, pi] | rolls tested: 0, step, 2 step, ... below pi |
+/// | `roll_step_rad` | 15 degrees | [pi/180, pi] | rolls tested: 0, step, 2 step, ... below pi |
 /// | `z_offset_m` | 0 | finite | lift added to heights in the grasp frame (haf_grasping: 0.15) |
 /// | `resolution_m` | 0.01 | (0, 0.1] | cell edge |
 /// | `grid_side` | `None` = derived | 14..=1024 | cells per side of the square grid of each roll |
@@ -335,11 +335,12 @@ impl PlannerConfig {
             ));
         }
         if !(self.roll_step_rad.is_finite()
-            && self.roll_step_rad > 0.0
+            && self.roll_step_rad >= MIN_ROLL_STEP_RAD - 1e-12
             && self.roll_step_rad <= std::f64::consts::PI + 1e-12)
         {
             return bad(format!(
-                "roll_step_rad = {}: expected (0, pi] (0 to 180 degrees)",
+                "roll_step_rad = {}: expected [pi/180, pi] (1 to 180 degrees; a finer step \
+                 searches more rolls than memory holds)",
                 self.roll_step_rad
             ));
         }
@@ -524,6 +525,10 @@ impl PlannerConfig {
     }
 }
 
+/// The finest roll step, radians (1 degree: 180 rolls). Every roll holds a grid and its
+/// windows' features, so a step of 1e-9 rad (3 billion rolls) would ask for terabytes.
+pub const MIN_ROLL_STEP_RAD: f64 = std::f64::consts::PI / 180.0;
+
 /// `centre_on_object`'s default when a configuration leaves it out.
 fn centring_default() -> bool {
     true
@@ -532,6 +537,22 @@ fn centring_default() -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_roll_step_below_a_degree_is_refused_before_anything_is_allocated() {
+        let with = |r: f64| PlannerConfig {
+            roll_step_rad: r,
+            ..PlannerConfig::default()
+        };
+        assert!(with(MIN_ROLL_STEP_RAD).validate().is_ok());
+        assert!(with(std::f64::consts::PI).validate().is_ok());
+        let e = with(1e-9).validate().unwrap_err().to_string();
+        assert!(
+            e.contains("roll_step_rad = 0.000000001: expected [pi/180, pi] (1 to 180 degrees"),
+            "{e}"
+        );
+        assert!(with(0.9f64.to_radians()).validate().is_err());
+    }
 
     #[test]
     fn haf_kernel_matches_haf_grasping() {

@@ -44,6 +44,7 @@ mod search;
 pub use choice::{Grasp, GraspCell, GraspSearch};
 pub use config::{
     default_centre_m, EvalKernel, Evaluation, PlannerConfig, HAF_GRASPVAL_TOP, HAF_ROLL_MAX_DEG,
+    MIN_ROLL_STEP_RAD,
 };
 pub use error::{PlannerError, Result};
 pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};

@@ -50,9 +50,8 @@ pub struct Planned {
     pub total_seconds: f64,
 }
 
-/// The smallest roll step a request may ask for (1 degree: 180 rolls). The planner itself
-/// accepts any step above 0, and a step of 1e-9 rad would make it allocate billions of rolls.
-pub const MIN_ROLL_STEP_RAD: f64 = std::f64::consts::PI / 180.0;
+/// The smallest roll step a request may ask for: the planner's own bound (1 degree, 180 rolls).
+pub use topograsp_planner::MIN_ROLL_STEP_RAD;
 
 /// The `plan_grasps` service's logic: a model and the planner's base settings.
 #[derive(Debug, Clone)]

@@ -120,6 +120,14 @@ fn bad_inputs_are_clear_errors() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("expected d_row:d_col:weight"));
+    // a roll step finer than a degree would search more rolls than memory holds (issue 16)
+    topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--roll-step", "0.0000001"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "expected [pi/180, pi] (1 to 180 degrees",
+        ));
     let junk = dir.path().join("junk.model");
     std::fs::write(&junk, "not a model").unwrap();
     topograsp()
