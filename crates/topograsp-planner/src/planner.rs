@@ -8,7 +8,8 @@ use topograsp_grid::{GridConfig, HeightGrid};
 
 use crate::choice::{Grasp, GraspCell, GraspSearch};
 use crate::compat::HafSearch;
-use crate::search::{self, Near};
+use crate::near::Near;
+use crate::search;
 use crate::{GraspModel, PlannerConfig, PlannerError, Result};
 
 /// The planner: a model and a configuration, checked once; [`Planner::plan`] is the one call.
