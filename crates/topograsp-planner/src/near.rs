@@ -131,7 +131,12 @@ impl Near {
     /// Sorts the points of the index (`inner`'s when given, else `points`; all within
     /// `radius_m` of the origin in x, y) into buckets of `bucket_m` (a counting sort: one
     /// pass to count, one to place).
-    pub(crate) fn index(points: Vec<[f32; 3]>, inner: Option<Inner>, radius_m: f64, bucket_m: f64) -> Near {
+    pub(crate) fn index(
+        points: Vec<[f32; 3]>,
+        inner: Option<Inner>,
+        radius_m: f64,
+        bucket_m: f64,
+    ) -> Near {
         let origin_m = -radius_m - bucket_m;
         let side = ((2.0 * (radius_m + bucket_m) / bucket_m).ceil() as usize).clamp(1, 4096);
         let bucket = |p: &[f32; 3]| -> usize {
