@@ -101,7 +101,10 @@ fn train_model(f: &Files, learner: &str, extra: &[&str]) -> PathBuf {
     .stdout("")
     .stderr(predicate::str::contains(format!(
         "trained {learner} on 40 rows x 2 features"
-    )));
+    )))
+    // and how long reading the file took, beside the fit (issue 21's read-vs-fit figure)
+    .stderr(predicate::str::contains(format!("read {} (", p(&f.train))))
+    .stderr(predicate::str::contains(" MB/s)"));
     model
 }
 

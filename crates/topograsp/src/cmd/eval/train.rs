@@ -43,7 +43,11 @@ pub(super) fn score(mf: &ModelFile, data: &Dataset, what: &Path) -> Result<(Vec<
 /// `train`: fit scaling and learner, save the model file.
 pub fn train(a: TrainArgs) -> Result<ExitCode> {
     let spec = LearnerSpec::parse(&a.learner, &parse_pairs(&a.params)?)?;
+    // Reading is timed beside fitting: on big svmlight files it used to dominate (issue 21).
+    let read_start = std::time::Instant::now();
     let data = load_features(&a.features)?.dataset;
+    let read_seconds = read_start.elapsed().as_secs_f64();
+    let file_mb = std::fs::metadata(&a.features).map_or(0.0, |m| m.len() as f64 / 1e6);
     let scaling = a.scale.scaling(data.n_features())?;
     let t = protocol::fit_scaled(&spec, &scaling, &data)
         .with_context(|| format!("training {} on {}", spec.name(), a.features.display()))?;
@@ -67,6 +71,11 @@ pub fn train(a: TrainArgs) -> Result<ExitCode> {
         data.n_features(),
         mf.scaler.describe(),
         a.output.display()
+    );
+    eprintln!(
+        "read {} ({file_mb:.1} MB) in {read_seconds:.3} s ({:.0} MB/s)",
+        a.features.display(),
+        file_mb / read_seconds.max(1e-9)
     );
     Ok(ExitCode::SUCCESS)
 }
