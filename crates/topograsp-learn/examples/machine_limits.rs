@@ -218,7 +218,9 @@ fn bandwidth() {
     }
     let half = values / 2;
     for threads in [1, 2] {
-        let mut dst: Vec<Vec<f64>> = (0..threads).map(|_| vec![0.0f64; half]).collect();
+        // Written before the clock starts: `vec![0.0; n]` maps untouched zero pages, and the
+        // first copy would then time the page faults (a VM's are slow), not the memory.
+        let mut dst: Vec<Vec<f64>> = (0..threads).map(|_| vec![1.0f64; half]).collect();
         let reps = 3;
         let t0 = Instant::now();
         let cpu: f64 = std::thread::scope(|s| {
