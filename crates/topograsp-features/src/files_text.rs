@@ -29,6 +29,9 @@ use topograsp_io::limits::{MAX_DENSE_VALUES, MAX_FEATURES};
 
 use crate::{FeatureError, Result};
 
+pub(crate) use csv::read_csv;
+
+mod csv;
 #[cfg(test)]
 mod reference;
 #[cfg(test)]
@@ -428,132 +431,4 @@ fn check_index(
         }
     }
     Ok(i)
-}
-
-/// A csv file: a header `label,<names>` (or `<names>` for unlabelled rows), then one line of
-/// fields per row; blank lines are skipped.
-// A function of its own in profiles (callgrind figures in docs/benchmarks.md).
-#[inline(never)]
-pub(crate) fn read_csv(path: &Path, name: &str) -> Result<Parsed> {
-    let mut header: Option<(usize, Vec<String>, bool)> = None;
-    let mut x = Vec::new();
-    let mut y = Vec::new();
-    let mut at = Vec::new();
-    for_each_line(path, |k, line| {
-        let Some((_, names, labelled)) = &header else {
-            let l = as_str_line(line);
-            if l.trim().is_empty() {
-                return Ok(());
-            }
-            header = Some(csv_header(l, k, name)?);
-            return Ok(());
-        };
-        let (d, first_value) = (names.len(), usize::from(*labelled));
-        let place = || format!("{name}:{k}");
-        let wrong_count = |n: usize| {
-            let expected = if *labelled {
-                format!("{}: the label and {d} attributes", d + 1)
-            } else {
-                format!("{d} attributes, as the header without `label` names")
-            };
-            FeatureError::file(place(), format!("{n} fields (expected {expected})"))
-        };
-        let what = |c: usize| format!("column {} ({})", c + 1 + first_value, names[c]);
-        if line.is_ascii() {
-            if trim(line).is_empty() {
-                return Ok(());
-            }
-            // The count first (its error comes before any field's), then the fields.
-            let n = line.iter().filter(|&&b| b == b',').count() + 1;
-            if n != d + first_value {
-                return Err(wrong_count(n));
-            }
-            let mut fs = line.split(|&b| b == b',').map(trim);
-            let label = if *labelled {
-                let f = fs.next().unwrap_or_default();
-                label_of(parse_f64(f), ascii(f), &place())?
-            } else {
-                0
-            };
-            for (c, f) in fs.enumerate() {
-                let v = match parse_f64(f) {
-                    Some(v) if v.is_finite() => v,
-                    v => value_of(v, ascii(f), &place(), &what(c))?,
-                };
-                x.push(v);
-            }
-            y.push(label);
-        } else {
-            let l = as_str_line(line);
-            if l.trim().is_empty() {
-                return Ok(());
-            }
-            let fs: Vec<&str> = l.split(',').map(str::trim).collect();
-            if fs.len() != d + first_value {
-                return Err(wrong_count(fs.len()));
-            }
-            y.push(if *labelled {
-                parse_label(fs[0], &place())?
-            } else {
-                0
-            });
-            for (c, f) in fs[first_value..].iter().enumerate() {
-                x.push(parse_value(f, &place(), &what(c))?);
-            }
-        }
-        at.push(k);
-        Ok(())
-    })?;
-    let Some((_, names, labelled)) = header else {
-        return Err(FeatureError::file(
-            name,
-            "empty file (expected a header `label,<names>`)",
-        ));
-    };
-    Ok(Parsed {
-        x,
-        n_features: names.len(),
-        labels: y,
-        names: Some(names),
-        lines: at,
-        no_labels: (!labelled).then(|| "the csv header has no `label` column".to_string()),
-    })
-}
-
-/// The header line `line` (number `k`): the attribute names and whether a label comes first.
-fn csv_header(line: &str, k: usize, name: &str) -> Result<(usize, Vec<String>, bool)> {
-    let hplace = format!("{name}:{k}");
-    let cols: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
-    // `label,<names>`: labelled (or label 0) rows; `<names>` alone: unlabelled rows, as
-    // `write_unlabelled` writes them.
-    let labelled = cols.first().map(String::as_str) == Some("label");
-    let names = if labelled { &cols[1..] } else { &cols[..] };
-    if names.is_empty() {
-        return Err(FeatureError::file(
-            hplace,
-            "the header must be `label,<attribute names>` with at least one attribute",
-        ));
-    }
-    if let Some(c) = names
-        .iter()
-        .position(|c| c.is_empty() || c.parse::<f64>().is_ok())
-    {
-        return Err(FeatureError::file(
-            hplace,
-            format!(
-                "header field {} is {:?}, not an attribute name (expected a header \
-                 `label,<attribute names>`, or `<attribute names>` for unlabelled rows)",
-                c + 1 + usize::from(labelled),
-                names[c]
-            ),
-        ));
-    }
-    let d = names.len();
-    if d > MAX_FEATURES {
-        return Err(FeatureError::file(
-            hplace,
-            format!("{d} attributes are above the limit of {MAX_FEATURES} features"),
-        ));
-    }
-    Ok((k, names.to_vec(), labelled))
 }
