@@ -2,7 +2,7 @@
 """Does `topograsp train` spend less time reading its feature file than fitting? (issue 21)
 
 Makes the thesis-sized training file once (synth `thesis` preset, grids with flips, features
-`all` as svmlight: 11,476 rows x 343 features, about 50 MB), then trains each learner on it
+`all` as svmlight: 11,476 rows x 343 features, 90 MB at full precision), then trains each learner on it
 with the release CLI and reads the two figures `train` prints on stderr: the read time (file
 size and MB/s) and the fit time. Prints one table with the load average; writes
 bench/out/train-read-fit.json. Only the Python standard library is needed.
