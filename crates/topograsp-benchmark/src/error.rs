@@ -1,21 +1,15 @@
 //! The benchmark's errors.
 
-use std::path::PathBuf;
-
 /// What can go wrong in a benchmark run.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
     /// Reading or checking a table folder failed.
     #[error(transparent)]
     Synth(#[from] topograsp_synth::SynthError),
-    /// A table's cloud could not be read.
-    #[error("{}: {message}", path.display())]
-    Cloud {
-        /// The cloud file.
-        path: PathBuf,
-        /// The reader's message.
-        message: String,
-    },
+    /// A table's cloud could not be read (the reader's message names the file; wrapping it
+    /// with the path again printed `path: path: ...`).
+    #[error(transparent)]
+    Cloud(#[from] topograsp_cloud::CloudError),
     /// A planner failed.
     #[error(transparent)]
     Planner(#[from] topograsp_planner::PlannerError),

@@ -95,10 +95,7 @@ impl TableSource {
             TableSource::Folder { dir, manifest } => {
                 let rec = &manifest.tables[i];
                 let path = dir.join(&rec.file);
-                let loaded = topograsp_cloud::read_cloud(&path).map_err(|e| BenchError::Cloud {
-                    path: path.clone(),
-                    message: e.to_string(),
-                })?;
+                let loaded = topograsp_cloud::read_cloud(&path)?;
                 let t = rec.camera.table_from_camera();
                 Ok(TableInput {
                     index: rec.index,

@@ -174,10 +174,15 @@ fn issue16_a_table_folder_without_its_table_files_is_an_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty(), "no report");
     let err = String::from_utf8(out.stderr).unwrap();
+    // each named once: the benchmark's error used to put the path before the cloud reader's
+    // message, which names it too (`skipped table 0: P: P: cannot read: ...`)
     for k in 0..2 {
         let file = tables.join(format!("scenes/table_0000{k}.pcd"));
         assert!(
-            err.contains(&format!("skipped table {k}: {}: ", file.display())),
+            err.contains(&format!(
+                "\nskipped table {k}: {}: cannot read: No such file or directory (os error 2)\n",
+                file.display()
+            )),
             "{err}"
         );
     }
