@@ -110,7 +110,7 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             eprintln!("error: {err}");
-            for cause in err.chain().skip(1) {
+            for cause in cmd::common::causes_to_print(&err) {
                 eprintln!("  caused by: {cause}");
             }
             // a full disk deep in a stage's chain says what to do, once

@@ -148,12 +148,17 @@ fn grid_npy_and_errors() {
         .stderr(predicate::str::contains(
             "expected 3 comma-separated numbers",
         ));
+    // the file once, the operating system's reason once (the printer used to show the cloud
+    // reader's source again as a cause, and a context named the file a second time)
     let missing = dir.path().join("missing.pcd");
     topograsp()
         .args(["grid", missing.to_str().unwrap()])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("missing.pcd"));
+        .stderr(format!(
+            "error: {}: cannot read: No such file or directory (os error 2)\n",
+            missing.display()
+        ));
     let bad = dir.path().join("bad.pcd");
     std::fs::write(
         &bad,

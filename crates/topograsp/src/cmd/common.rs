@@ -13,6 +13,25 @@ pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
     })
 }
 
+/// The causes of `err` that the error printer shows under its message, in order: each whose
+/// text is not already part of the message or of a cause shown before it. Library errors write
+/// their source into their own message (`f.pcd: cannot read: No such file or directory (os
+/// error 2)`) and also return it as `source()`, so printing the whole chain gave the operating
+/// system's reason twice.
+pub fn causes_to_print(err: &anyhow::Error) -> Vec<String> {
+    let mut shown = err.to_string();
+    let mut causes = Vec::new();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !shown.contains(&text) {
+            shown.push('\n');
+            shown.push_str(&text);
+            causes.push(text);
+        }
+    }
+    causes
+}
+
 /// Whether the error (or one of its causes) is a full disk or an exhausted quota.
 pub fn is_disk_full(err: &anyhow::Error) -> bool {
     err.chain().any(|c| {
@@ -79,6 +98,27 @@ pub fn parse_shard(s: &str) -> Result<topograsp_pipeline::shard::Shard, String> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cause_already_in_the_message_is_not_printed_again() {
+        let io = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let reason = io.to_string();
+        let read = topograsp_cloud::CloudError::Io {
+            file: "f.pcd".into(),
+            action: "cannot read",
+            source: io,
+        };
+        // the chain is: the context, the cloud error (which holds the reason), the reason
+        let err = anyhow::Error::new(read).context("the scene");
+        assert_eq!(err.chain().count(), 3);
+        assert_eq!(
+            causes_to_print(&err),
+            vec![format!("f.pcd: cannot read: {reason}")]
+        );
+        // a cause of its own is printed
+        let err = anyhow::Error::new(std::io::Error::other("disk on fire")).context("writing x");
+        assert_eq!(causes_to_print(&err), vec!["disk on fire".to_string()]);
+    }
 
     #[test]
     fn parse_floats_reports_what_is_wrong() {

@@ -224,7 +224,7 @@ pub struct ShowArgs {
 }
 
 fn load_cloud(path: &Path) -> Result<Cloud> {
-    let loaded = read_cloud(path).with_context(|| format!("reading {}", path.display()))?;
+    let loaded = read_cloud(path)?; // its errors name the file
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
