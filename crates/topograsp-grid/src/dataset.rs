@@ -18,8 +18,9 @@
 //! synth *chunk* there, so such a dataset has no scene groups and no chunks: rebuild it to get
 //! both (the pipeline's leave-one-chunk-out says so).
 //!
-//! Each file is written atomically (temp file + rename), `meta.json` last; reading checks that
-//! the three agree and names the file and line of any disagreement.
+//! Each file is written atomically (temp file + rename), `meta.json` last, after the temporary
+//! files a killed writer left in the folder are removed; reading checks that the three agree
+//! and names the file and line of any disagreement.
 //!
 //! In Python: `g = numpy.load("D/grids.npy"); idx = pandas.read_csv("D/index.csv")`.
 
@@ -241,7 +242,8 @@ impl GridDataset {
         self.write_with_fill(dir, None)
     }
 
-    /// Writes the dataset into folder `dir`, recording the fill policy in `meta.json`.
+    /// Writes the dataset into folder `dir`, recording the fill policy in `meta.json`. The
+    /// temporary files a killed writer left in `dir` go first: give each writer its own folder.
     pub fn write_with_fill(&self, dir: &Path, fill: Option<Fill>) -> Result<()> {
         self.check()?;
         std::fs::create_dir_all(dir).map_err(|source| GridError::Io {
@@ -260,6 +262,10 @@ impl GridDataset {
             }
             _ => {}
         }
+        topograsp_io::remove_temporaries(dir).map_err(|source| GridError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
         topograsp_io::npy::write(
             &dir.join("grids.npy"),
             &[self.len(), self.rows, self.cols],

@@ -271,6 +271,63 @@ fn grids_builds_a_dataset_and_skips_bad_files() {
     assert!((ds2.grid(0).get(2, 3) - 1.1).abs() < 1e-6);
 }
 
+/// `topograsp grids` killed while writing leaves its temporary file (`.topograsp-*.tmp`, the
+/// atomic write's) in the output folder, and no `meta.json`: the next run into that folder
+/// removes it (not a file of the user's) and writes what a run into a fresh folder writes.
+#[test]
+fn grids_into_the_folder_of_a_killed_run_removes_its_temporary_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pos, neg) = (dir.path().join("pos"), dir.path().join("neg"));
+    for (d, h) in [(&pos, 0.2f32), (&neg, 0.1)] {
+        std::fs::create_dir_all(d).unwrap();
+        let c = Cloud::from_points(vec![[0.1, 0.3, h], [-0.3, -0.3, h / 2.0]]);
+        write_pcd(&d.join("a.pcd"), &c, PcdEncoding::Ascii).unwrap();
+    }
+    let grids = |out: &Path| {
+        topograsp()
+            .args(["grids", "--positive", pos.to_str().unwrap()])
+            .args(["--negative", neg.to_str().unwrap()])
+            .args([
+                "-o",
+                out.to_str().unwrap(),
+                "--size",
+                "4",
+                "--resolution",
+                "0.25",
+            ])
+            .assert()
+            .success();
+    };
+    let (fresh, killed) = (dir.path().join("fresh"), dir.path().join("killed"));
+    grids(&fresh);
+    grids(&killed);
+    // what a kill while grids.npy was being replaced leaves
+    std::fs::remove_file(killed.join("meta.json")).unwrap();
+    std::fs::write(killed.join(".topograsp-Xy12Zq.tmp"), b"half a grids.npy").unwrap();
+    std::fs::write(killed.join("notes.tmp"), b"the user's").unwrap();
+    grids(&killed);
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&fresh), ["grids.npy", "index.csv", "meta.json"]);
+    assert_eq!(
+        names(&killed),
+        ["grids.npy", "index.csv", "meta.json", "notes.tmp"]
+    );
+    for f in ["grids.npy", "index.csv", "meta.json"] {
+        let (a, b) = (fresh.join(f), killed.join(f));
+        assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap(), "{f}");
+    }
+    let ds = topograsp_grid::dataset::GridDataset::read(&killed).unwrap();
+    assert_eq!((ds.len(), ds.labels.clone()), (2, vec![1, -1]));
+    assert_eq!(ds.grid(0).get(2, 3), 0.2);
+}
+
 #[test]
 fn grids_reports_bad_arguments() {
     let dir = tempfile::tempdir().unwrap();
