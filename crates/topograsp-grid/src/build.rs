@@ -104,6 +104,24 @@ fn build_mapped_into(
     cfg: &GridConfig,
     out: &mut HeightGrid,
 ) {
+    bin_points_into(points.len(), cfg, out, |range, cells| {
+        bin_any(&points[range], transform, cfg, cells)
+    });
+}
+
+/// Resets `out` to `cfg`'s grid with every cell empty, bins `n_points` points into its cells
+/// with `bin_range(range of the points, cells)`, and fills the cells left empty. The one driver
+/// of every binning (this module's and [`crate::turned`]'s): clouds of at least
+/// [`PARALLEL_MIN_POINTS`] are binned in two halves on rayon's pool, merged by max, which gives
+/// the same cells as one pass (max is order-free), whatever the number of threads.
+pub(crate) fn bin_points_into<B>(
+    n_points: usize,
+    cfg: &GridConfig,
+    out: &mut HeightGrid,
+    bin_range: B,
+) where
+    B: Fn(std::ops::Range<usize>, &mut Vec<f32>) + Sync,
+{
     out.rows = cfg.rows;
     out.cols = cfg.cols;
     out.resolution_m = cfg.resolution_m;
@@ -111,25 +129,23 @@ fn build_mapped_into(
     out.cells.reserve(cfg.rows * cfg.cols + 1);
     out.cells.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
     if cfg.rows > 0 && cfg.cols > 0 {
-        if points.len() >= PARALLEL_MIN_POINTS {
-            // Two halves on rayon's pool, merged by max: the same cells as one pass (max is
-            // order-free), whatever the number of threads.
-            let (a, b) = points.split_at(points.len() / 2);
+        if n_points >= PARALLEL_MIN_POINTS {
+            let half = n_points / 2;
             let mut scratch = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
             scratch.clear();
             scratch.reserve(cfg.rows * cfg.cols + 1);
             scratch.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
             let cells = &mut out.cells;
             rayon::join(
-                || bin_any(a, transform, cfg, cells),
-                || bin_any(b, transform, cfg, &mut scratch),
+                || bin_range(0..half, cells),
+                || bin_range(half..n_points, &mut scratch),
             );
             for (c, s) in out.cells.iter_mut().zip(scratch.iter()) {
                 *c = c.max(*s);
             }
             SCRATCH.with(|s| *s.borrow_mut() = scratch);
         } else {
-            bin_any(points, transform, cfg, &mut out.cells);
+            bin_range(0..n_points, &mut out.cells);
         }
     }
     apply_fill(&mut out.cells, cfg.fill);
@@ -198,7 +214,7 @@ fn bin_any_body(
 
 /// Points per block: the arithmetic of a block runs as a straight loop the compiler vectorises,
 /// then the block's cells are updated.
-const BLOCK: usize = 256;
+pub(crate) const BLOCK: usize = 256;
 
 #[inline(always)]
 fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
@@ -207,19 +223,9 @@ fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
     cells: &mut Vec<f32>,
     f: F,
 ) {
-    let inv = 1.0 / cfg.resolution_m;
-    let (rows, cols) = (cfg.rows, cfg.cols);
-    let (nr, nc) = (rows as f64, cols as f64);
-    let (hr, hc) = (nr / 2.0, nc / 2.0);
-    // Branch-free: a point outside the grid is written to one extra "dump" cell at the end,
-    // removed afterwards (inside/outside is unpredictable for real clouds, and a mispredicted
-    // branch costs more than binning a point).
-    let dump = rows * cols;
+    let dump = cfg.rows * cfg.cols;
     cells.push(f32::NEG_INFINITY);
-    // Cell numbers are u32 (a valid grid has at most 4096 x 4096 cells): 32-bit conversions
-    // and products vectorise, 64-bit ones do not (SSE2 has no f64 -> u64 conversion). A grid
-    // too large for that is invalid and stays all fill values, as documented.
-    let (Ok(dump32), Ok(cols32)) = (u32::try_from(dump), u32::try_from(cols)) else {
+    let Some(binner) = Binner::new(cfg) else {
         cells.truncate(dump);
         return;
     };
@@ -228,14 +234,7 @@ fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
     for chunk in points.chunks(BLOCK) {
         for ((&p, k), z) in chunk.iter().zip(ks.iter_mut()).zip(zs.iter_mut()) {
             let q = f(p);
-            let tx = q[0] as f64 * inv + hr;
-            let ty = q[1] as f64 * inv + hc;
-            let inside = (tx > 0.0) & (tx < nr) & (ty > 0.0) & (ty < nc);
-            // Saturating casts; inside the grid tx, ty are positive and below rows, cols, so
-            // truncation is floor and the cell number is exact. Outside, the wrapped value is
-            // never used.
-            let cell = (tx as u32).wrapping_mul(cols32).wrapping_add(ty as u32);
-            *k = if inside { cell } else { dump32 };
+            *k = binner.cell(q[0], q[1]);
             *z = q[2];
         }
         for (&k, &z) in ks.iter().zip(zs.iter()).take(chunk.len()) {
@@ -244,6 +243,64 @@ fn bin<F: Fn([f32; 3]) -> [f32; 3]>(
         }
     }
     cells.truncate(dump);
+}
+
+/// The binning rule of the module docs for one grid: the number of the cell of a point in the
+/// grid frame, `row * cols + col`, or of the "dump" cell `rows * cols` for a point outside the
+/// grid. The one copy of the rule, for every binning loop (this module's and
+/// [`crate::turned`]'s).
+///
+/// Branch-free: a point outside goes to the extra dump cell the loops put after the grid's and
+/// remove afterwards (inside/outside is unpredictable for real clouds, and a mispredicted
+/// branch costs more than binning a point). Cell numbers are `u32` (a valid grid has at most
+/// 4096 x 4096 cells): 32-bit conversions and products vectorise, 64-bit ones do not (SSE2 has
+/// no f64 -> u64 conversion).
+#[derive(Clone, Copy)]
+pub(crate) struct Binner {
+    inv_res: f64,
+    rows: f64,
+    cols: f64,
+    half_rows: f64,
+    half_cols: f64,
+    cols32: u32,
+    dump32: u32,
+}
+
+impl Binner {
+    /// The rule of `cfg`'s grid; `None` for a grid too large for `u32` cell numbers (invalid,
+    /// so it stays all fill values, as documented).
+    #[inline(always)]
+    pub(crate) fn new(cfg: &GridConfig) -> Option<Binner> {
+        let (rows, cols) = (cfg.rows as f64, cfg.cols as f64);
+        Some(Binner {
+            inv_res: 1.0 / cfg.resolution_m,
+            rows,
+            cols,
+            half_rows: rows / 2.0,
+            half_cols: cols / 2.0,
+            cols32: u32::try_from(cfg.cols).ok()?,
+            dump32: u32::try_from(cfg.rows * cfg.cols).ok()?,
+        })
+    }
+
+    /// The cell of the grid-frame point `(x, y)`.
+    #[inline(always)]
+    pub(crate) fn cell(&self, x: f32, y: f32) -> u32 {
+        let tx = x as f64 * self.inv_res + self.half_rows;
+        let ty = y as f64 * self.inv_res + self.half_cols;
+        let inside = (tx > 0.0) & (tx < self.rows) & (ty > 0.0) & (ty < self.cols);
+        // Saturating casts; inside the grid tx, ty are positive and below rows, cols, so
+        // truncation is floor and the cell number is exact. Outside, the wrapped value is
+        // never used.
+        let cell = (tx as u32)
+            .wrapping_mul(self.cols32)
+            .wrapping_add(ty as u32);
+        if inside {
+            cell
+        } else {
+            self.dump32
+        }
+    }
 }
 
 /// Replaces the "empty" marker (negative infinity) by the fill value.

@@ -2,9 +2,12 @@
 //! are kept as columns (x and y already in `f64`, z in `f32`) so each turn's arithmetic runs on
 //! contiguous lanes (AVX-512 or AVX2, chosen at run time) instead of unpacking `[f32; 3]`
 //! triples, with exactly the operations of [`crate::build_grid_turned_into`]: the same cells,
-//! bit for bit (tested against it).
+//! bit for bit (tested against it). The binning rule and the driver around it (the two
+//! parallel halves, the fill) are `build.rs`'s, shared.
 
-use crate::build::{apply_fill, PARALLEL_MIN_POINTS};
+use std::ops::Range;
+
+use crate::build::{bin_points_into, Binner, BLOCK};
 use crate::{GridConfig, HeightGrid};
 
 /// A cloud's points as columns, for binning it at many turns.
@@ -38,20 +41,14 @@ impl TurnablePoints {
         self.zs.is_empty()
     }
 
-    fn split_at(&self, k: usize) -> (Cols<'_>, Cols<'_>) {
+    /// The points of `range` of [`Self::cols`].
+    fn range(&self, range: Range<usize>) -> Cols<'_> {
         let c = self.cols();
-        (
-            Cols {
-                xs: &c.xs[..k],
-                ys: &c.ys[..k],
-                zs: &c.zs[..k],
-            },
-            Cols {
-                xs: &c.xs[k..],
-                ys: &c.ys[k..],
-                zs: &c.zs[k..],
-            },
-        )
+        Cols {
+            xs: &c.xs[range.clone()],
+            ys: &c.ys[range.clone()],
+            zs: &c.zs[range],
+        }
     }
 
     fn cols(&self) -> Cols<'_> {
@@ -81,30 +78,9 @@ pub fn build_grid_turned_columns_into(
 ) {
     // The same cosine and sine as RigidTransform::rot_z.
     let (s, c) = angle_rad.sin_cos();
-    out.rows = cfg.rows;
-    out.cols = cfg.cols;
-    out.resolution_m = cfg.resolution_m;
-    out.cells.clear();
-    out.cells.reserve(cfg.rows * cfg.cols + 1);
-    out.cells.resize(cfg.rows * cfg.cols, f32::NEG_INFINITY);
-    if cfg.rows > 0 && cfg.cols > 0 {
-        let n = pts.cols().zs.len();
-        if n >= PARALLEL_MIN_POINTS {
-            let (a, b) = pts.split_at(n / 2);
-            let mut scratch = vec![f32::NEG_INFINITY; cfg.rows * cfg.cols];
-            let cells = &mut out.cells;
-            rayon::join(
-                || bin_cols(a, c, s, cfg, cells),
-                || bin_cols(b, c, s, cfg, &mut scratch),
-            );
-            for (c, s) in out.cells.iter_mut().zip(scratch.iter()) {
-                *c = c.max(*s);
-            }
-        } else {
-            bin_cols(pts.cols(), c, s, cfg, &mut out.cells);
-        }
-    }
-    apply_fill(&mut out.cells, cfg.fill);
+    bin_points_into(pts.cols().zs.len(), cfg, out, |range, cells| {
+        bin_cols(pts.range(range), c, s, cfg, cells)
+    });
 }
 
 fn bin_cols(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<f32>) {
@@ -136,19 +112,12 @@ fn bin_cols_avx2(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<
     bin_cols_body(p, c, s, cfg, cells);
 }
 
-/// Points per block (as in `build.rs`).
-const BLOCK: usize = 256;
-
 /// The loop of `build.rs`'s `bin` with the `TurnZ` mapping, on columns.
 #[inline(always)]
 fn bin_cols_body(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<f32>) {
-    let inv = 1.0 / cfg.resolution_m;
-    let (rows, cols) = (cfg.rows, cfg.cols);
-    let (nr, nc) = (rows as f64, cols as f64);
-    let (hr, hc) = (nr / 2.0, nc / 2.0);
-    let dump = rows * cols;
+    let dump = cfg.rows * cfg.cols;
     cells.push(f32::NEG_INFINITY);
-    let (Ok(dump32), Ok(cols32)) = (u32::try_from(dump), u32::try_from(cols)) else {
+    let Some(binner) = Binner::new(cfg) else {
         cells.truncate(dump);
         return;
     };
@@ -159,13 +128,7 @@ fn bin_cols_body(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<
             .zip(p.zs.chunks(BLOCK))
     {
         for ((&x, &y), k) in xs.iter().zip(ys).zip(ks.iter_mut()) {
-            let qx = (c * x + -s * y) as f32;
-            let qy = (s * x + c * y) as f32;
-            let tx = qx as f64 * inv + hr;
-            let ty = qy as f64 * inv + hc;
-            let inside = (tx > 0.0) & (tx < nr) & (ty > 0.0) & (ty < nc);
-            let cell = (tx as u32).wrapping_mul(cols32).wrapping_add(ty as u32);
-            *k = if inside { cell } else { dump32 };
+            *k = binner.cell((c * x + -s * y) as f32, (s * x + c * y) as f32);
         }
         for (&k, &z) in ks.iter().zip(zs) {
             cells[k as usize] = cells[k as usize].max(z);
