@@ -6,9 +6,10 @@
 //! Targets (issue 21): every learner >= 2x scikit-learn, the linear ones >= 5x (run
 //! `bench/compare_sklearn.py` in the same session for scikit-learn's side).
 
+mod common;
+
+use common::{synthetic, D, UNIFORM};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use topograsp_learn::forest::ForestParams;
 use topograsp_learn::knn::{KnnAlgorithm, KnnParams};
 use topograsp_learn::logistic::LogisticParams;
@@ -19,21 +20,6 @@ use topograsp_learn::{Dataset, Learner, Model};
 
 const TRAIN: usize = 2_000;
 const QUERIES: usize = 10_000;
-const D: usize = 343;
-
-/// Labels from a few informative features, the rest noise, all in [-1, 1].
-fn synthetic(n: usize, seed: u64) -> Dataset {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut x = Vec::with_capacity(n * D);
-    let mut y = Vec::with_capacity(n);
-    for _ in 0..n {
-        let row: Vec<f64> = (0..D).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let s = row[0] + 0.8 * row[1] - 0.6 * row[2] * row[3] + 0.3 * rng.random_range(-1.0..1.0);
-        x.extend_from_slice(&row);
-        y.push(if s > 0.0 { 1 } else { -1 });
-    }
-    Dataset::new(x, D, y).expect("valid synthetic data")
-}
 
 fn one(c: &mut Criterion, name: &str, model: &dyn Model, test: &Dataset) {
     let mut g = c.benchmark_group("predict");
@@ -47,8 +33,8 @@ fn one(c: &mut Criterion, name: &str, model: &dyn Model, test: &Dataset) {
 }
 
 fn benches(c: &mut Criterion) {
-    let train = synthetic(TRAIN, 1);
-    let test = synthetic(QUERIES, 2);
+    let train = synthetic(&UNIFORM, TRAIN, 1);
+    let test = synthetic(&UNIFORM, QUERIES, 2);
     let fitted: Vec<(&str, Box<dyn Model>)> = vec![
         (
             "svm_linear",

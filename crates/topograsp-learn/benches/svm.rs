@@ -8,9 +8,10 @@
 //! `cargo bench -p topograsp-learn --bench svm -- --warm-up-time 1 --measurement-time 3`
 //! (add a filter such as `svm_rbf_predict` to run one).
 
+mod common;
+
+use common::{synthetic, D, MIXED_12};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use topograsp_learn::logistic::LogisticParams;
 use topograsp_learn::sgd::SgdParams;
 use topograsp_learn::svm_linear::SvmLinearParams;
@@ -19,32 +20,6 @@ use topograsp_learn::{Dataset, Learner, Model};
 
 const TRAIN: usize = 11_476;
 const TEST: usize = 2_240;
-const D: usize = 343;
-
-/// Noisy labels from a few informative features; the rest redundant or noise, in [-1, 1]
-/// (the thesis scales features to [-1, 1]).
-fn synthetic(n: usize, seed: u64) -> Dataset {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut x = Vec::with_capacity(n * D);
-    let mut y = Vec::with_capacity(n);
-    for _ in 0..n {
-        let inf: Vec<f64> = (0..12).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let score = inf[0] + 0.8 * inf[1] - 0.6 * inf[2] * inf[3] + 0.4 * inf[4] * inf[4] - 0.2
-            + 0.5 * rng.random_range(-1.0..1.0);
-        for k in 0..D {
-            let v = if k < 12 {
-                inf[k]
-            } else if k < 60 {
-                0.5 * inf[k % 12] - 0.4 * inf[(k + 5) % 12]
-            } else {
-                rng.random_range(-1.0..1.0)
-            };
-            x.push(v);
-        }
-        y.push(if score > 0.0 { 1 } else { -1 });
-    }
-    Dataset::new(x, D, y).expect("valid synthetic data")
-}
 
 /// A dense svmlight file (every feature written, labels +1/-1).
 fn read_svmlight(path: &str) -> Dataset {
@@ -79,8 +54,8 @@ fn data() -> (Dataset, Dataset, String) {
             (tr, te, id)
         }
         _ => (
-            synthetic(TRAIN, 1),
-            synthetic(TEST, 2),
+            synthetic(&MIXED_12, TRAIN, 1),
+            synthetic(&MIXED_12, TEST, 2),
             format!("{TRAIN}x{D}"),
         ),
     }

@@ -5,9 +5,10 @@
 //!
 //! `cargo bench -p topograsp-learn --bench trees -- --warm-up-time 1 --measurement-time 3`
 
+mod common;
+
+use common::{synthetic, D, MIXED_10};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use topograsp_learn::forest::ForestParams;
 use topograsp_learn::knn::{KnnAlgorithm, KnnParams};
 use topograsp_learn::tree::TreeParams;
@@ -15,38 +16,12 @@ use topograsp_learn::{Dataset, Learner, Model};
 
 const TRAIN: usize = 11_476;
 const TEST: usize = 2_240;
-const D: usize = 343;
 /// Query rows of one planner call.
 const PLANNER_QUERIES: usize = 16;
 
-/// Rows whose label depends on a few informative features plus noise (like
-/// `make_classification`: informative, redundant and pure-noise columns).
-fn synthetic(n: usize, seed: u64) -> Dataset {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut x = Vec::with_capacity(n * D);
-    let mut y = Vec::with_capacity(n);
-    for _ in 0..n {
-        let inf: Vec<f64> = (0..10).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let score =
-            inf[0] + 0.8 * inf[1] - 0.6 * inf[2] * inf[3] + 0.3 * rng.random_range(-1.0..1.0);
-        for k in 0..D {
-            let v = if k < 10 {
-                inf[k]
-            } else if k < 40 {
-                0.5 * inf[k % 10] + 0.5 * inf[(k + 3) % 10]
-            } else {
-                rng.random_range(-1.0..1.0)
-            };
-            x.push(v);
-        }
-        y.push(if score > 0.0 { 1 } else { -1 });
-    }
-    Dataset::new(x, D, y).expect("valid synthetic data")
-}
-
 fn benches(c: &mut Criterion) {
-    let train = synthetic(TRAIN, 1);
-    let test = synthetic(TEST, 2);
+    let train = synthetic(&MIXED_10, TRAIN, 1);
+    let test = synthetic(&MIXED_10, TEST, 2);
     let id = format!("{TRAIN}x{D}");
     let mut g = c.benchmark_group("trees");
     g.sample_size(10);

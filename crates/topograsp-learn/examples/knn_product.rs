@@ -12,6 +12,10 @@
 //!
 //! `cargo run --release -p topograsp-learn --example knn_product`
 
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+use common::{cpu_s, load_average};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -24,14 +28,6 @@ fn block(var: &str, default: usize) -> usize {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
-}
-
-fn cpu_s() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -107,15 +103,11 @@ fn run(which: Crate, q: &[f32], bt: &[f32], norms: &[f32]) -> f64 {
 }
 
 fn main() {
-    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "{N_Q} queries x {N_T} training rows x {D} features (f32), blocks {} x {}; load average {}",
         block("QUERY_BLOCK", 512),
         block("TRAIN_BLOCK", 256),
-        load.split_whitespace()
-            .take(3)
-            .collect::<Vec<_>>()
-            .join(" ")
+        load_average()
     );
     let mut s = 1u32;
     let mut next = move || {

@@ -8,54 +8,25 @@
 //!
 //! `cargo run --release -p topograsp-learn --example predict_cpu_time [-- LEARNER...]`
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+use common::{cpu_s, load_average, synthetic, D, UNIFORM_MINMAX};
 use std::time::Instant;
 use topograsp_learn::learners::{AnyModel, LearnerSpec};
-use topograsp_learn::{Dataset, Model};
+use topograsp_learn::Model;
 
 const TRAIN: usize = 11_476;
 const QUERIES: usize = 22_188;
-const D: usize = 343;
-
-/// Labels from a few informative features, the rest noise, all in [0, 1] (min-max scaled).
-fn synthetic(n: usize, seed: u64) -> Dataset {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut x = Vec::with_capacity(n * D);
-    let mut y = Vec::with_capacity(n);
-    for _ in 0..n {
-        let row: Vec<f64> = (0..D).map(|_| rng.random_range(0.0..1.0)).collect();
-        let s =
-            row[0] + 0.8 * row[1] - 0.6 * row[2] * row[3] - 0.6 + 0.3 * rng.random_range(-1.0..1.0);
-        x.extend_from_slice(&row);
-        y.push(if s > 0.0 { 1 } else { -1 });
-    }
-    Dataset::new(x, D, y).expect("valid synthetic data")
-}
-
-/// CPU seconds of this process so far (user + system, all threads).
-fn cpu_s() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name (which is in parentheses and may hold spaces).
-    let rest = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name.
-    (ticks(11) + ticks(12)) / 100.0
-}
 
 fn main() {
     let wanted: Vec<String> = std::env::args().skip(1).collect();
-    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "{QUERIES} query rows x {D} features, models fitted on {TRAIN} rows; load average {}",
-        load.split_whitespace()
-            .take(3)
-            .collect::<Vec<_>>()
-            .join(" ")
+        load_average()
     );
-    let train = synthetic(TRAIN, 1);
-    let test = synthetic(QUERIES, 2);
+    let train = synthetic(&UNIFORM_MINMAX, TRAIN, 1);
+    let test = synthetic(&UNIFORM_MINMAX, QUERIES, 2);
     let bytes = (QUERIES * D * 8) as f64;
     println!(
         "{:<11} {:>9} {:>9} {:>5}  rate per CPU-second",
