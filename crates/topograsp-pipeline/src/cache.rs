@@ -266,16 +266,8 @@ impl Cache {
 /// a run was killed while writing (`.topograsp-*.tmp`). Same caveat as
 /// [`Cache::clean_temporaries`]: hold the output folder's lock.
 pub fn remove_temporary_files(dir: &Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let name = e.file_name();
-        let name = name.to_string_lossy();
-        if name.starts_with(".topograsp-") && name.ends_with(".tmp") {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
+    // best effort: a file that cannot go now goes at the next run
+    let _ = topograsp_io::remove_temporaries(dir);
 }
 
 fn check(dir: &Path, stage: &str, key: &Key) -> std::result::Result<(), String> {

@@ -305,24 +305,15 @@ pub(crate) fn remove_manifest(dir: &Path) -> Result<()> {
     }
 }
 
-/// Whether `name` is a temporary file of [`write_scene_file`] (left by a run that was killed).
-pub(crate) fn is_temporary(name: &str) -> bool {
-    name.starts_with(".topograsp-") && name.ends_with(".tmp")
-}
-
-/// Removes the temporary files that killed runs left in `dir` (not below it).
+/// Removes the temporary files that killed runs left in `dir` (not below it): those of
+/// `topograsp_io::write_atomic` and of [`write_scene_file`], which names them the same way.
 pub(crate) fn remove_temporaries(dir: &Path) -> Result<()> {
-    let entries = std::fs::read_dir(dir).map_err(|source| SynthError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    for e in entries.flatten() {
-        if is_temporary(&e.file_name().to_string_lossy()) {
-            let p = e.path();
-            std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
-        }
-    }
-    Ok(())
+    topograsp_io::remove_temporaries(dir)
+        .map(drop)
+        .map_err(|source| SynthError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })
 }
 
 /// Removes `scene_*.pcd` files under `positive/` and `negative/` that the manifest does not
@@ -343,7 +334,7 @@ fn remove_stale(dir: &Path, scenes: &[SceneRecord]) -> Result<()> {
                 source,
             })?;
             let name = e.file_name().to_string_lossy().into_owned();
-            if is_temporary(&name) {
+            if topograsp_io::is_temporary(&name) {
                 let p = e.path();
                 std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
             } else if name.starts_with("scene_") && name.ends_with(".pcd") {

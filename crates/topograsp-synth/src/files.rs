@@ -41,8 +41,8 @@ pub(crate) fn write_scene_file(path: &Path, bytes: &[u8]) -> std::io::Result<()>
     use std::io::Write;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = tempfile::Builder::new()
-        .prefix(".topograsp-")
-        .suffix(".tmp")
+        .prefix(topograsp_io::TEMP_PREFIX)
+        .suffix(topograsp_io::TEMP_SUFFIX)
         .tempfile_in(dir)?;
     tmp.write_all(bytes)?;
     tmp.persist(path).map_err(|e| e.error)?;

@@ -335,7 +335,7 @@ pub fn generate_tables(
     })?;
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        if crate::dataset::is_temporary(&name) {
+        if topograsp_io::is_temporary(&name) {
             let p = e.path();
             std::fs::remove_file(&p).map_err(|source| SynthError::Io { path: p, source })?;
         } else if name.starts_with("table_")
