@@ -13,11 +13,15 @@ use crate::PlannerConfig;
 
 /// The grasp the search returns for a chosen window: [`grasp_at`], moved to the middle of the
 /// object across the closing line with `centre_on_object` (see `crate::refit`; the score stays
-/// the chosen window's).
-pub(crate) fn chosen_grasp(
+/// the chosen window's). `scored` is the roll's grid as the search scored it, which holds the
+/// cells of every scored window but maybe not those beyond ([`Near::same_cells`]); `whole`
+/// gives the grid of every point, asked for only when the refit reads a cell where `scored`
+/// may differ from it.
+pub(crate) fn chosen_grasp<'w>(
     cfg: &PlannerConfig,
     near: &Near,
-    g: &HeightGrid,
+    scored: &HeightGrid,
+    whole: impl FnOnce() -> &'w HeightGrid,
     cell: GraspCell,
     roll: f64,
     score: f64,
@@ -26,19 +30,34 @@ pub(crate) fn chosen_grasp(
         let half = WINDOW / 2;
         let (i, j) = (cell.top + half, cell.left + half);
         let min_h = cfg.object_min_height_m;
-        let moved = fitted_fingers(g, i, j, min_h)
-            .and_then(|fit| crate::refit::centred_column(g, j, fit, min_h));
-        if let Some(to) = moved {
-            let c = GraspCell {
-                left: to - half,
-                ..cell
+        // The fingers on the chosen window read its cells only, the same in both grids.
+        if let Some(fit) = fitted_fingers(scored, i, j, min_h) {
+            // The refit reads the window's rows only: in the columns its run crossed and, when
+            // it moves, in those of the moved window. Where those cells are the same in
+            // `scored`, so is every value it read (read by read), so its answer is.
+            let (mut to, read) = crate::refit::centred_run(scored, j, fit, min_h);
+            let cols = match to {
+                Some(t) => read.start.min(t - half)..read.end.max(t + half),
+                None => read,
             };
-            if let Some(grasp) = grasp_at(cfg, near, g, c, roll, score) {
-                return Some(grasp);
+            let rows = cell.top..cell.top + WINDOW;
+            let mut g = scored;
+            if !near.same_cells(scored.rows, cfg.resolution_m, rows, cols) {
+                g = whole();
+                to = crate::refit::centred_column(g, j, fit, min_h);
+            }
+            if let Some(to) = to {
+                let c = GraspCell {
+                    left: to - half,
+                    ..cell
+                };
+                if let Some(grasp) = grasp_at(cfg, near, g, c, roll, score) {
+                    return Some(grasp);
+                }
             }
         }
     }
-    grasp_at(cfg, near, g, cell, roll, score)
+    grasp_at(cfg, near, scored, cell, roll, score)
 }
 
 /// The grasp of the window at `cell` of roll grid `g`. With a fitted opening, `None` when the

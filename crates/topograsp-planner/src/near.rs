@@ -2,6 +2,8 @@
 //! bucket index for the finger fitting: built once per search and shared by the window search
 //! (`crate::search`) and the finger fitting (`crate::fingers`).
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 use topograsp_features::WINDOW;
 use topograsp_grid::TurnablePoints;
@@ -13,14 +15,15 @@ use crate::PlannerConfig;
 pub(crate) struct Near {
     /// The points, in the order of the input cloud.
     pub(crate) points: Vec<[f32; 3]>,
-    /// For the search ([`Near::for_search`]): the points that can land in a window the search
-    /// scores, in the same order, or `None` when the search bins every point.
+    /// For the search ([`Near::for_search`]): about the points that can land in a window the
+    /// search scores, or `None` when the search bins every point.
     pub(crate) inner: Option<Inner>,
-    /// For the search: the binned points ([`Near::binned`]) as columns, for the rolls' grids.
+    /// For the search: the points it bins (`inner`'s when there is one, else `points`) as
+    /// columns, for the rolls' grids.
     pub(crate) columns: TurnablePoints,
-    /// `order[starts[b]..starts[b + 1]]`: the points (indices into `inner` when there is one,
-    /// else `points`) of bucket `b`, buckets row-major over `side x side` squares of
-    /// `bucket_m` from `origin_m` in x and y.
+    /// `order[starts[b]..starts[b + 1]]`: the points (indices into `points`, all of them, as
+    /// the refit of `crate::fingers` may read beyond the scored windows) of bucket `b`, buckets
+    /// row-major over `side x side` squares of `bucket_m` from `origin_m` in x and y.
     pub(crate) order: Vec<u32>,
     pub(crate) starts: Vec<u32>,
     pub(crate) side: usize,
@@ -28,12 +31,16 @@ pub(crate) struct Near {
     pub(crate) origin_m: f64,
 }
 
-/// The points within reach of the scored windows, and how far a rectangle sum of the grid
-/// binned from them (or from all points) may be from the exact sum.
+/// What the search knows of the points within reach of the scored windows (binned from
+/// [`Near::columns`]): where their grid is that of every point, and how far a rectangle sum of
+/// their grid (or of the grid of all points) may be from the exact sum.
 pub(crate) struct Inner {
-    pub(crate) points: Vec<[f32; 3]>,
+    /// A cell of any roll's grid whose corners are all within this distance of the grid's
+    /// centre (metres) holds the same in the grid of the inner points as in that of every
+    /// point: every point landing in it is an inner point.
+    pub(crate) same_within_m: f64,
     /// A bound on the rounding error of any rectangle sum of any roll's `IntegralImage`,
-    /// whether of the grid of all points or of `points` (metres).
+    /// whether of the grid of all points or of the inner points (metres).
     pub(crate) sum_error_m: f64,
 }
 
@@ -47,17 +54,20 @@ impl Near {
     /// per-roll grids several times cheaper.
     pub(crate) fn new(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
         let (near, radius_m) = Near::all_points(cfg, points);
-        Near::index(near, None, radius_m, cfg.resolution_m)
+        Near::index(near, radius_m, cfg.resolution_m)
     }
 
     /// [`Near::new`] for the search, which reads a grid only inside the windows it scores:
-    /// only the points within reach of such a window are binned and indexed (about half of
-    /// the grid's disc for the default area). Those cells of the grid are then the same; the
-    /// emptiness test's rectangle sums could still differ in their last bits (the whole grid's
-    /// prefix sums round differently), so [`roll_windows`] checks each against the bound kept
-    /// here and bins every point for a roll where a sum is that close to the threshold. Not
-    /// used with `centre_on_object` (the refit reads up to a window beyond the chosen one) or
-    /// when a height is -0 (where `max` may keep either zero, the cells could differ in sign).
+    /// only the points within reach of such a window are binned (about half of the grid's
+    /// disc for the default area). Those cells of the grid are then the same; the emptiness
+    /// test's rectangle sums could still differ in their last bits (the whole grid's prefix
+    /// sums round differently), so `crate::search`'s `roll_windows` checks each against the
+    /// bound kept here and bins every point for a roll where a sum is that close to the
+    /// threshold. The refit of `centre_on_object` reads up to a window beyond the chosen one:
+    /// it gets the grid of every point, built for the rolls of the grasps it refits only, and
+    /// the bucket index holds every point. Every point is binned when a height is -0 (where
+    /// `max` may keep either zero, the cells could differ in sign) or when the scored windows
+    /// reach the whole disc anyway.
     pub(crate) fn for_search(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
         let (near, radius_m) = Near::all_points(cfg, points);
         let res = cfg.resolution_m;
@@ -68,10 +78,8 @@ impl Near {
         let half = (WINDOW / 2) as f64;
         let reach_m = (hx * hx + hy * hy).sqrt() + (half * std::f64::consts::SQRT_2 + 1.0) * res;
         let neg_zero = near.iter().any(|p| p[2].to_bits() == (-0.0f32).to_bits());
-        if cfg.centre_on_object || neg_zero || reach_m >= radius_m {
-            let mut all = Near::index(near, None, radius_m, res);
-            all.columns = TurnablePoints::new(&all.points);
-            return all;
+        if neg_zero || reach_m >= radius_m {
+            return Near::binning_all(near, radius_m, res);
         }
         let r2 = reach_m * reach_m;
         let inner: Vec<[f32; 3]> = near
@@ -90,17 +98,30 @@ impl Near {
         let n = cfg.grid_side() as f64;
         let a = n * n * max_z;
         let sum_error_m = 8.0 * (2.0 * n + 3.0) * f64::EPSILON / 2.0 * a;
-        let mut near = Near::index(
-            near,
-            Some(Inner {
-                points: inner,
-                sum_error_m,
-            }),
-            radius_m,
-            res,
-        );
-        near.columns = TurnablePoints::new(near.binned());
+        let mut near = Near::index(near, radius_m, res);
+        near.columns = TurnablePoints::new(&inner);
+        near.inner = Some(Inner {
+            // a scored window's cells are within `reach_m - res`: half a cell of the margin
+            // is kept for the rounding of the turn
+            same_within_m: reach_m - res / 2.0,
+            sum_error_m,
+        });
         near
+    }
+
+    /// [`Near::for_search`] binning every point (no `inner`): what the search did before it
+    /// kept the inner points with the refit on, and the reference its tests compare with.
+    #[cfg(test)]
+    pub(crate) fn for_search_binning_all(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
+        let (near, radius_m) = Near::all_points(cfg, points);
+        Near::binning_all(near, radius_m, cfg.resolution_m)
+    }
+
+    /// The index of `near` (within `radius_m`) with every point binned.
+    fn binning_all(near: Vec<[f32; 3]>, radius_m: f64, res: f64) -> Near {
+        let mut all = Near::index(near, radius_m, res);
+        all.columns = TurnablePoints::new(&all.points);
+        all
     }
 
     /// The finite points of `points` within the grid's half-diagonal, in the roll-0 grasp
@@ -123,44 +144,32 @@ impl Near {
         (near, r2.sqrt())
     }
 
-    /// The points the search bins (all of them, or those within reach of a scored window).
-    fn binned(&self) -> &[[f32; 3]] {
-        self.inner.as_ref().map_or(&self.points, |i| &i.points)
-    }
-
-    /// Sorts the points of the index (`inner`'s when given, else `points`; all within
-    /// `radius_m` of the origin in x, y) into buckets of `bucket_m` (a counting sort: one
-    /// pass to count, one to place).
-    pub(crate) fn index(
-        points: Vec<[f32; 3]>,
-        inner: Option<Inner>,
-        radius_m: f64,
-        bucket_m: f64,
-    ) -> Near {
+    /// Sorts `points` (all within `radius_m` of the origin in x, y) into buckets of
+    /// `bucket_m` (a counting sort: one pass to count, one to place); no `inner`, no columns.
+    pub(crate) fn index(points: Vec<[f32; 3]>, radius_m: f64, bucket_m: f64) -> Near {
         let origin_m = -radius_m - bucket_m;
         let side = ((2.0 * (radius_m + bucket_m) / bucket_m).ceil() as usize).clamp(1, 4096);
         let bucket = |p: &[f32; 3]| -> usize {
             let b = |v: f32| (((v as f64 - origin_m) / bucket_m) as usize).min(side - 1);
             b(p[0]) * side + b(p[1])
         };
-        let indexed = inner.as_ref().map_or(&points, |i| &i.points);
         let mut starts = vec![0u32; side * side + 1];
-        for p in indexed {
+        for p in &points {
             starts[bucket(p) + 1] += 1;
         }
         for b in 0..side * side {
             starts[b + 1] += starts[b];
         }
         let mut fill = starts.clone();
-        let mut order = vec![0u32; indexed.len()];
-        for (i, p) in indexed.iter().enumerate() {
+        let mut order = vec![0u32; points.len()];
+        for (i, p) in points.iter().enumerate() {
             let b = bucket(p);
             order[fill[b] as usize] = i as u32;
             fill[b] += 1;
         }
         Near {
             points,
-            inner,
+            inner: None,
             columns: TurnablePoints::default(),
             order,
             starts,
@@ -168,6 +177,27 @@ impl Near {
             bucket_m,
             origin_m,
         }
+    }
+
+    /// Whether the cells of `rows` x `cols` of a roll's `n x n` grid of `res` cells are the
+    /// same in the grid the search binned as in the grid of every point: always when it binned
+    /// every point, else when the rectangle's corners are within [`Inner::same_within_m`] of
+    /// the grid's centre (cell `(a, b)` spans `x` from `(a - n/2) res` to `(a + 1 - n/2) res`,
+    /// `y` likewise with `b`).
+    pub(crate) fn same_cells(
+        &self,
+        n: usize,
+        res: f64,
+        rows: Range<usize>,
+        cols: Range<usize>,
+    ) -> bool {
+        let Some(inner) = &self.inner else {
+            return true;
+        };
+        let h = n as f64 / 2.0;
+        let far = |r: &Range<usize>| (r.start as f64 - h).abs().max((r.end as f64 - h).abs()) * res;
+        let (x, y) = (far(&rows), far(&cols));
+        x * x + y * y <= inner.same_within_m * inner.same_within_m
     }
 
     /// Calls `f` with every point whose x, y lie in `[x0, x1] x [y0, y1]` (roll-0 frame), and
@@ -178,7 +208,7 @@ impl Near {
             k.clamp(0.0, (self.side - 1) as f64) as usize
         };
         let (bx0, bx1, by0, by1) = (b(x0), b(x1), b(y0), b(y1));
-        let points = self.binned();
+        let points = &self.points;
         for bx in bx0..=bx1 {
             let row = bx * self.side;
             let (lo, hi) = (

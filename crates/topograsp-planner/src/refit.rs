@@ -13,6 +13,8 @@
 //! moved window gives no grasp (the object is not bounded there along the closing line, or
 //! too wide) the grasp stays where the search found it.
 
+use std::ops::Range;
+
 use topograsp_features::WINDOW;
 use topograsp_grid::HeightGrid;
 
@@ -34,9 +36,21 @@ pub const RUN_STEP_M: f32 = 0.005;
 pub(crate) fn centred_column(
     g: &HeightGrid,
     j: usize,
-    (lo, hi, base): (usize, usize, f32),
+    fit: (usize, usize, f32),
     min_height_m: f64,
 ) -> Option<usize> {
+    centred_run(g, j, fit, min_height_m).0
+}
+
+/// [`centred_column`], and the columns it read (only in the rows between the fingers): the
+/// answer depends on the cells of those columns alone, so the search may take it from a grid
+/// that is right there only (`crate::fingers::chosen_grasp`).
+pub(crate) fn centred_run(
+    g: &HeightGrid,
+    j: usize,
+    (lo, hi, base): (usize, usize, f32),
+    min_height_m: f64,
+) -> (Option<usize>, Range<usize>) {
     let half = WINDOW / 2;
     // a column is on the object when a cell of it between the fingers is
     let object = |b: usize| -> bool {
@@ -50,7 +64,9 @@ pub(crate) fn centred_column(
             .fold(f32::NEG_INFINITY, f32::max)
     };
     let same = |b: usize, next: usize| object(next) && (top(next) - top(b)).abs() <= RUN_STEP_M;
-    let start = [j - 1, j].into_iter().find(|&b| object(b))?;
+    let Some(start) = [j - 1, j].into_iter().find(|&b| object(b)) else {
+        return (None, j - 1..j + 1);
+    };
     let mut first = start;
     while first > 0 && same(first, first - 1) {
         first -= 1;
@@ -59,14 +75,16 @@ pub(crate) fn centred_column(
     while last + 1 < g.cols && same(last, last + 1) {
         last += 1;
     }
+    // each walk read one column beyond the run (unless at the grid's edge)
+    let read = first.saturating_sub(1).min(j - 1)..(last + 2).min(g.cols).max(j + 1);
     // the run's middle as a cell corner: columns first..=last span corners first..last + 1
     let mid2 = first + last + 1; // twice the middle corner
     let target = mid2 / 2 + (mid2 % 2) * usize::from(j > mid2 / 2); // round towards j
     let target = target.clamp(j.saturating_sub(MAX_SHIFT_CELLS), j + MAX_SHIFT_CELLS);
     if target == j || target < half || target + half > g.cols {
-        return None;
+        return (None, read);
     }
-    Some(target)
+    (Some(target), read)
 }
 
 #[cfg(test)]
@@ -143,6 +161,21 @@ mod tests {
             }
         }
         assert_eq!(centred(&g, 12), Some(14));
+    }
+
+    #[test]
+    fn the_run_reports_the_columns_it_read() {
+        // the long box, columns 8..=31: both walks read one column beyond it
+        let g = grid((16, 21), (8, 31));
+        assert_eq!(centred_run(&g, 12, (15, 22, 0.0), 0.01), (Some(20), 7..33));
+        // a box up to the grid's left edge: nothing read left of column 0
+        let g = grid((16, 21), (0, 7));
+        assert_eq!(centred_run(&g, 7, (15, 22, 0.0), 0.01), (None, 0..9));
+        // up to the right edge (columns 30..=39), from corner 33: the middle is corner 35
+        let g = grid((16, 21), (30, 39));
+        assert_eq!(centred_run(&g, 33, (15, 22, 0.0), 0.01), (None, 29..40));
+        // no object at the centre: only the two centre columns were read
+        assert_eq!(centred_run(&g, 12, (15, 22, 0.0), 0.01), (None, 11..13));
     }
 
     #[test]

@@ -22,8 +22,10 @@
 //! so the model's own parallel split and fixed costs are paid once, not twelve times. The
 //! finger fitting of a grasp reads only the points near its closing line, found through a
 //! bucket index of the roll-0 frame built once per search, instead of every point of the
-//! scene for every grasp. All of it gives the same numbers as the roll-by-roll search did
-//! (tests/bit_identical.rs).
+//! scene for every grasp. Each roll bins only the points within reach of a window it scores
+//! ([`Near::for_search`]); the grid of every point, which the refit of `centre_on_object`
+//! reads beyond the chosen window, is built only for the rolls of the grasps it refits. All of
+//! it gives the same numbers as the roll-by-roll search did (tests/bit_identical.rs).
 
 use rayon::prelude::*;
 use topograsp_features::WINDOW;
@@ -66,30 +68,62 @@ pub(crate) fn plan(
     cfg: &PlannerConfig,
     points: &[[f32; 3]],
 ) -> Result<GraspSearch> {
+    Ok(search_near(model, cfg, &Near::for_search(cfg, points))?.0)
+}
+
+/// [`plan`] on the scene's near points, and how many rolls' grids of every point the refit
+/// built.
+fn search_near(
+    model: &GraspModel,
+    cfg: &PlannerConfig,
+    near: &Near,
+) -> Result<(GraspSearch, usize)> {
     let rolls = cfg.rolls_rad();
     let gcfg = grid_config(cfg);
     let n = gcfg.rows;
-    let near = Near::for_search(cfg, points);
-    let rs = score_rolls(model, cfg, &near, &rolls, &gcfg)?;
+    let rs = score_rolls(model, cfg, near, &rolls, &gcfg)?;
     let windows_scored = rs.iter().map(|r| r.scored).sum();
     let missing = missing_value(&rs, cfg);
     let evals: Vec<Vec<f64>> = rs.par_iter().map(|r| evaluate(r, cfg, missing)).collect();
+    // The grid of every point of a roll, for the refit, which may read beyond the scored
+    // windows: built the first time it reads a cell there (the scored grid is that grid when the
+    // search bins every point).
+    let mut whole: Vec<Option<HeightGrid>> = rolls.iter().map(|_| None).collect();
     let grasps = select(cfg, &rs, &evals, &rolls, |cell, score| {
-        chosen_grasp(
-            cfg,
-            &near,
-            &rs[cell.roll].grid,
-            cell,
-            rolls[cell.roll],
-            score,
-        )
+        let roll = rolls[cell.roll];
+        let scored = &rs[cell.roll].grid;
+        let slot = &mut whole[cell.roll];
+        let every_point = move || {
+            // Moved out of the closure (which is then `FnOnce`), so the grid may outlive it.
+            let kept = slot;
+            whole_grid(cfg, near, roll, scored, kept)
+        };
+        chosen_grasp(cfg, near, scored, every_point, cell, roll, score)
     });
-    Ok(GraspSearch {
+    let wholes = whole.iter().filter(|g| g.is_some()).count();
+    let search = GraspSearch {
         grasps,
         windows_scored,
         rolls: rolls.len(),
         grid_side: n,
-    })
+    };
+    Ok((search, wholes))
+}
+
+/// The grid of every point of roll `roll`: `scored` (the grid the search scored) when the
+/// search binned every point, else built once and kept in `slot` (a roll whose emptiness test
+/// was in doubt is binned again, though its scored grid is that grid: rare, and still right).
+fn whole_grid<'a>(
+    cfg: &PlannerConfig,
+    near: &Near,
+    roll: f64,
+    scored: &'a HeightGrid,
+    slot: &'a mut Option<HeightGrid>,
+) -> &'a HeightGrid {
+    if near.inner.is_none() {
+        return scored;
+    }
+    slot.get_or_insert_with(|| roll_grid(cfg, near, roll))
 }
 
 /// Every roll's grid and the decision value of each window it scores. The features of all
@@ -342,7 +376,7 @@ mod tests {
                 (lo[1] as f64 + hi[1] as f64) / 2.0,
                 0.0,
             ],
-            // Without the refit, which reads a grid's whole row band (and so bins every point).
+            // The scores do not depend on the refit (the `issue21_...` tests test it).
             centre_on_object: false,
             ..PlannerConfig::default()
         };
@@ -359,9 +393,9 @@ mod tests {
             .as_ref()
             .expect("the inner points are used on table2");
         assert!(
-            inner.points.len() * 10 < near.points.len() * 9,
+            near.columns.len() * 10 < near.points.len() * 9,
             "{} of {}",
-            inner.points.len(),
+            near.columns.len(),
             near.points.len()
         );
         assert!(
@@ -377,13 +411,13 @@ mod tests {
             ..cfg.clone()
         };
         assert_same_scores(&svm, &small, &points, "svm, 8 x 10 cm");
-        // Other rolls and the refit (which bins every point).
+        // Other rolls, and the refit on (the search still bins the inner points only).
         let other = PlannerConfig {
             roll_step_rad: 25f64.to_radians(),
             centre_on_object: true,
             ..cfg.clone()
         };
-        assert!(Near::for_search(&other, &points).inner.is_none());
+        assert!(Near::for_search(&other, &points).inner.is_some());
         assert_same_scores(&forest, &other, &points, "forest, 25 degree rolls, refit");
     }
 
@@ -447,6 +481,142 @@ mod tests {
         assert_same_scores(&svm, &cfg, &points, "both zeros, svm");
     }
 
+    /// Every field of every grasp as its exact bits, and the search's counts.
+    fn assert_same_search(got: &GraspSearch, want: &GraspSearch, what: &str) {
+        let counts = |s: &GraspSearch| (s.windows_scored, s.rolls, s.grid_side, s.grasps.len());
+        assert_eq!(counts(got), counts(want), "{what}");
+        let bits = |g: &Grasp| -> Vec<u64> {
+            g.finger_points
+                .iter()
+                .flatten()
+                .chain(&g.center)
+                .chain(&g.approach)
+                .chain([&g.roll_deg, &g.opening_m, &g.score])
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        for (k, (g, w)) in got.grasps.iter().zip(&want.grasps).enumerate() {
+            assert_eq!(bits(g), bits(w), "{what}: grasp {k}");
+            assert_eq!(g.cell, w.cell, "{what}: grasp {k}");
+        }
+    }
+
+    #[test]
+    fn issue21_the_refit_on_the_inner_points_answers_as_binning_every_point() {
+        let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
+        let (table2_points, table2_cfg) = table2();
+        let pcd3 = topograsp_cloud::read_cloud(&haf.join("pcd3.pcd"))
+            .unwrap()
+            .cloud
+            .points;
+        let scenes = [
+            ("table2", table2_points.clone(), table2_cfg.centre_m),
+            // the other centres of tests/bit_identical.rs
+            ("table2b", table2_points, [0.134, 0.18, 0.0]),
+            ("pcd3", pcd3, [-0.001, 0.021, 0.0]),
+        ];
+        let models = [
+            ("forest", GraspModel::builtin().unwrap()),
+            ("svm", GraspModel::builtin_haf_shaf_svm().unwrap()),
+        ];
+        for (scene, points, centre_m) in &scenes {
+            for (name, model) in &models {
+                for (area_m, top_n) in [([0.18, 0.30], 5), ([0.18, 0.30], 12), ([0.1, 0.1], 12)] {
+                    let cfg = PlannerConfig {
+                        centre_m: *centre_m,
+                        area_m,
+                        top_n,
+                        ..PlannerConfig::default()
+                    };
+                    assert!(cfg.centre_on_object, "the refit is the default");
+                    let what = format!("{scene}, {name}, area {area_m:?}, top {top_n}");
+                    let near = Near::for_search(&cfg, points);
+                    let got = plan(model, &cfg, points).unwrap();
+                    let (again, wholes) = search_near(model, &cfg, &near).unwrap();
+                    assert_same_search(&again, &got, &what);
+                    let all = Near::for_search_binning_all(&cfg, points);
+                    assert!(all.inner.is_none());
+                    let (want, _) = search_near(model, &cfg, &all).unwrap();
+                    assert_same_search(&got, &want, &what);
+                    // The inner points (about four fifths of table2's near points; all of
+                    // pcd3's, a small scene) were binned, and no grasp's refit read a cell
+                    // beyond them: no grid of every point was built.
+                    assert!(near.inner.is_some(), "{what}");
+                    if scene.starts_with("table2") {
+                        assert!(near.columns.len() * 10 < near.points.len() * 9, "{what}");
+                    }
+                    assert_eq!(wholes, 0, "{what}");
+                    if area_m[0] > 0.1 {
+                        assert!(got.grasps.len() >= 5, "{what}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// A 6 x 50 cm box, 5 cm high, long along y from y = -0.13 m, on a table of points every
+    /// 5 mm over 70 x 70 cm: its run across the closing line goes past the inner points.
+    fn long_box_past_the_inner_points() -> Vec<[f32; 3]> {
+        let mut points = Vec::new();
+        for a in -70..=70 {
+            for b in -70..=70 {
+                let (x, y) = (a as f32 * 0.005, b as f32 * 0.005);
+                let on = x.abs() < 0.03 && (y - 0.12).abs() < 0.25;
+                points.push([x, y, if on { 0.05 } else { 0.0 }]);
+            }
+        }
+        points
+    }
+
+    #[test]
+    fn issue21_a_run_past_the_inner_points_is_read_on_the_grid_of_every_point() {
+        let points = long_box_past_the_inner_points();
+        // A 4 x 4 cm search area in the default 56 x 56 grid: the inner points reach 13.7 cm
+        // from its centre, the box and the grid 28 cm.
+        let cfg = PlannerConfig {
+            area_m: [0.04, 0.04],
+            grid_side: Some(56),
+            ..PlannerConfig::default()
+        };
+        let model = GraspModel::builtin().unwrap();
+        let near = Near::for_search(&cfg, &points);
+        let inner = near.inner.as_ref().expect("the inner points are binned");
+        // The area's half-diagonal and a window's (2 + 7 cells times sqrt 2), half a cell.
+        let same_m = 0.09 * 2f64.sqrt() + 0.005;
+        assert!(
+            (inner.same_within_m - same_m).abs() < 1e-15,
+            "{}",
+            inner.same_within_m
+        );
+        let got = plan(&model, &cfg, &points).unwrap();
+        let (again, wholes) = search_near(&model, &cfg, &near).unwrap();
+        assert_same_search(&again, &got, "again");
+        let (want, _) =
+            search_near(&model, &cfg, &Near::for_search_binning_all(&cfg, &points)).unwrap();
+        assert_same_search(&got, &want, "long box");
+        // The best grasp closes across the box at y = 0 (window centre column 28), where the
+        // box's run across the closing line spans columns 15..=55 (y = -0.13 m to the grid's
+        // edge): it moves to the run's middle, corner 35 (y = 0.07 m), reading beyond the
+        // inner points; four rolls' grids of every point were built.
+        assert_eq!(wholes, 4);
+        assert_eq!(got.grasps.len(), 3);
+        let best = &got.grasps[0];
+        assert_eq!((best.cell.roll, best.cell.top, best.cell.left), (0, 22, 28));
+        assert_eq!(best.center, [0.0, 0.07, 0.05f32 as f64 - 0.01]);
+        // Trusting the inner points' grid everywhere, the run ends with them (column 41) and
+        // the grasp stays at y = 0: the grid of every point is what gave the answer.
+        let mut trusting = Near::for_search(&cfg, &points);
+        trusting.inner.as_mut().unwrap().same_within_m = f64::INFINITY;
+        let (wrong, none) = search_near(&model, &cfg, &trusting).unwrap();
+        assert_eq!(none, 0);
+        let first = &wrong.grasps[0];
+        assert_eq!(
+            (first.cell.roll, first.cell.top, first.cell.left),
+            (0, 22, 21)
+        );
+        assert_eq!(first.center, [0.0, 0.0, 0.05f32 as f64 - 0.01]);
+    }
+
     #[test]
     fn fitted_fingers_find_the_object_run_near_the_centre() {
         // A 14 x 14 window centred on corner (7, 7); heights in metres.
@@ -503,7 +673,7 @@ mod tests {
                 }
             }
         }
-        let near = Near::index(pts.clone(), None, 0.3, 0.01);
+        let near = Near::index(pts.clone(), 0.3, 0.01);
         assert_eq!(near.order.len(), pts.len());
         for (k, bx) in [
             [-0.05, 0.07, 0.01, 0.03],
