@@ -58,6 +58,17 @@ struct RollWindows {
     windows: Vec<usize>,
 }
 
+/// The largest matrix (values) a thread keeps for its next search: 32 MB, twice the
+/// default search's on `table2` with the HAF+SHAF features (5,906 x 323).
+const MATRIX_KEPT_VALUES: usize = 1 << 22;
+
+thread_local! {
+    /// The feature matrix of the last search on this thread (at most [`MATRIX_KEPT_VALUES`]),
+    /// so that the next one does not allocate and zero it again (on `table2` with the SVM the
+    /// zeroing was about 8 % of the search).
+    static MATRIX: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Rows per parallel task of the feature extraction and scaling (a task's rows stay in the
 /// core's cache between the two).
 const ROWS_PER_TASK: usize = 64;
@@ -142,7 +153,14 @@ fn score_rolls(
         .map(|&roll| roll_windows(cfg, near, roll, gcfg))
         .collect();
     let total: usize = per_roll.iter().map(|r| r.windows.len()).sum();
-    let mut x = vec![0.0; total * nf];
+    // The matrix of the last search on this thread, replaced only when too small (by a
+    // zeroed allocation, which the allocator gets as fresh pages instead of writing zeros):
+    // every row is written by its task before anything reads it.
+    let mut matrix = MATRIX.with(|m| std::mem::take(&mut *m.borrow_mut()));
+    if matrix.len() < total * nf {
+        matrix = vec![0.0; total * nf];
+    }
+    let x = &mut matrix[..total * nf];
     let mut tasks = Vec::with_capacity(total / ROWS_PER_TASK + rolls.len());
     let mut rest = &mut x[..];
     for r in &per_roll {
@@ -165,10 +183,13 @@ fn score_rolls(
             Ok(())
         })?;
     let scores = if total > 0 {
-        model.model().decision_function(MatRef::new(&x, nf)?)?
+        model.model().decision_function(MatRef::new(x, nf)?)?
     } else {
         Vec::new()
     };
+    if matrix.len() <= MATRIX_KEPT_VALUES {
+        MATRIX.with(|m| *m.borrow_mut() = matrix);
+    }
     let mut rs = Vec::with_capacity(per_roll.len());
     let mut at = 0;
     for r in per_roll {
@@ -552,6 +573,26 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_kept_matrix_of_garbage_gives_the_same_search() {
+        // The thread's kept matrix full of NaN (as a larger earlier search could leave it,
+        // with other values): every row is written before it is scored, so the search equals
+        // one on a fresh thread, and the matrix is kept for the next search.
+        let (points, cfg) = table2();
+        let model = GraspModel::builtin_haf_shaf_svm().unwrap();
+        let fresh = {
+            let (points, cfg, model) = (points.clone(), cfg.clone(), model.clone());
+            std::thread::spawn(move || plan(&model, &cfg, &points).unwrap())
+                .join()
+                .unwrap()
+        };
+        MATRIX.with(|m| *m.borrow_mut() = vec![f64::NAN; 3_000_000]);
+        let got = plan(&model, &cfg, &points).unwrap();
+        assert_same_search(&got, &fresh, "kept NaN matrix");
+        assert_eq!(MATRIX.with(|m| m.borrow().len()), 3_000_000);
+        assert_eq!(got.windows_scored * model.features().len(), 5906 * 323);
     }
 
     /// A 6 x 50 cm box, 5 cm high, long along y from y = -0.13 m, on a table of points every
