@@ -13,7 +13,8 @@ use crate::search;
 use crate::{GraspModel, PlannerConfig, PlannerError, Result};
 
 /// The planner: a model and a configuration, checked once; [`Planner::plan`] is the one call.
-/// It is `Send + Sync`, does no file I/O and keeps no state between calls.
+/// It is `Send + Sync`, does no file I/O and keeps no state between calls (a thread keeps
+/// only the buffer of its last search's feature matrix, at most 32 MB, to skip zeroing it again).
 #[derive(Debug, Clone)]
 pub struct Planner {
     model: GraspModel,
