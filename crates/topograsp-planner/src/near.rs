@@ -63,9 +63,10 @@ impl Near {
     /// test's rectangle sums could still differ in their last bits (the whole grid's prefix
     /// sums round differently), so `crate::search`'s `roll_windows` checks each against the
     /// bound kept here and bins every point for a roll where a sum is that close to the
-    /// threshold. The refit of `centre_on_object` reads up to a window beyond the chosen one:
-    /// it gets the grid of every point, built for the rolls of the grasps it refits only, and
-    /// the bucket index holds every point. Every point is binned when a height is -0 (where
+    /// threshold. The refit of `centre_on_object` may read the chosen window's rows up to the
+    /// grid's edge: where it reads a cell the inner points may not fill exactly
+    /// ([`Near::same_cells`]) it gets the roll's grid of every point (built once per roll),
+    /// and the bucket index holds every point. Every point is binned when a height is -0 (where
     /// `max` may keep either zero, the cells could differ in sign) or when the scored windows
     /// reach the whole disc anyway.
     pub(crate) fn for_search(cfg: &PlannerConfig, points: &[[f32; 3]]) -> Near {
