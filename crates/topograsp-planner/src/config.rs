@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::options::short_number;
 use crate::{PlannerError, Result};
 
 /// How per-window answers become an evaluation value.
@@ -341,16 +342,19 @@ impl PlannerConfig {
             return bad(format!(
                 "roll_step_rad = {}: expected [pi/180, pi] (1 to 180 degrees; a finer step \
                  searches more rolls than memory holds)",
-                self.roll_step_rad
+                short_number(self.roll_step_rad)
             ));
         }
         if !self.z_offset_m.is_finite() {
-            return bad(format!("z_offset_m = {}: expected finite", self.z_offset_m));
+            return bad(format!(
+                "z_offset_m = {}: expected finite",
+                short_number(self.z_offset_m)
+            ));
         }
         if !(self.resolution_m.is_finite() && self.resolution_m > 0.0 && self.resolution_m <= 0.1) {
             return bad(format!(
                 "resolution_m = {}: expected (0, 0.1] metres",
-                self.resolution_m
+                short_number(self.resolution_m)
             ));
         }
         if let Some(n) = self.grid_side {
@@ -362,7 +366,7 @@ impl PlannerConfig {
             return bad(format!(
                 "the search area {:?} m at {} m cells needs a {} x {} grid; at most 1024",
                 self.area_m,
-                self.resolution_m,
+                short_number(self.resolution_m),
                 self.grid_side(),
                 self.grid_side()
             ));
@@ -377,11 +381,14 @@ impl PlannerConfig {
         if !(self.empty_min_sum_m.is_finite() && self.empty_min_sum_m >= 0.0) {
             return bad(format!(
                 "empty_min_sum_m = {}: expected >= 0",
-                self.empty_min_sum_m
+                short_number(self.empty_min_sum_m)
             ));
         }
         if !self.min_score.is_finite() {
-            return bad(format!("min_score = {}: expected finite", self.min_score));
+            return bad(format!(
+                "min_score = {}: expected finite",
+                short_number(self.min_score)
+            ));
         }
         if self.top_n == 0 {
             return bad("top_n = 0: expected at least 1".into());
@@ -389,29 +396,35 @@ impl PlannerConfig {
         if !(self.nms_distance_m.is_finite() && self.nms_distance_m >= 0.0) {
             return bad(format!(
                 "nms_distance_m = {}: expected >= 0",
-                self.nms_distance_m
+                short_number(self.nms_distance_m)
             ));
         }
         if let Some(o) = self.opening_m {
             if !(o.is_finite() && o > 0.0) {
-                return bad(format!("opening_m = {o}: expected > 0 metres"));
+                return bad(format!(
+                    "opening_m = {}: expected > 0 metres",
+                    short_number(o)
+                ));
             }
         }
         if let Some(o) = self.max_opening_m {
             if !(o.is_finite() && o > 0.0) {
-                return bad(format!("max_opening_m = {o}: expected > 0 metres"));
+                return bad(format!(
+                    "max_opening_m = {}: expected > 0 metres",
+                    short_number(o)
+                ));
             }
         }
         if !(self.object_min_height_m.is_finite() && self.object_min_height_m >= 0.0) {
             return bad(format!(
                 "object_min_height_m = {}: expected >= 0",
-                self.object_min_height_m
+                short_number(self.object_min_height_m)
             ));
         }
         if !(self.finger_depth_m.is_finite() && self.finger_depth_m >= 0.0) {
             return bad(format!(
                 "finger_depth_m = {}: expected >= 0",
-                self.finger_depth_m
+                short_number(self.finger_depth_m)
             ));
         }
         if self.haf_show_only_best_grasp
@@ -439,7 +452,7 @@ impl PlannerConfig {
         if (self.resolution_m - 0.01).abs() > 1e-12 {
             return bad(format!(
                 "resolution_m = {}: haf_grasping's cells are fixed at 0.01 m",
-                self.resolution_m
+                short_number(self.resolution_m)
             ));
         }
         if self.grid_side.is_some_and(|n| n != 56) {
@@ -458,8 +471,8 @@ impl PlannerConfig {
             return bad(format!(
                 "roll_step_rad = {} ({} degrees): haf_grasping's roll step is a whole number of \
                  degrees (1 to 180)",
-                self.roll_step_rad,
-                self.roll_step_rad.to_degrees()
+                short_number(self.roll_step_rad),
+                short_number(self.roll_step_rad.to_degrees())
             ));
         }
         if self.opening_m.is_none() {
@@ -552,6 +565,33 @@ mod tests {
             "{e}"
         );
         assert!(with(0.9f64.to_radians()).validate().is_err());
+    }
+
+    #[test]
+    fn huge_and_tiny_numbers_print_short_in_the_errors() {
+        let err = |c: PlannerConfig| c.validate().unwrap_err().to_string();
+        assert_eq!(
+            err(PlannerConfig {
+                roll_step_rad: 1e300,
+                ..PlannerConfig::default()
+            }),
+            "bad planner configuration: roll_step_rad = 1e300: expected [pi/180, pi] (1 to 180 \
+             degrees; a finer step searches more rolls than memory holds)"
+        );
+        assert_eq!(
+            err(PlannerConfig {
+                max_opening_m: Some(-5e-324),
+                ..PlannerConfig::default()
+            }),
+            "bad planner configuration: max_opening_m = -5e-324: expected > 0 metres"
+        );
+        assert_eq!(
+            err(PlannerConfig {
+                area_m: [1e300, 0.3],
+                ..PlannerConfig::default()
+            }),
+            "bad planner configuration: area_m = [1e300, 0.3]: expected two sizes in (0, 2] metres"
+        );
     }
 
     #[test]

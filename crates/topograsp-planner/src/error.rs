@@ -29,6 +29,10 @@ pub enum PlannerError {
     /// A feature matrix had the wrong shape.
     #[error(transparent)]
     Data(#[from] topograsp_data::DataError),
+    /// A front end's option text does not parse; the message names the option as that front
+    /// end spells it ([`crate::parse_area_cm`]).
+    #[error("{0}")]
+    Options(String),
 }
 
 /// The planner's result type.

@@ -38,6 +38,7 @@ mod error;
 mod fingers;
 mod model;
 mod near;
+mod options;
 pub mod picture;
 mod planner;
 mod refit;
@@ -50,6 +51,7 @@ pub use config::{
 };
 pub use error::{PlannerError, Result};
 pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};
+pub use options::{parse_area_cm, short_number};
 pub use planner::Planner;
 
 #[cfg(test)]

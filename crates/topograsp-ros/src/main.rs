@@ -108,18 +108,6 @@ fn vec3(text: &str) -> Result<[f64; 3], String> {
     }
 }
 
-/// `--area XxY` in centimetres -> metres.
-fn area_m(text: &str) -> Result<[f64; 2]> {
-    let parts: Vec<&str> = text.split(['x', 'X']).map(str::trim).collect();
-    let v: Vec<f64> = parts.iter().filter_map(|p| p.parse().ok()).collect();
-    match v[..] {
-        [x, y] if parts.len() == 2 && v.iter().all(|c| c.is_finite() && *c > 0.0) => {
-            Ok([x / 100.0, y / 100.0])
-        }
-        _ => anyhow::bail!("--area {text:?}: expected XxY in positive centimetres, e.g. 18x30"),
-    }
-}
-
 fn ros2(a: Ros2Args) -> Result<ExitCode> {
     if a.model.haf_grasping_compat {
         anyhow::bail!(
@@ -147,7 +135,7 @@ fn ros2(a: Ros2Args) -> Result<ExitCode> {
             Ok("rmw_cyclonedds_cpp") => Rmw::CycloneDds,
             _ => Rmw::FastRtps,
         });
-    let area = area_m(&a.area)?;
+    let area = topograsp_planner::parse_area_cm("--area", &a.area)?;
     let mut opts = Ros2Options::new(rmw);
     opts.domain_id = domain_id;
     opts.node_name = a.node_name;
@@ -380,15 +368,7 @@ mod tests {
 
     #[test]
     fn cli_values_are_checked() {
-        assert_eq!(area_m("18x30").unwrap(), [0.18, 0.30]);
-        assert_eq!(
-            area_m("18").unwrap_err().to_string(),
-            "--area \"18\": expected XxY in positive centimetres, e.g. 18x30"
-        );
-        assert_eq!(
-            area_m("0x30").unwrap_err().to_string(),
-            "--area \"0x30\": expected XxY in positive centimetres, e.g. 18x30"
-        );
+        // (--area is the planner's parse_area_cm, tested there and in tests/ros2_cli.rs.)
         assert_eq!(vec3("0.1,-0.2,0").unwrap(), [0.1, -0.2, 0.0]);
         assert_eq!(
             vec3("1,2").unwrap_err(),

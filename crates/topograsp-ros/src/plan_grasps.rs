@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use topograsp_planner::{default_centre_m, GraspModel, Planner, PlannerConfig};
+use topograsp_planner::{default_centre_m, short_number, GraspModel, Planner, PlannerConfig};
 
 use crate::pointcloud::{decode_layout, CloudMsgError};
 use crate::ros2_msgs::{
@@ -82,7 +82,12 @@ impl GraspService {
             if ![c.x, c.y, c.z].iter().all(|v| v.is_finite()) {
                 return Err(field(
                     "search_centre",
-                    format!("({}, {}, {}): expected finite metres", c.x, c.y, c.z),
+                    format!(
+                        "({}, {}, {}): expected finite metres",
+                        short_number(c.x),
+                        short_number(c.y),
+                        short_number(c.z)
+                    ),
                 ));
             }
             cfg.centre_m = [c.x, c.y, c.z];
@@ -96,7 +101,10 @@ impl GraspService {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(field(
                     name,
-                    format!("{v}: expected metres > 0 (or 0 for the default)"),
+                    format!(
+                        "{}: expected metres > 0 (or 0 for the default)",
+                        short_number(v)
+                    ),
                 ));
             }
             if v > 0.0 {
@@ -107,7 +115,12 @@ impl GraspService {
         if ![a.x, a.y, a.z].iter().all(|v| v.is_finite()) {
             return Err(field(
                 "approach",
-                format!("({}, {}, {}): expected a finite vector", a.x, a.y, a.z),
+                format!(
+                    "({}, {}, {}): expected a finite vector",
+                    short_number(a.x),
+                    short_number(a.y),
+                    short_number(a.z)
+                ),
             ));
         }
         if (a.x, a.y, a.z) != (0.0, 0.0, 0.0) {
@@ -119,8 +132,9 @@ impl GraspService {
             return Err(field(
                 "roll_step_rad",
                 format!(
-                    "{r}: expected radians in [{MIN_ROLL_STEP_RAD:.6}, pi] (1 to 180 degrees; 0 \
-                     for 15 degrees)"
+                    "{}: expected radians in [{MIN_ROLL_STEP_RAD:.6}, pi] (1 to 180 degrees; 0 \
+                     for 15 degrees)",
+                    short_number(r)
                 ),
             ));
         }
@@ -133,7 +147,7 @@ impl GraspService {
         if !req.min_score.is_finite() {
             return Err(field(
                 "min_score",
-                format!("{}: expected a finite score", req.min_score),
+                format!("{}: expected a finite score", short_number(req.min_score)),
             ));
         }
         cfg.min_score = req.min_score;
@@ -144,7 +158,10 @@ impl GraspService {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(field(
                     name,
-                    format!("{v}: expected metres > 0 (or 0 for the default)"),
+                    format!(
+                        "{}: expected metres > 0 (or 0 for the default)",
+                        short_number(v)
+                    ),
                 ));
             }
         }

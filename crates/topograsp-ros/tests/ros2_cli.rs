@@ -41,7 +41,13 @@ fn bad_options_are_errors_naming_them() {
     assert_eq!(code, 2);
     assert_eq!(
         err.trim(),
-        "error: --area \"18\": expected XxY in positive centimetres, e.g. 18x30"
+        "error: --area \"18\": expected XxY in centimetres, e.g. 18x30"
+    );
+    let (code, err) = run(&["--area", "0x30"], &[]);
+    assert_eq!(code, 2);
+    assert_eq!(
+        err.trim(),
+        "error: --area \"0x30\": \"0\" is not a positive, finite number of centimetres"
     );
     let (code, err) = run(&["--model", "/nonexistent/model.tgm"], &[]);
     assert_eq!(code, 2);

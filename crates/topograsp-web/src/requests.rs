@@ -14,7 +14,7 @@ use serde_json::{json, Value};
 use topograsp_learn::learners::LearnerSpec;
 use topograsp_pipeline::engine::Entry;
 use topograsp_pipeline::{adapters, Experiment};
-use topograsp_planner::PlannerConfig;
+use topograsp_planner::{short_number, PlannerConfig};
 
 use crate::error::chain;
 use crate::ApiError;
@@ -216,7 +216,11 @@ impl GraspBody {
             if !(x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 && x <= 200.0 && y <= 200.0) {
                 return Err(field(
                     "area_cm",
-                    format!("[{x}, {y}]: expected two sizes in (0, 200] cm"),
+                    format!(
+                        "[{}, {}]: expected two sizes in (0, 200] cm",
+                        short_number(x),
+                        short_number(y)
+                    ),
                 ));
             }
             cfg.area_m = [x / 100.0, y / 100.0];
@@ -225,7 +229,7 @@ impl GraspBody {
             if !(r.is_finite() && r > 0.0 && r <= 180.0) {
                 return Err(field(
                     "roll_step_deg",
-                    format!("{r}: expected degrees in (0, 180]"),
+                    format!("{}: expected degrees in (0, 180]", short_number(r)),
                 ));
             }
             cfg.roll_step_rad = r.to_radians();
@@ -240,7 +244,7 @@ impl GraspBody {
             if !(o.is_finite() && o > 0.0) {
                 return Err(field(
                     "max_opening_cm",
-                    format!("{o}: expected centimetres > 0"),
+                    format!("{}: expected centimetres > 0", short_number(o)),
                 ));
             }
             cfg.max_opening_m = Some(o / 100.0);
@@ -249,7 +253,7 @@ impl GraspBody {
             if !(d.is_finite() && d >= 0.0) {
                 return Err(field(
                     "min_distance_cm",
-                    format!("{d}: expected centimetres >= 0"),
+                    format!("{}: expected centimetres >= 0", short_number(d)),
                 ));
             }
             cfg.nms_distance_m = d / 100.0;
@@ -320,10 +324,19 @@ mod tests {
         assert_eq!(cfg.nms_distance_m, 0.0);
         assert_eq!(cfg.centre_m, [1.0, 2.0, 0.0]);
         cfg.validate().unwrap();
-        let cases: [(&str, &str); 7] = [
+        let cases: [(&str, &str); 9] = [
             (
                 r#""area_cm": [0, 20]"#,
                 "area_cm: [0, 20]: expected two sizes in (0, 200] cm",
+            ),
+            // huge numbers in exponent form, not 301 digits
+            (
+                r#""area_cm": [1e300, 20]"#,
+                "area_cm: [1e300, 20]: expected two sizes in (0, 200] cm",
+            ),
+            (
+                r#""roll_step_deg": -1e300"#,
+                "roll_step_deg: -1e300: expected degrees in (0, 180]",
             ),
             (
                 r#""roll_step_deg": 180.5"#,

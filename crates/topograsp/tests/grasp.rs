@@ -128,6 +128,16 @@ fn bad_inputs_are_clear_errors() {
         .stderr(predicate::str::contains(
             "expected [pi/180, pi] (1 to 180 degrees",
         ));
+    // a huge one prints in exponent form, not as 301 digits
+    let out = topograsp()
+        .args(["grasp", pcd.to_str().unwrap(), "--roll-step", "1e300"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "error: --roll-step 1e300: expected degrees in (0, 180]\n"
+    );
     let junk = dir.path().join("junk.model");
     std::fs::write(&junk, "not a model").unwrap();
     topograsp()

@@ -244,6 +244,15 @@ fn bad_requests_are_refused_with_the_reason() {
              for 15 degrees)",
         ),
         (
+            // Huge numbers print in exponent form, not as 301 digits.
+            PlanGraspsRequest {
+                roll_step_rad: 1e300,
+                ..good.clone()
+            },
+            "roll_step_rad: 1e300: expected radians in [0.017453, pi] (1 to 180 degrees; 0 for \
+             15 degrees)",
+        ),
+        (
             PlanGraspsRequest {
                 opening_m: -0.02,
                 ..good.clone()

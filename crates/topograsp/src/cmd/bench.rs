@@ -10,7 +10,7 @@ use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
 use topograsp_learn::model_file::ModelFile;
-use topograsp_planner::{EvalKernel, Evaluation, GraspModel, PlannerConfig};
+use topograsp_planner::{short_number, EvalKernel, Evaluation, GraspModel, PlannerConfig};
 
 use crate::cmd::common::progress;
 use crate::cmd::judge::{judge_cmd, GripperArgs, JudgeArgs};
@@ -158,7 +158,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
     if !(a.finger_depth.is_finite() && a.finger_depth >= 0.0) {
         bail!(
             "--finger-depth {}: expected centimetres >= 0",
-            a.finger_depth
+            short_number(a.finger_depth)
         );
     }
     let source = match &a.scenes {
@@ -182,7 +182,10 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
     }
     let size = source.config().table_size_m;
     if !(a.roll_step.is_finite() && a.roll_step > 0.0 && a.roll_step <= 180.0) {
-        bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
+        bail!(
+            "--roll-step {}: expected degrees in (0, 180]",
+            short_number(a.roll_step)
+        );
     }
     let planner_cfg = PlannerConfig {
         kernel: EvalKernel::parse(&a.kernel).context("--kernel")?,

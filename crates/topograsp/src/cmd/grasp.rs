@@ -13,7 +13,8 @@ use topograsp_learn::scale::read_range_file;
 use topograsp_learn::Scaler;
 use topograsp_planner::picture::draw_grasps;
 use topograsp_planner::{
-    default_centre_m, EvalKernel, Evaluation, GraspModel, Planner, PlannerConfig,
+    default_centre_m, parse_area_cm, short_number, EvalKernel, Evaluation, GraspModel, Planner,
+    PlannerConfig,
 };
 
 use crate::cmd::common::vec3;
@@ -144,24 +145,6 @@ pub struct GraspArgs {
     pub picture: Option<PathBuf>,
 }
 
-fn parse_area(text: &str) -> Result<[f64; 2]> {
-    let parts: Vec<&str> = text.split(['x', 'X']).map(str::trim).collect();
-    if parts.len() != 2 {
-        bail!("--area {text:?}: expected XxY in centimetres, e.g. 18x30");
-    }
-    let mut out = [0.0; 2];
-    for (k, p) in parts.iter().enumerate() {
-        let v: f64 = p
-            .parse()
-            .with_context(|| format!("--area {text:?}: {p:?} is not a number of centimetres"))?;
-        if !(v.is_finite() && v > 0.0) {
-            bail!("--area {text:?}: sizes must be positive centimetres");
-        }
-        out[k] = v / 100.0;
-    }
-    Ok(out)
-}
-
 fn load_model(a: &GraspArgs) -> Result<GraspModel> {
     let Some(path) = &a.model else {
         if a.haf_grasping_compat || a.range.is_some() || a.features.is_some() {
@@ -237,11 +220,14 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
     } else {
         PlannerConfig::default()
     };
-    cfg.area_m = parse_area(&a.area)?;
+    cfg.area_m = parse_area_cm("--area", &a.area)?;
     cfg.haf_show_only_best_grasp = a.haf_show_only_best_grasp;
     cfg.approach = a.approach;
     if !(a.roll_step.is_finite() && a.roll_step > 0.0 && a.roll_step <= 180.0) {
-        bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
+        bail!(
+            "--roll-step {}: expected degrees in (0, 180]",
+            short_number(a.roll_step)
+        );
     }
     cfg.roll_step_rad = a.roll_step.to_radians();
     if let Some(z) = a.z_offset {
@@ -265,7 +251,10 @@ pub fn grasp(a: GraspArgs) -> Result<ExitCode> {
     }
     if let Some(o) = a.max_opening {
         if !(o.is_finite() && o > 0.0) {
-            bail!("--max-opening {o}: expected centimetres > 0");
+            bail!(
+                "--max-opening {}: expected centimetres > 0",
+                short_number(o)
+            );
         }
         cfg.max_opening_m = Some(o / 100.0);
     }
