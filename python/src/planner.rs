@@ -7,17 +7,13 @@ use std::sync::Arc;
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
 use serde_json::{json, Value};
-use topograsp_features::{parse_spec, SpecOptions};
-use topograsp_learn::libsvm_model::read_libsvm_model;
-use topograsp_learn::model_file::{ModelFile, MAGIC};
-use topograsp_learn::scale::read_range_file;
-use topograsp_learn::Scaler;
 use topograsp_planner::{
-    default_centre_m, EvalKernel, GraspModel, Planner as Search, PlannerConfig,
+    default_centre_m, EvalKernel, GraspModel, ModelSource, OptionNames, Planner as Search,
+    PlannerConfig,
 };
 
 use crate::arrays::points;
-use crate::errors::{detached, py_err, value_err, Failure, OrFailure};
+use crate::errors::{detached, py_err, value_err, OrFailure};
 use crate::learn::Model;
 
 /// A planner: the search configuration and the model, checked.
@@ -61,8 +57,17 @@ fn config_of(text: &str) -> PyResult<PlannerConfig> {
     serde_json::from_value(v).map_err(|e| value_err(format!("planner configuration: {e}")))
 }
 
+/// How the binding spells the model options in errors.
+const NAMES: OptionNames = OptionNames {
+    model: "model=PATH",
+    features: "features",
+    range: "range_file",
+    compat: "haf_grasping_compat",
+};
+
 /// The grasp model of `model`: `None` = the built-in one, a `Model`, or a path to a topograsp
-/// model file or (with `features`) a libsvm model.
+/// model file or (with `features`) a libsvm model (the planner's rules and messages,
+/// [`ModelSource::from_options`], as `topograsp grasp`).
 fn grasp_model(
     py: Python<'_>,
     model: Option<&Bound<'_, PyAny>>,
@@ -70,62 +75,36 @@ fn grasp_model(
     range_file: Option<PathBuf>,
     compat: bool,
 ) -> PyResult<GraspModel> {
-    let Some(m) = model else {
-        if features.is_some() || range_file.is_some() {
-            return Err(value_err(
-                "features and range_file are for a libsvm model file: give model=PATH",
-            ));
-        }
-        return GraspModel::builtin().map_err(py_err);
-    };
-    if let Ok(m) = m.cast::<Model>() {
-        let file = (*m.get().file).clone();
-        return GraspModel::from_model_file(file, compat).map_err(py_err);
-    }
-    let path: PathBuf = m.extract().map_err(|_| {
-        pyo3::exceptions::PyTypeError::new_err(
-            "model: expected None (the built-in model), a topograsp.Model or a path",
-        )
-    })?;
-    detached(py, || {
-        let bytes = std::fs::read(&path).map_err(|e| {
-            Failure::of(&topograsp_learn::LearnError::Io {
-                path: path.clone(),
-                source: e,
-            })
-        })?;
-        if bytes.starts_with(MAGIC) {
-            if features.is_some() || range_file.is_some() {
-                return Err(Failure::value(format!(
-                    "{} is a topograsp model file, which carries its own scaling and features: \
-                     drop features and range_file",
-                    path.display()
-                )));
+    let path: Option<PathBuf> = match model {
+        None => None,
+        Some(m) => {
+            if let Ok(m) = m.cast::<Model>() {
+                if features.is_some() || range_file.is_some() {
+                    return Err(value_err(
+                        "a topograsp.Model carries its own scaling and features: drop features \
+                         and range_file",
+                    ));
+                }
+                let file = (*m.get().file).clone();
+                return GraspModel::from_model_file(file, compat).map_err(py_err);
             }
-            let file = ModelFile::from_bytes(&bytes, &path).or_failure()?;
-            return GraspModel::from_model_file(file, compat).or_failure();
+            Some(m.extract().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(
+                    "model: expected None (the built-in model), a topograsp.Model or a path",
+                )
+            })?)
         }
-        let Some(spec) = &features else {
-            return Err(Failure::value(format!(
-                "{} is not a topograsp model file; as a libsvm model it needs features (e.g. \
-                 Features.txt) and usually range_file",
-                path.display()
-            )));
-        };
-        let opts = SpecOptions {
-            haf_grasping_compat: compat,
-            ..SpecOptions::default()
-        };
-        let set = parse_spec(spec, &opts).or_failure()?;
-        let scaler = match &range_file {
-            Some(r) => read_range_file(r)
-                .and_then(|s| s.padded_to(set.len()))
-                .or_failure()?,
-            None => Scaler::None,
-        };
-        let lib = read_libsvm_model(&path, Some(set.len())).or_failure()?;
-        let desc = format!("libsvm model {} on {spec}", path.display());
-        GraspModel::from_libsvm(set, scaler, lib, desc).or_failure()
+    };
+    detached(py, || {
+        ModelSource::from_options(
+            path.as_deref(),
+            features.as_deref(),
+            range_file.as_deref(),
+            compat,
+            &NAMES,
+        )
+        .and_then(|source| source.load(compat))
+        .or_failure()
     })
 }
 

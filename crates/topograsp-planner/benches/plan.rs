@@ -25,11 +25,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use topograsp_features::{parse_spec, SpecOptions};
 use topograsp_learn::learners::LearnerSpec;
-use topograsp_learn::libsvm_model::read_libsvm_model;
-use topograsp_learn::model_file::ModelFile;
-use topograsp_learn::scale::read_range_file;
 use topograsp_learn::{Dataset, Scaler};
-use topograsp_planner::{GraspModel, Planner, PlannerConfig};
+use topograsp_planner::{GraspModel, ModelSource, Planner, PlannerConfig};
 
 fn shared() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
@@ -37,8 +34,7 @@ fn shared() -> PathBuf {
 
 fn model(env: &str, spec: &str, learner: &str) -> GraspModel {
     if let Ok(p) = std::env::var(env) {
-        let file = ModelFile::load(Path::new(&p)).expect("model file");
-        return GraspModel::from_model_file(file, false).expect("model");
+        return ModelSource::File(p.into()).load(false).expect("model");
     }
     let builtin = GraspModel::builtin().expect("built-in model");
     if builtin.features().spec() == spec && builtin.model().learner() == learner {
@@ -155,17 +151,13 @@ fn bench(c: &mut Criterion) {
 /// topograsp reads them.
 fn libsvm_model(compat: bool) -> GraspModel {
     let haf = shared().join("haf");
-    let opts = SpecOptions {
-        haf_grasping_compat: compat,
-        ..SpecOptions::default()
-    };
-    let fs = parse_spec(haf.join("Features.txt").to_str().unwrap(), &opts).unwrap();
-    let scaler = read_range_file(&haf.join("range21062012_allfeatures"))
-        .unwrap()
-        .padded_to(fs.len())
-        .unwrap();
-    let m = read_libsvm_model(&haf.join("compat/model_lin.model"), Some(fs.len())).unwrap();
-    GraspModel::from_libsvm(fs, scaler, m, "model_lin.model").unwrap()
+    ModelSource::Libsvm {
+        model: haf.join("compat/model_lin.model"),
+        features: haf.join("Features.txt").to_str().unwrap().to_string(),
+        range: Some(haf.join("range21062012_allfeatures")),
+    }
+    .load(compat)
+    .unwrap()
 }
 
 fn compat_vs_default(c: &mut Criterion, points: &[[f32; 3]]) {

@@ -1,5 +1,7 @@
 //! The planner's errors.
 
+use std::path::PathBuf;
+
 use thiserror::Error;
 
 /// What can go wrong when planning grasps.
@@ -29,10 +31,28 @@ pub enum PlannerError {
     /// A feature matrix had the wrong shape.
     #[error(transparent)]
     Data(#[from] topograsp_data::DataError),
-    /// A front end's option text does not parse; the message names the option as that front
-    /// end spells it ([`crate::parse_area_cm`]).
+    /// A model file could not be read ([`crate::ModelSource`]).
+    #[error("reading {path}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause (its kind tells a missing file from a refused one).
+        source: std::io::Error,
+    },
+    /// A front end's option text or its model options do not fit together; the message names
+    /// the options as that front end spells them ([`crate::parse_area_cm`],
+    /// [`crate::ModelSource::from_options`]).
     #[error("{0}")]
     Options(String),
+    /// A model (named by `what`) was read but cannot be used: its feature definitions, range
+    /// file or classifier do not fit (the cause says how).
+    #[error("{what}")]
+    Load {
+        /// Which model, e.g. `model path/to/file.tgm`.
+        what: String,
+        /// What went wrong.
+        source: Box<PlannerError>,
+    },
 }
 
 /// The planner's result type.

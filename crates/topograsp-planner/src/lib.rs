@@ -43,6 +43,7 @@ pub mod picture;
 mod planner;
 mod refit;
 mod search;
+mod source;
 
 pub use choice::{Grasp, GraspCell, GraspSearch};
 pub use config::{
@@ -53,6 +54,7 @@ pub use error::{PlannerError, Result};
 pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};
 pub use options::{parse_area_cm, short_number};
 pub use planner::Planner;
+pub use source::{ModelSource, OptionNames};
 
 #[cfg(test)]
 mod tests {

@@ -11,10 +11,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use topograsp_features::{parse_spec, SpecOptions};
-use topograsp_learn::libsvm_model::read_libsvm_model;
-use topograsp_learn::scale::read_range_file;
-use topograsp_planner::{GraspModel, Planner, PlannerConfig};
+use topograsp_planner::{GraspModel, ModelSource, Planner, PlannerConfig};
 
 fn haf() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf")
@@ -24,19 +21,17 @@ fn golden_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/plan_golden.txt")
 }
 
+/// haf_grasping's libsvm model on Features.txt with its range file, features read its way,
+/// loaded as every front end loads it.
 fn haf_model() -> GraspModel {
     let haf = haf();
-    let opts = SpecOptions {
-        haf_grasping_compat: true,
-        ..SpecOptions::default()
-    };
-    let fs = parse_spec(haf.join("Features.txt").to_str().unwrap(), &opts).unwrap();
-    let scaler = read_range_file(&haf.join("range21062012_allfeatures"))
-        .unwrap()
-        .padded_to(fs.len())
-        .unwrap();
-    let m = read_libsvm_model(&haf.join("compat/model_lin.model"), Some(fs.len())).unwrap();
-    GraspModel::from_libsvm(fs, scaler, m, "model_lin").unwrap()
+    ModelSource::Libsvm {
+        model: haf.join("compat/model_lin.model"),
+        features: haf.join("Features.txt").to_str().unwrap().to_string(),
+        range: Some(haf.join("range21062012_allfeatures")),
+    }
+    .load(true)
+    .unwrap()
 }
 
 fn bits(v: f64) -> String {

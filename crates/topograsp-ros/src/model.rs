@@ -1,16 +1,12 @@
 //! Which model the nodes search with: the built-in one, a topograsp model file, or (for
-//! haf_grasping's exact search) a libsvm model with its feature file and range file, with the
-//! same rules and messages as `topograsp grasp --model`.
+//! haf_grasping's exact search) a libsvm model with its feature file and range file. The
+//! options are `topograsp grasp`'s; the loading and its rules are the planner's
+//! ([`ModelSource`]).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
-use topograsp_features::{parse_spec, SpecOptions};
-use topograsp_learn::libsvm_model::read_libsvm_model;
-use topograsp_learn::model_file::{ModelFile, MAGIC};
-use topograsp_learn::scale::read_range_file;
-use topograsp_learn::Scaler;
-use topograsp_planner::GraspModel;
+use anyhow::Result;
+use topograsp_planner::{GraspModel, ModelSource, OptionNames};
 
 /// The model options of a node.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -31,53 +27,16 @@ pub struct ModelArgs {
 }
 
 impl ModelArgs {
-    /// Loads the model these options name.
+    /// Loads the model these options name (the planner's rules and messages,
+    /// [`ModelSource::from_options`]).
     pub fn load(&self) -> Result<GraspModel> {
-        let Some(path) = &self.model else {
-            if self.haf_grasping_compat || self.range.is_some() || self.features.is_some() {
-                bail!(
-                    "--haf-grasping-compat, --range and --features need --model (a libsvm model file)"
-                );
-            }
-            return GraspModel::builtin().context("the built-in default model");
-        };
-        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        if bytes.starts_with(MAGIC) {
-            if self.range.is_some() || self.features.is_some() {
-                bail!(
-                    "{} is a topograsp model file, which carries its own scaling and features: \
-                     drop --range and --features",
-                    path.display()
-                );
-            }
-            let file = ModelFile::from_bytes(&bytes, path)?;
-            return GraspModel::from_model_file(file, self.haf_grasping_compat)
-                .with_context(|| format!("model {}", path.display()));
-        }
-        let Some(spec) = &self.features else {
-            bail!(
-                "{} is not a topograsp model file; as a libsvm model it needs --features (e.g. \
-                 Features.txt) and usually --range",
-                path.display()
-            );
-        };
-        libsvm(path, spec, self.range.as_deref(), self.haf_grasping_compat)
+        let source = ModelSource::from_options(
+            self.model.as_deref(),
+            self.features.as_deref(),
+            self.range.as_deref(),
+            self.haf_grasping_compat,
+            &OptionNames::CLI,
+        )?;
+        Ok(source.load(self.haf_grasping_compat)?)
     }
-}
-
-fn libsvm(path: &Path, spec: &str, range: Option<&Path>, compat: bool) -> Result<GraspModel> {
-    let opts = SpecOptions {
-        haf_grasping_compat: compat,
-        ..SpecOptions::default()
-    };
-    let features = parse_spec(spec, &opts).with_context(|| format!("--features {spec}"))?;
-    let scaler = match range {
-        Some(r) => read_range_file(r)?
-            .padded_to(features.len())
-            .with_context(|| format!("range file {} does not fit --features", r.display()))?,
-        None => Scaler::None,
-    };
-    let model = read_libsvm_model(path, Some(features.len()))?;
-    let desc = format!("libsvm model {} on {spec}", path.display());
-    Ok(GraspModel::from_libsvm(features, scaler, model, desc)?)
 }

@@ -12,8 +12,7 @@ use topograsp_benchmark::methods::{table_heuristic_config, table_planner_config,
 use topograsp_benchmark::run::{run_cancellable, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
 use topograsp_benchmark::BenchError;
-use topograsp_learn::model_file::ModelFile;
-use topograsp_planner::GraspModel;
+use topograsp_planner::{GraspModel, ModelSource, PlannerError};
 
 use super::*;
 use crate::config::{GraspBenchmark, GraspTables};
@@ -46,13 +45,15 @@ fn tables_of(gb: &GraspBenchmark) -> Result<(TableSource, Key)> {
     }
 }
 
+/// A run's saved model (its `model.bin`, a topograsp model file) through the planner's loader;
+/// a file the cache cannot read is an I/O error on it, as every other artifact's.
 fn load_model(dir: &Path, id: &str, compat: bool) -> Result<GraspModel> {
-    let path = dir.join("model.bin");
-    let bytes = std::fs::read(&path).map_err(|e| PipelineError::io(&path, e))?;
-    let file = ModelFile::from_bytes(&bytes, &path)
-        .map_err(|e| PipelineError::stage("grasps", id.to_string(), e))?;
-    GraspModel::from_model_file(file, compat)
-        .map_err(|e| PipelineError::stage("grasps", id.to_string(), e))
+    ModelSource::File(dir.join("model.bin"))
+        .load(compat)
+        .map_err(|e| match e {
+            PlannerError::Read { path, source } => PipelineError::io(path, source),
+            e => PipelineError::stage("grasps", id.to_string(), e),
+        })
 }
 
 /// Stage 6: the grasp success of each selected run (by run id) and of the heuristic.

@@ -276,25 +276,18 @@ fn a_model_haf_grasping_cannot_compute_is_refused() {
 
 #[test]
 fn skipping_the_text_round_trips_of_decided_rows_changes_no_vote_on_the_shared_scenes() {
-    use topograsp_features::{parse_spec, SpecOptions};
-    use topograsp_learn::libsvm_model::read_libsvm_model;
-    use topograsp_learn::scale::read_range_file;
     let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
     if !haf.exists() {
         eprintln!("skipping: ../shared not found");
         return;
     }
-    let opts = SpecOptions {
-        haf_grasping_compat: true,
-        ..SpecOptions::default()
-    };
-    let fs = parse_spec(haf.join("Features.txt").to_str().unwrap(), &opts).unwrap();
-    let scaler = read_range_file(&haf.join("range21062012_allfeatures"))
-        .unwrap()
-        .padded_to(fs.len())
-        .unwrap();
-    let m = read_libsvm_model(&haf.join("compat/model_lin.model"), Some(fs.len())).unwrap();
-    let model = GraspModel::from_libsvm(fs, scaler, m, "model_lin").unwrap();
+    let model = crate::ModelSource::Libsvm {
+        model: haf.join("compat/model_lin.model"),
+        features: haf.join("Features.txt").to_str().unwrap().to_string(),
+        range: Some(haf.join("range21062012_allfeatures")),
+    }
+    .load(true)
+    .unwrap();
     let mut rounded_rows = 0;
     let mut rows = 0;
     for (file, centre) in [

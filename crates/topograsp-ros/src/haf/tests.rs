@@ -110,23 +110,13 @@ fn haf_results() -> serde_json::Value {
 }
 
 fn haf_model() -> GraspModel {
-    use topograsp_features::{parse_spec, SpecOptions};
-    let opts = SpecOptions {
-        haf_grasping_compat: true,
-        ..SpecOptions::default()
-    };
-    let spec = shared("Features.txt").display().to_string();
-    let features = parse_spec(&spec, &opts).unwrap();
-    let scaler = topograsp_learn::scale::read_range_file(&shared("range21062012_allfeatures"))
-        .unwrap()
-        .padded_to(features.len())
-        .unwrap();
-    let model = topograsp_learn::libsvm_model::read_libsvm_model(
-        &shared("compat/model_lin.model"),
-        Some(features.len()),
-    )
-    .unwrap();
-    GraspModel::from_libsvm(features, scaler, model, "haf compat".to_string()).unwrap()
+    topograsp_planner::ModelSource::Libsvm {
+        model: shared("compat/model_lin.model"),
+        features: shared("Features.txt").display().to_string(),
+        range: Some(shared("range21062012_allfeatures")),
+    }
+    .load(true)
+    .unwrap()
 }
 
 /// haf_grasping's own answer for pcd1 (compat/haf-results.json), both show_only_best_grasp

@@ -7,13 +7,11 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use axum::extract::State;
-use axum::http::StatusCode;
 use axum::Json;
 use serde_json::{json, Value};
 use topograsp_cloud::read_cloud;
-use topograsp_learn::model_file::{ModelFile, MAGIC};
 use topograsp_planner::picture::GraspView;
-use topograsp_planner::{GraspModel, Planner};
+use topograsp_planner::{GraspModel, ModelSource, Planner, PlannerError};
 
 use super::{AppResult, JsonBody};
 use crate::requests::GraspBody;
@@ -66,31 +64,24 @@ pub(crate) async fn models(State(s): State<Arc<AppState>>) -> Json<Value> {
     }))
 }
 
+/// The model a request names: the built-in one, or a topograsp model file under the root
+/// (the planner's loader: libsvm models need feature definitions, which the page does not
+/// take). A file that cannot be read is the server's failure (500), one that is no usable
+/// model the request's (422).
 fn load_model(root: &crate::Root, given: Option<&str>) -> AppResult<(GraspModel, String)> {
-    match given {
-        None | Some(BUILTIN) | Some("") => {
-            let m = GraspModel::builtin().map_err(|e| ApiError::failed("built-in model", &e))?;
-            Ok((m, BUILTIN.into()))
-        }
+    let (source, name) = match given {
+        None | Some(BUILTIN) | Some("") => (ModelSource::BuiltIn, BUILTIN.to_string()),
         Some(g) => {
             let path = root.existing(g)?;
-            let bytes = std::fs::read(&path).map_err(|e| ApiError::failed("cannot read", &e))?;
-            if !bytes.starts_with(MAGIC) {
-                return Err(ApiError::new(
-                    StatusCode::UNPROCESSABLE_ENTITY,
-                    "bad model",
-                    format!(
-                        "{} is not a topograsp model file (libsvm models need --features and --range: use `topograsp grasp --haf-grasping-compat`)",
-                        path.display()
-                    ),
-                ));
-            }
-            let file = ModelFile::from_bytes(&bytes, &path)
-                .map_err(|e| ApiError::invalid("bad model", &e))?;
-            let m = GraspModel::from_model_file(file, false)
-                .map_err(|e| ApiError::invalid("bad model", &e))?;
-            Ok((m, root.relative(&path)))
+            let name = root.relative(&path);
+            (ModelSource::File(path), name)
         }
+    };
+    match source.load(false) {
+        Ok(m) => Ok((m, name)),
+        Err(e @ PlannerError::Read { .. }) => Err(ApiError::failed("cannot read", &e)),
+        Err(e) if source == ModelSource::BuiltIn => Err(ApiError::failed("built-in model", &e)),
+        Err(e) => Err(ApiError::invalid("bad model", &e)),
     }
 }
 

@@ -9,8 +9,7 @@ use topograsp_benchmark::methods::{table_heuristic_config, table_planner_config,
 use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
-use topograsp_learn::model_file::ModelFile;
-use topograsp_planner::{short_number, EvalKernel, Evaluation, GraspModel, PlannerConfig};
+use topograsp_planner::{short_number, EvalKernel, Evaluation, ModelSource, PlannerConfig};
 
 use crate::cmd::common::progress;
 use crate::cmd::judge::{judge_cmd, GripperArgs, JudgeArgs};
@@ -130,15 +129,6 @@ pub struct GraspsArgs {
     pub details: Option<PathBuf>,
 }
 
-fn load_model(path: &Option<PathBuf>) -> Result<GraspModel> {
-    let Some(path) = path else {
-        return GraspModel::builtin().context("the built-in default model");
-    };
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let file = ModelFile::from_bytes(&bytes, path)?;
-    GraspModel::from_model_file(file, false).with_context(|| format!("model {}", path.display()))
-}
-
 /// The first line of /proc/loadavg, if there is one.
 fn load_average() -> Option<String> {
     let text = std::fs::read_to_string("/proc/loadavg").ok()?;
@@ -206,11 +196,13 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
         min_score: a.threshold,
         ..planner_cfg.clone()
     };
-    let mut methods = vec![Method::planner(
-        "model",
-        load_model(&a.model)?,
-        model_cfg.clone(),
-    )?];
+    // A topograsp model file only: the benchmark's planner has no libsvm options.
+    let model = match &a.model {
+        Some(path) => ModelSource::File(path.clone()),
+        None => ModelSource::BuiltIn,
+    }
+    .load(false)?;
+    let mut methods = vec![Method::planner("model", model.clone(), model_cfg.clone())?];
     for name in a
         .baselines
         .split(',')
@@ -227,7 +219,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
             "random" => methods.push(Method::random(&planner_cfg, a.seed)?),
             "model-uncentred" => methods.push(Method::planner(
                 "model-uncentred",
-                load_model(&a.model)?,
+                model.clone(),
                 PlannerConfig {
                     centre_on_object: false,
                     ..model_cfg.clone()

@@ -6,15 +6,10 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use topograsp_cloud::read_cloud;
-use topograsp_features::{parse_spec, SpecOptions};
-use topograsp_learn::libsvm_model::read_libsvm_model;
-use topograsp_learn::model_file::ModelFile;
-use topograsp_learn::scale::read_range_file;
-use topograsp_learn::Scaler;
 use topograsp_planner::picture::draw_grasps;
 use topograsp_planner::{
-    default_centre_m, parse_area_cm, short_number, EvalKernel, Evaluation, GraspModel, Planner,
-    PlannerConfig,
+    default_centre_m, parse_area_cm, short_number, EvalKernel, Evaluation, GraspModel, ModelSource,
+    OptionNames, Planner, PlannerConfig,
 };
 
 use crate::cmd::common::vec3;
@@ -145,49 +140,17 @@ pub struct GraspArgs {
     pub picture: Option<PathBuf>,
 }
 
+/// The model --model, --features, --range and --haf-grasping-compat name (the planner's rules
+/// and messages, shared with the ROS nodes and the Python binding).
 fn load_model(a: &GraspArgs) -> Result<GraspModel> {
-    let Some(path) = &a.model else {
-        if a.haf_grasping_compat || a.range.is_some() || a.features.is_some() {
-            bail!(
-                "--haf-grasping-compat, --range and --features need --model (a libsvm model file)"
-            );
-        }
-        return GraspModel::builtin().context("the built-in default model");
-    };
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    if bytes.starts_with(topograsp_learn::model_file::MAGIC) {
-        if a.range.is_some() || a.features.is_some() {
-            bail!(
-                "{} is a topograsp model file, which carries its own scaling and features: drop \
-                 --range and --features",
-                path.display()
-            );
-        }
-        let file = ModelFile::from_bytes(&bytes, path)?;
-        return GraspModel::from_model_file(file, a.haf_grasping_compat)
-            .with_context(|| format!("model {}", path.display()));
-    }
-    let Some(spec) = &a.features else {
-        bail!(
-            "{} is not a topograsp model file; as a libsvm model it needs --features (e.g. \
-             Features.txt) and usually --range",
-            path.display()
-        );
-    };
-    let opts = SpecOptions {
-        haf_grasping_compat: a.haf_grasping_compat,
-        ..SpecOptions::default()
-    };
-    let features = parse_spec(spec, &opts).with_context(|| format!("--features {spec}"))?;
-    let scaler = match &a.range {
-        Some(r) => read_range_file(r)?
-            .padded_to(features.len())
-            .with_context(|| format!("range file {} does not fit --features", r.display()))?,
-        None => Scaler::None,
-    };
-    let model = read_libsvm_model(path, Some(features.len()))?;
-    let desc = format!("libsvm model {} on {spec}", path.display());
-    Ok(GraspModel::from_libsvm(features, scaler, model, desc)?)
+    let source = ModelSource::from_options(
+        a.model.as_deref(),
+        a.features.as_deref(),
+        a.range.as_deref(),
+        a.haf_grasping_compat,
+        &OptionNames::CLI,
+    )?;
+    Ok(source.load(a.haf_grasping_compat)?)
 }
 
 /// The best grasp as haf_grasping's `GraspOutput` names it: `eval` is its vote sum - 20,
