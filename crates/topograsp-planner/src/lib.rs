@@ -38,10 +38,12 @@ mod error;
 mod fingers;
 mod model;
 mod near;
+mod options;
 pub mod picture;
 mod planner;
 mod refit;
 mod search;
+mod source;
 
 pub use choice::{Grasp, GraspCell, GraspSearch};
 pub use config::{
@@ -50,7 +52,9 @@ pub use config::{
 };
 pub use error::{PlannerError, Result};
 pub use model::{GraspModel, DEFAULT_MODEL_BYTES, HAF_SHAF_SVM_MODEL_BYTES};
+pub use options::{parse_area_cm, short_number};
 pub use planner::Planner;
+pub use source::{ModelSource, OptionNames};
 
 #[cfg(test)]
 mod tests {

@@ -9,8 +9,7 @@ use topograsp_benchmark::methods::{table_heuristic_config, table_planner_config,
 use topograsp_benchmark::picture::{draw_failure, failure_sample, PX_PER_M};
 use topograsp_benchmark::run::{run, BenchConfig, TableSource};
 use topograsp_benchmark::summary::Summary;
-use topograsp_learn::model_file::ModelFile;
-use topograsp_planner::{EvalKernel, Evaluation, GraspModel, PlannerConfig};
+use topograsp_planner::{short_number, EvalKernel, Evaluation, ModelSource, PlannerConfig};
 
 use crate::cmd::common::progress;
 use crate::cmd::judge::{judge_cmd, GripperArgs, JudgeArgs};
@@ -130,15 +129,6 @@ pub struct GraspsArgs {
     pub details: Option<PathBuf>,
 }
 
-fn load_model(path: &Option<PathBuf>) -> Result<GraspModel> {
-    let Some(path) = path else {
-        return GraspModel::builtin().context("the built-in default model");
-    };
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let file = ModelFile::from_bytes(&bytes, path)?;
-    GraspModel::from_model_file(file, false).with_context(|| format!("model {}", path.display()))
-}
-
 /// The first line of /proc/loadavg, if there is one.
 fn load_average() -> Option<String> {
     let text = std::fs::read_to_string("/proc/loadavg").ok()?;
@@ -158,7 +148,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
     if !(a.finger_depth.is_finite() && a.finger_depth >= 0.0) {
         bail!(
             "--finger-depth {}: expected centimetres >= 0",
-            a.finger_depth
+            short_number(a.finger_depth)
         );
     }
     let source = match &a.scenes {
@@ -182,7 +172,10 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
     }
     let size = source.config().table_size_m;
     if !(a.roll_step.is_finite() && a.roll_step > 0.0 && a.roll_step <= 180.0) {
-        bail!("--roll-step {}: expected degrees in (0, 180]", a.roll_step);
+        bail!(
+            "--roll-step {}: expected degrees in (0, 180]",
+            short_number(a.roll_step)
+        );
     }
     let planner_cfg = PlannerConfig {
         kernel: EvalKernel::parse(&a.kernel).context("--kernel")?,
@@ -203,11 +196,13 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
         min_score: a.threshold,
         ..planner_cfg.clone()
     };
-    let mut methods = vec![Method::planner(
-        "model",
-        load_model(&a.model)?,
-        model_cfg.clone(),
-    )?];
+    // A topograsp model file only: the benchmark's planner has no libsvm options.
+    let model = match &a.model {
+        Some(path) => ModelSource::File(path.clone()),
+        None => ModelSource::BuiltIn,
+    }
+    .load(false)?;
+    let mut methods = vec![Method::planner("model", model.clone(), model_cfg.clone())?];
     for name in a
         .baselines
         .split(',')
@@ -224,7 +219,7 @@ fn grasps(a: GraspsArgs) -> Result<ExitCode> {
             "random" => methods.push(Method::random(&planner_cfg, a.seed)?),
             "model-uncentred" => methods.push(Method::planner(
                 "model-uncentred",
-                load_model(&a.model)?,
+                model.clone(),
                 PlannerConfig {
                     centre_on_object: false,
                     ..model_cfg.clone()
