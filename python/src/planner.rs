@@ -67,7 +67,7 @@ const NAMES: OptionNames = OptionNames {
 
 /// The grasp model of `model`: `None` = the built-in one, a `Model`, or a path to a topograsp
 /// model file or (with `features`) a libsvm model (the planner's rules and messages,
-/// [`ModelSource::from_options`], as `topograsp grasp`).
+/// [`ModelSource::load_options`], as `topograsp grasp`).
 fn grasp_model(
     py: Python<'_>,
     model: Option<&Bound<'_, PyAny>>,
@@ -96,14 +96,13 @@ fn grasp_model(
         }
     };
     detached(py, || {
-        ModelSource::from_options(
+        ModelSource::load_options(
             path.as_deref(),
             features.as_deref(),
             range_file.as_deref(),
             compat,
             &NAMES,
         )
-        .and_then(|source| source.load(compat))
         .or_failure()
     })
 }

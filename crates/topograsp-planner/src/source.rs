@@ -113,6 +113,19 @@ impl ModelSource {
         })
     }
 
+    /// The model the options name, loaded: [`ModelSource::from_options`] then
+    /// [`ModelSource::load`] in the same haf_grasping mode, as every front end does.
+    pub fn load_options(
+        model: Option<&Path>,
+        features: Option<&str>,
+        range: Option<&Path>,
+        haf_grasping_compat: bool,
+        names: &OptionNames,
+    ) -> Result<GraspModel> {
+        ModelSource::from_options(model, features, range, haf_grasping_compat, names)?
+            .load(haf_grasping_compat)
+    }
+
     /// Loads the model, its features read as haf_grasping reads them with
     /// `haf_grasping_compat` (the planner's `haf_grasping_quirks` needs that). Errors name the
     /// file and what was expected: [`PlannerError::Read`] when a file cannot be read,

@@ -28,15 +28,14 @@ pub struct ModelArgs {
 
 impl ModelArgs {
     /// Loads the model these options name (the planner's rules and messages,
-    /// [`ModelSource::from_options`]).
+    /// [`ModelSource::load_options`]).
     pub fn load(&self) -> Result<GraspModel> {
-        let source = ModelSource::from_options(
+        Ok(ModelSource::load_options(
             self.model.as_deref(),
             self.features.as_deref(),
             self.range.as_deref(),
             self.haf_grasping_compat,
             &OptionNames::CLI,
-        )?;
-        Ok(source.load(self.haf_grasping_compat)?)
+        )?)
     }
 }

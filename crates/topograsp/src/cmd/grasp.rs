@@ -143,14 +143,13 @@ pub struct GraspArgs {
 /// The model --model, --features, --range and --haf-grasping-compat name (the planner's rules
 /// and messages, shared with the ROS nodes and the Python binding).
 fn load_model(a: &GraspArgs) -> Result<GraspModel> {
-    let source = ModelSource::from_options(
+    Ok(ModelSource::load_options(
         a.model.as_deref(),
         a.features.as_deref(),
         a.range.as_deref(),
         a.haf_grasping_compat,
         &OptionNames::CLI,
-    )?;
-    Ok(source.load(a.haf_grasping_compat)?)
+    )?)
 }
 
 /// The best grasp as haf_grasping's `GraspOutput` names it: `eval` is its vote sum - 20,
