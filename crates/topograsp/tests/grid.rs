@@ -11,6 +11,23 @@ fn topograsp() -> Command {
     Command::cargo_bin("topograsp").unwrap()
 }
 
+/// `topograsp grids` of the clouds in `pos` and `neg` into `out`, as 4 x 4 grids of 25 cm cells
+/// (the small grids these tests' few-point clouds fill).
+fn small_grids(pos: &Path, neg: &Path, out: &Path) -> Command {
+    let mut c = topograsp();
+    c.args(["grids", "--positive", pos.to_str().unwrap()])
+        .args(["--negative", neg.to_str().unwrap()])
+        .args([
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "4",
+            "--resolution",
+            "0.25",
+        ]);
+    c
+}
+
 fn shared() -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
     if p.join("haf").is_dir() {
@@ -284,19 +301,7 @@ fn grids_into_the_folder_of_a_killed_run_removes_its_temporary_files() {
         write_pcd(&d.join("a.pcd"), &c, PcdEncoding::Ascii).unwrap();
     }
     let grids = |out: &Path| {
-        topograsp()
-            .args(["grids", "--positive", pos.to_str().unwrap()])
-            .args(["--negative", neg.to_str().unwrap()])
-            .args([
-                "-o",
-                out.to_str().unwrap(),
-                "--size",
-                "4",
-                "--resolution",
-                "0.25",
-            ])
-            .assert()
-            .success();
+        small_grids(&pos, &neg, out).assert().success();
     };
     let (fresh, killed) = (dir.path().join("fresh"), dir.path().join("killed"));
     grids(&fresh);
@@ -661,21 +666,7 @@ fn grids_reports_reader_warnings_and_dropped_points_per_file() {
     let d = neg.join("d.pcd");
     std::fs::write(&d, "not a pcd file\n").unwrap();
     let out = dir.path().join("ds");
-    let run = |neg_dir: &Path| {
-        topograsp()
-            .args(["grids", "--positive", pos.to_str().unwrap()])
-            .args(["--negative", neg_dir.to_str().unwrap()])
-            .args([
-                "-o",
-                out.to_str().unwrap(),
-                "--size",
-                "4",
-                "--resolution",
-                "0.25",
-            ])
-            .output()
-            .unwrap()
-    };
+    let run = |neg_dir: &Path| small_grids(&pos, neg_dir, &out).output().unwrap();
     let o = run(&neg);
     assert_eq!(o.status.code(), Some(1));
     let stderr = String::from_utf8(o.stderr).unwrap();
