@@ -392,7 +392,8 @@ async function start() {
   if (mode() === "model") return evaluateModel();
   try {
     const info = await api("/api/runs", { json: experimentBody() });
-    showMessage(msg, `Run ${info.id} queued: output ${info.output}.`, "ok");
+    const how = info.status === "queued" ? `queued (${info.item})` : "started";
+    showMessage(msg, `Run ${info.id} ${how}: output ${info.output}.`, "ok");
     sessionStorage.setItem("tg-run", info.id);
     attach(info.id);
   } catch (e) { showMessage(msg, e.detail || e.message, "error"); }

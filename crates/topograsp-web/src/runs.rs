@@ -234,7 +234,10 @@ impl Runs {
         output: String,
         (toml, path): (String, String),
     ) -> Result<RunInfo, ApiError> {
-        let run = {
+        // The folder lock is taken here, under the list lock, when it is free: a run that can
+        // start is `running` before this returns, so only runs that truly wait count against
+        // `max_queued`, however late the runtime schedules the run's task.
+        let (run, held) = {
             let mut list = self.list.lock().expect("run list");
             let waiting = list
                 .iter()
@@ -254,15 +257,34 @@ impl Runs {
                 .iter()
                 .filter(|r| r.output == exp.output && !r.info().status.finished())
                 .count() as u64;
+            let lock = self
+                .folders
+                .lock()
+                .expect("folder locks")
+                .entry(exp.output.clone())
+                .or_default()
+                .clone();
+            // Only when no earlier run is waiting: one whose task has not yet asked for the
+            // lock keeps its place.
+            let held = if ahead == 0 {
+                lock.clone().try_lock_owned().ok()
+            } else {
+                None
+            };
             let id = self.next_id.fetch_add(1, Ordering::Relaxed);
+            let queued_unix_ms = now_ms();
             let info = RunInfo {
                 id,
-                status: Status::Queued,
+                status: if held.is_some() {
+                    Status::Running
+                } else {
+                    Status::Queued
+                },
                 output,
                 from: from.as_str().into(),
                 matrix: exp.runs().len(),
-                queued_unix_ms: now_ms(),
-                started_unix_ms: None,
+                queued_unix_ms,
+                started_unix_ms: held.as_ref().map(|_| queued_unix_ms),
                 ended_unix_ms: None,
                 stage: None,
                 stage_number: 0,
@@ -302,33 +324,32 @@ impl Runs {
                 let drop: Vec<u64> = finished[..finished.len() - MAX_FINISHED].to_vec();
                 list.retain(|r| !drop.contains(&r.id));
             }
-            run
+            (run, held.ok_or(lock))
         };
-        let lock = self
-            .folders
-            .lock()
-            .expect("folder locks")
-            .entry(exp.output.clone())
-            .or_default()
-            .clone();
         let info = run.info();
         tokio::spawn(async move {
-            let _held = lock.lock_owned().await;
-            if run.cancel.load(Ordering::Relaxed) {
-                run.update(|s| {
-                    s.status = Status::Cancelled;
-                    s.ended_unix_ms = Some(now_ms());
-                    s.item = "cancelled before it started".into();
-                    s.waiting_for = None;
-                });
-                return;
-            }
-            run.update(|s| {
-                s.status = Status::Running;
-                s.started_unix_ms = Some(now_ms());
-                s.item = "starting".into();
-                s.waiting_for = None;
-            });
+            let _held = match held {
+                Ok(held) => held,
+                Err(lock) => {
+                    let held = lock.lock_owned().await;
+                    if run.cancel.load(Ordering::Relaxed) {
+                        run.update(|s| {
+                            s.status = Status::Cancelled;
+                            s.ended_unix_ms = Some(now_ms());
+                            s.item = "cancelled before it started".into();
+                            s.waiting_for = None;
+                        });
+                        return;
+                    }
+                    run.update(|s| {
+                        s.status = Status::Running;
+                        s.started_unix_ms = Some(now_ms());
+                        s.item = "starting".into();
+                        s.waiting_for = None;
+                    });
+                    held
+                }
+            };
             let observer = Observer(run.clone());
             let outcome =
                 tokio::task::spawn_blocking(move || engine::run(&exp, from, &observer)).await;
@@ -425,6 +446,33 @@ mod tests {
             tx: watch::channel(info).0,
             stage_started: Mutex::new(Instant::now()),
         })
+    }
+
+    /// A runtime that never polls the spawned tasks: what the queue says must not depend on
+    /// when a run's task first runs (in CI the second POST once arrived before the first
+    /// run's task had started, and was refused as if the queue were full).
+    #[test]
+    fn a_run_on_a_free_folder_starts_at_once_and_only_waiting_runs_fill_the_queue() {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .build()
+            .unwrap();
+        let _in_runtime = rt.enter();
+        let runs = Runs::new(1);
+        let submit = |output: &str| {
+            let toml = format!("output = \"{output}\"\n[data]\nsynth = {{ preset = \"small\" }}\n[features]\nsets = [\"cf\"]\n[[learner]]\nname = \"knn\"\n");
+            let exp = Experiment::parse(&toml, std::path::Path::new("q.toml")).unwrap();
+            runs.submit(exp, Entry::Pcd, output.into(), (toml, "q.toml".into()))
+        };
+        let a = submit("q").unwrap();
+        assert_eq!((a.status, a.waiting_for), (Status::Running, None));
+        assert!(a.started_unix_ms.is_some());
+        // Another folder is free: it starts too, and does not count as waiting.
+        let d = submit("other").unwrap();
+        assert_eq!(d.status, Status::Running);
+        let b = submit("q").unwrap();
+        assert_eq!((b.status, b.waiting_for), (Status::Queued, Some(1)));
+        let c = submit("q").unwrap_err();
+        assert_eq!(c.status, StatusCode::TOO_MANY_REQUESTS);
     }
 
     #[test]

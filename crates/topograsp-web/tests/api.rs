@@ -833,6 +833,7 @@ async fn one_run_per_output_folder_and_a_bounded_queue() {
     let long = synth_toml("q", 300, "\"cf\"", KNN);
     let (status, a) = post(&server, "/api/runs", json!({ "toml": long })).await;
     assert_eq!(status, StatusCode::ACCEPTED, "{a}");
+    assert_eq!(a["status"], "running", "{a}");
     let (status, b) = post(&server, "/api/runs", json!({ "toml": long })).await;
     assert_eq!(status, StatusCode::ACCEPTED, "{b}");
     assert_eq!(
