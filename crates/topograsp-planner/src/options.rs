@@ -37,8 +37,9 @@ pub fn parse_area_cm(option: &str, text: &str) -> Result<[f64; 2]> {
 /// ```
 /// assert_eq!(topograsp_planner::short_number(1e300), "1e300");
 /// assert_eq!(topograsp_planner::short_number(0.25), "0.25");
+/// assert_eq!(topograsp_planner::short_number(1e-30_f32), "1e-30");
 /// ```
-pub fn short_number(v: f64) -> String {
+pub fn short_number<T: std::fmt::Display + std::fmt::LowerExp>(v: T) -> String {
     let plain = v.to_string();
     if plain.len() <= 20 {
         plain

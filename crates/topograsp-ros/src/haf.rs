@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use topograsp_cloud::frames::HAF_PI;
-use topograsp_planner::{GraspModel, Planner, PlannerConfig};
+use topograsp_planner::{short_number, GraspModel, Planner, PlannerConfig};
 
 use crate::msgs::{
     CalcGraspPointsServerActionGoal, CalcGraspPointsServerActionResult,
@@ -155,7 +155,12 @@ impl HafServer {
         if ![c.x, c.y, c.z].iter().all(|v| v.is_finite()) {
             return Err(field(
                 "grasp_area_center",
-                format!("({}, {}, {}): expected finite metres", c.x, c.y, c.z),
+                format!(
+                    "({}, {}, {}): expected finite metres",
+                    short_number(c.x),
+                    short_number(c.y),
+                    short_number(c.z)
+                ),
             ));
         }
         cfg.centre_m = [c.x, c.y, c.z];
@@ -174,8 +179,9 @@ impl HafServer {
                     return Err(field(
                         name,
                         format!(
-                            "{len}: expected the search box in centimetres, more than 14 (the \
-                             search area plus 14, as haf_grasping: 32 x 44 for 18 x 30 cm)"
+                            "{}: expected the search box in centimetres, more than 14 (the \
+                             search area plus 14, as haf_grasping: 32 x 44 for 18 x 30 cm)",
+                            short_number(len)
                         ),
                     ));
                 }
@@ -278,7 +284,8 @@ impl HafServer {
         let planner_seconds = t.elapsed().as_secs_f64();
         let Some(g) = found.grasps.first() else {
             return Err(GoalError::NoGrasp(format!(
-                "no grasp above the threshold {min_score} in {n_points} points"
+                "no grasp above the threshold {} in {n_points} points",
+                short_number(min_score)
             )));
         };
         let eval = eval_of(g.score, compat);

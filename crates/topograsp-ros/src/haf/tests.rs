@@ -250,6 +250,19 @@ fn bad_goals_are_aborted_with_the_reason() {
         aborted_text(&server, g),
         "graspinput.grasp_area_center: (NaN, 0, 0): expected finite metres"
     );
+    // a huge or tiny value is quoted short, not as hundreds of digits
+    let mut g = goal(&pts, [0.0; 3]);
+    g.grasp_area_center.y = f64::INFINITY;
+    g.grasp_area_center.z = 1e300;
+    assert_eq!(
+        aborted_text(&server, g),
+        "graspinput.grasp_area_center: (0, inf, 1e300): expected finite metres"
+    );
+    let mut g = goal(&pts, [0.0; 3]);
+    g.grasp_area_length_y = -1e30;
+    assert!(aborted_text(&server, g).starts_with(
+        "graspinput.grasp_area_length_y: -1e30: expected the search box in centimetres"
+    ));
 
     let mut g = goal(&pts, [0.0; 3]);
     g.threshold_grasp_evaluation = 10_000;
