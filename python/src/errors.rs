@@ -53,28 +53,23 @@ impl Failure {
     /// not already part of it (`caused by: ...`, as the CLI prints them); its kind comes from
     /// the first `std::io::Error` in the chain.
     pub fn of(err: &(dyn Error + 'static)) -> Self {
-        let mut message = err.to_string();
         let mut kind = Kind::Value;
         let mut next: Option<&(dyn Error + 'static)> = Some(err);
-        while let Some(e) = next {
-            if kind == Kind::Value {
-                if let Some(io) = e.downcast_ref::<std::io::Error>() {
-                    kind = match io.kind() {
-                        std::io::ErrorKind::NotFound => Kind::NotFound,
-                        std::io::ErrorKind::PermissionDenied => Kind::Permission,
-                        std::io::ErrorKind::IsADirectory => Kind::IsADirectory,
-                        _ => Kind::Os,
-                    };
-                }
-            }
-            if !std::ptr::addr_eq(e, err) {
-                let text = e.to_string();
-                if !message.contains(&text) {
-                    message.push_str("\n  caused by: ");
-                    message.push_str(&text);
-                }
+        while let (Kind::Value, Some(e)) = (kind, next) {
+            if let Some(io) = e.downcast_ref::<std::io::Error>() {
+                kind = match io.kind() {
+                    std::io::ErrorKind::NotFound => Kind::NotFound,
+                    std::io::ErrorKind::PermissionDenied => Kind::Permission,
+                    std::io::ErrorKind::IsADirectory => Kind::IsADirectory,
+                    _ => Kind::Os,
+                };
             }
             next = e.source();
+        }
+        let mut message = err.to_string();
+        for cause in topograsp_io::causes::causes(err) {
+            message.push_str("\n  caused by: ");
+            message.push_str(&cause);
         }
         Failure { kind, message }
     }

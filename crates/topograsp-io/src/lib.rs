@@ -6,6 +6,8 @@
 //! * [`npy`]: read and write NumPy `.npy` arrays (format 1.0, little-endian `f32`/`f64`,
 //!   C order), so grid datasets and feature matrices open in Python with `numpy.load`.
 //! * [`limits`]: the sizes every reader accepts from a file.
+//! * [`causes`]: the causes of an error worth printing under its message, each once, for
+//!   every front end.
 //! * [`array`]: arrays handed over in memory (numpy's dtype, shape, strides and buffer), checked
 //!   and read into row-major values.
 //!
@@ -21,6 +23,7 @@
 //! ```
 
 pub mod array;
+pub mod causes;
 pub mod limits;
 pub mod npy;
 

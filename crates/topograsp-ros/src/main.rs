@@ -262,11 +262,19 @@ fn ros_args(args: Vec<String>) -> Result<(Vec<String>, LaunchNames)> {
     Ok((rest, names))
 }
 
+/// Prints `e` as the topograsp CLI does: the message, then each cause not already in it.
+fn print_error(e: &anyhow::Error) {
+    eprintln!("error: {e}");
+    for cause in topograsp_io::causes::causes(e.as_ref()) {
+        eprintln!("  caused by: {cause}");
+    }
+}
+
 fn main() -> ExitCode {
     let (args, names) = match ros_args(std::env::args().collect()) {
         Ok(v) => v,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            print_error(&e);
             return ExitCode::from(2);
         }
     };
@@ -297,7 +305,7 @@ fn main() -> ExitCode {
     match out {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            print_error(&e);
             ExitCode::from(2)
         }
     }

@@ -51,9 +51,11 @@ fn bad_options_are_errors_naming_them() {
     );
     let (code, err) = run(&["--model", "/nonexistent/model.tgm"], &[]);
     assert_eq!(code, 2);
-    assert!(
-        err.starts_with("error: reading /nonexistent/model.tgm: "),
-        "{err}"
+    // printed as the topograsp CLI prints errors: each cause once, on a line of its own
+    let reason = std::fs::File::open("/nonexistent/model.tgm").unwrap_err();
+    assert_eq!(
+        err.trim(),
+        format!("error: reading /nonexistent/model.tgm\n  caused by: {reason}")
     );
     let (code, err) = run(&["--ros-args", "-r", "cloud:=/camera"], &[]);
     assert_eq!(code, 2);

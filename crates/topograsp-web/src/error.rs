@@ -5,6 +5,7 @@ use std::net::{IpAddr, SocketAddr};
 
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
+use topograsp_io::causes::one_line;
 
 /// Why the server could not start.
 #[derive(Debug, thiserror::Error)]
@@ -67,34 +68,18 @@ impl ApiError {
     /// 422: the input is well-formed but wrong (an experiment, a parameter); `detail` is the
     /// library's message with its cause chain.
     pub fn invalid(error: &str, err: &dyn std::error::Error) -> ApiError {
-        ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, error, chain(err))
+        ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, error, one_line(err))
     }
 
     /// 500: a library call failed on the server's side (I/O, a damaged file).
     pub fn failed(error: &str, err: &dyn std::error::Error) -> ApiError {
-        ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, error, chain(err))
+        ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, error, one_line(err))
     }
 
     /// The JSON body.
     pub fn body(&self) -> serde_json::Value {
         serde_json::json!({ "error": self.error, "detail": self.detail })
     }
-}
-
-/// An error and its causes as one line, `outer: cause: cause` (the CLI prints the same chain
-/// on separate lines).
-pub fn chain(err: &dyn std::error::Error) -> String {
-    let mut s = err.to_string();
-    let mut cur = err.source();
-    while let Some(c) = cur {
-        let t = c.to_string();
-        if !s.ends_with(&t) {
-            s.push_str(": ");
-            s.push_str(&t);
-        }
-        cur = c.source();
-    }
-    s
 }
 
 impl IntoResponse for ApiError {

@@ -16,8 +16,8 @@ use topograsp_pipeline::engine::Entry;
 use topograsp_pipeline::{adapters, Experiment};
 use topograsp_planner::{short_number, PlannerConfig};
 
-use crate::error::chain;
 use crate::ApiError;
+use topograsp_io::causes::one_line;
 
 /// The routes whose bodies are JSON, as the router names them (the fuzz target picks one).
 pub const JSON_ROUTES: [&str; 5] = [
@@ -82,12 +82,12 @@ impl LearnerCheck {
         let mut errors = serde_json::Map::new();
         for (k, v) in &self.params {
             if let Err(e) = LearnerSpec::parse(&self.name, &[(k.clone(), v.clone())]) {
-                errors.insert(k.clone(), Value::String(chain(&e)));
+                errors.insert(k.clone(), Value::String(one_line(&e)));
             }
         }
         let (ok, values, error) = match LearnerSpec::parse(&self.name, &self.params) {
             Ok(spec) => (errors.is_empty(), Some(spec.values()), None),
-            Err(e) => (false, None, Some(chain(&e))),
+            Err(e) => (false, None, Some(one_line(&e))),
         };
         Ok(json!({
             "ok": ok,
@@ -148,7 +148,7 @@ impl ExperimentBody {
                             "{}: [[learner]] {}: {}",
                             file.display(),
                             p.name,
-                            chain(e.as_ref())
+                            one_line(e.as_ref())
                         ),
                     )
                 })?;

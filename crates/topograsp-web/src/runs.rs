@@ -19,8 +19,8 @@ use tokio::sync::watch;
 use topograsp_pipeline::engine::{self, fmt_count, Entry, Progress};
 use topograsp_pipeline::{Experiment, PipelineError};
 
-use crate::error::chain;
 use crate::ApiError;
+use topograsp_io::causes::one_line;
 
 /// The stages in the order the engine runs them.
 pub(crate) const STAGES: [&str; 5] = ["clouds", "grids", "features", "models", "results"];
@@ -376,7 +376,7 @@ impl Runs {
                             ApiError::new(
                                 StatusCode::INTERNAL_SERVER_ERROR,
                                 "run failed",
-                                format!("the run stopped unexpectedly: {}", chain(&join)),
+                                format!("the run stopped unexpectedly: {}", one_line(&join)),
                             )
                             .body(),
                         );

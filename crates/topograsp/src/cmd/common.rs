@@ -13,23 +13,10 @@ pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
     })
 }
 
-/// The causes of `err` that the error printer shows under its message, in order: each whose
-/// text is not already part of the message or of a cause shown before it. Library errors write
-/// their source into their own message (`f.pcd: cannot read: No such file or directory (os
-/// error 2)`) and also return it as `source()`, so printing the whole chain gave the operating
-/// system's reason twice.
+/// The causes of `err` that the error printer shows under its message, in order, each once
+/// (`topograsp_io::causes`, as the other front ends print them).
 pub fn causes_to_print(err: &anyhow::Error) -> Vec<String> {
-    let mut shown = err.to_string();
-    let mut causes = Vec::new();
-    for cause in err.chain().skip(1) {
-        let text = cause.to_string();
-        if !shown.contains(&text) {
-            shown.push('\n');
-            shown.push_str(&text);
-            causes.push(text);
-        }
-    }
-    causes
+    topograsp_io::causes::causes(err.as_ref())
 }
 
 /// Whether the error (or one of its causes) is a full disk or an exhausted quota.
