@@ -8,14 +8,14 @@
 use std::path::{Path, PathBuf};
 use topograsp_cloud::read_cloud;
 
-fn haf() -> Option<PathBuf> {
+fn haf() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipping: ../shared not found");
-        None
-    }
+    assert!(
+        p.is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        p.display()
+    );
+    p
 }
 
 /// (file, points, min, max)
@@ -109,7 +109,7 @@ const EXPECTED: [Expected; 7] = [
 
 #[test]
 fn haf_files_have_the_exact_points_and_bounds() {
-    let Some(dir) = haf() else { return };
+    let dir = haf();
     for (name, n, lo, hi) in EXPECTED {
         let loaded = read_cloud(&dir.join(name)).unwrap();
         assert_eq!(loaded.cloud.len(), n, "{name}");
@@ -120,7 +120,7 @@ fn haf_files_have_the_exact_points_and_bounds() {
 
 #[test]
 fn haf_table_scene_first_and_last_points() {
-    let Some(dir) = haf() else { return };
+    let dir = haf();
     let loaded = read_cloud(&dir.join(EXPECTED[6].0)).unwrap();
     assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     assert_eq!(
@@ -139,7 +139,7 @@ fn haf_table_scene_first_and_last_points() {
 
 #[test]
 fn haf_extra_lines_after_points_are_a_warning() {
-    let Some(dir) = haf() else { return };
+    let dir = haf();
     let loaded = read_cloud(&dir.join("pcd4.pcd")).unwrap();
     assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
     assert!(
@@ -154,7 +154,7 @@ fn haf_extra_lines_after_points_are_a_warning() {
 #[test]
 fn haf_files_survive_a_round_trip_in_every_encoding() {
     use topograsp_cloud::pcd::{encode_pcd, parse_pcd, PcdEncoding};
-    let Some(dir) = haf() else { return };
+    let dir = haf();
     for name in ["pcd1.pcd", EXPECTED[6].0] {
         let cloud = read_cloud(&dir.join(name)).unwrap().cloud;
         for enc in PcdEncoding::ALL {

@@ -8,14 +8,14 @@ use std::path::{Path, PathBuf};
 use topograsp_features::{parse_spec, Family, SpecOptions};
 use topograsp_grid::{build_grid, GridConfig, HeightGrid};
 
-fn shared() -> Option<PathBuf> {
+fn shared() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if p.is_dir() {
-        Some(p)
-    } else {
-        println!("skipping: ../shared not found");
-        None
-    }
+    assert!(
+        p.is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        p.display()
+    );
+    p
 }
 
 /// The 20 columns of each line, parsed here without the library.
@@ -99,7 +99,7 @@ fn plain(
 
 #[test]
 fn features_txt_equals_plain_computation_on_table2() {
-    let Some(shared) = shared() else { return };
+    let shared = shared();
     let defs = shared.join("haf/Features.txt");
     let text = std::fs::read_to_string(&defs).unwrap();
     let cols = columns(&text);
@@ -189,7 +189,7 @@ fn features_txt_equals_plain_computation_on_table2() {
 
 #[test]
 fn haf_count_moves_the_shaf_boundary() {
-    let Some(shared) = shared() else { return };
+    let shared = shared();
     let defs = shared.join("haf/Features.txt");
     let opts = SpecOptions {
         haf_count: 323,

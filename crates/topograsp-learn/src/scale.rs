@@ -551,14 +551,14 @@ pub fn parse_range(text: &str, path: &Path) -> Result<Scaler> {
 mod tests {
     use super::*;
 
-    fn shared() -> Option<std::path::PathBuf> {
+    fn shared() -> std::path::PathBuf {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-        if p.is_dir() {
-            Some(p)
-        } else {
-            eprintln!("skipping: ../shared not found");
-            None
-        }
+        assert!(
+            p.is_dir(),
+            "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+            p.display()
+        );
+        p
     }
 
     #[test]
@@ -717,7 +717,7 @@ mod tests {
 
     #[test]
     fn shared_range_file_round_trips_byte_for_byte() {
-        let Some(sh) = shared() else { return };
+        let sh = shared();
         let path = sh.join("haf/range21062012_allfeatures");
         let text = std::fs::read_to_string(&path).unwrap();
         let s = read_range_file(&path).unwrap();
@@ -745,7 +745,7 @@ mod tests {
     /// to 6 significant digits, so each is also checked against that printout).
     #[test]
     fn matches_svm_scale_on_the_shared_range_file() {
-        let Some(sh) = shared() else { return };
+        let sh = shared();
         let s = read_range_file(&sh.join("haf/range21062012_allfeatures")).unwrap();
         for &(k, v, expected, printed) in SVM_SCALE_CASES {
             let got = s.transform_value(k - 1, v);

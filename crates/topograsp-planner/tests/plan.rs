@@ -180,10 +180,8 @@ fn real_scenes_give_distinct_grasps() {
     // Two windows a few cells apart along the closing line can fit the same fingers; the
     // returned grasps must still be distinct: centres at least the NMS distance apart.
     let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
-    let Ok(dir) = std::fs::read_dir(&haf) else {
-        eprintln!("skipping: ../shared not found");
-        return;
-    };
+    let dir = std::fs::read_dir(&haf)
+        .unwrap_or_else(|e| panic!("{}: {e}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place", haf.display()));
     let mut files: Vec<_> = dir
         .flatten()
         .map(|e| e.path())

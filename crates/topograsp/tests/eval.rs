@@ -278,10 +278,11 @@ fn scaling_is_fitted_on_training_data_and_range_files_work() {
 #[test]
 fn shared_range_file_is_refused_for_other_features() {
     let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !shared.is_dir() {
-        eprintln!("skipping: ../shared not found");
-        return;
-    }
+    assert!(
+        shared.is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        shared.display()
+    );
     let f = files();
     let range = shared.join("haf/range21062012_allfeatures");
     tg().args([

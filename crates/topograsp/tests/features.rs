@@ -261,10 +261,11 @@ fn bad_definitions_name_the_file_and_line() {
 #[test]
 fn fischinger_file_in_haf_grasping_mode() {
     let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !shared.is_dir() {
-        println!("skipping: ../shared not found");
-        return;
-    }
+    assert!(
+        shared.is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        shared.display()
+    );
     let defs = shared.join("haf/Features.txt");
     let dir = tempfile::tempdir().unwrap();
     let grid = box_csv(dir.path());

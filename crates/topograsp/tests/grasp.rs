@@ -155,10 +155,11 @@ fn bad_inputs_are_clear_errors() {
 #[test]
 fn libsvm_model_with_range_file_and_features_txt_in_haf_grasping_mode() {
     let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if !shared.exists() {
-        eprintln!("skipping: ../shared not found");
-        return;
-    }
+    assert!(
+        shared.is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        shared.display()
+    );
     let haf = shared.join("haf");
     // A linear SVM over haf_grasping's 323 features, as libsvm text, with its real range file.
     let file = topograsp_learn::model_file::ModelFile::load(

@@ -20,10 +20,9 @@ fn point(v: &Value) -> [f64; 3] {
 #[test]
 fn issue20_compat_mode_returns_haf_grasping_s_grasp_on_every_recorded_scene() {
     let haf = haf();
-    let Ok(text) = std::fs::read_to_string(haf.join("compat/haf-results.json")) else {
-        eprintln!("skipping: ../shared not found");
-        return;
-    };
+    let results = haf.join("compat/haf-results.json");
+    let text = std::fs::read_to_string(&results)
+        .unwrap_or_else(|e| panic!("{}: {e}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place", results.display()));
     let rec: Value = serde_json::from_str(&text).unwrap();
     let settings = &rec["settings"];
     assert_eq!(settings["search_area_cm"], serde_json::json!([18, 30]));

@@ -28,14 +28,14 @@ fn small_grids(pos: &Path, neg: &Path, out: &Path) -> Command {
     c
 }
 
-fn shared() -> Option<PathBuf> {
+fn shared() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if p.join("haf").is_dir() {
-        Some(p)
-    } else {
-        println!("skipping: ../shared not found");
-        None
-    }
+    assert!(
+        p.join("haf").is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        p.display()
+    );
+    p
 }
 
 fn parse_csv(text: &str) -> Vec<Vec<f64>> {
@@ -512,7 +512,7 @@ fn haf_reference(
 
 #[test]
 fn grid_equals_haf_graspings_rules_on_the_shared_clouds() {
-    let Some(shared) = shared() else { return };
+    let shared = shared();
     let mut files: Vec<PathBuf> = std::fs::read_dir(shared.join("haf"))
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -277,10 +277,11 @@ fn a_model_haf_grasping_cannot_compute_is_refused() {
 #[test]
 fn skipping_the_text_round_trips_of_decided_rows_changes_no_vote_on_the_shared_scenes() {
     let haf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf");
-    if !haf.exists() {
-        eprintln!("skipping: ../shared not found");
-        return;
-    }
+    assert!(
+        haf.is_dir(),
+        "{}: ../shared not found beside the repository: this test reads haf_grasping's recorded data there, in place",
+        haf.display()
+    );
     let model = crate::ModelSource::Libsvm {
         model: haf.join("compat/model_lin.model"),
         features: haf.join("Features.txt").to_str().unwrap().to_string(),
