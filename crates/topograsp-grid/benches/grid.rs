@@ -7,6 +7,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use topograsp_cloud::frames::GraspFrame;
+use topograsp_grid::turned::{build_grid_turned_columns_into, TurnablePoints};
 use topograsp_grid::{build_grid_into, build_grid_transformed, GridConfig, HeightGrid};
 
 /// A deterministic table-top scene: `n` points over 0.8 x 0.8 m, heights 0..0.2 m.
@@ -47,6 +48,17 @@ fn bench_grid(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("grid_frame", n), &pts, |b, pts| {
             b.iter(|| build_grid_into(pts, None, &cfg, &mut out))
         });
+        // the planner's per-roll grid: the points as columns, turned by the roll
+        let columns = TurnablePoints::new(&pts);
+        g.bench_with_input(
+            BenchmarkId::new("turned_columns", n),
+            &columns,
+            |b, columns| {
+                b.iter(|| {
+                    build_grid_turned_columns_into(columns, 15f64.to_radians(), &cfg, &mut out)
+                })
+            },
+        );
     }
     g.finish();
     let mut g = c.benchmark_group("grid_14x14");

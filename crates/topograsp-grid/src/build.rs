@@ -267,10 +267,12 @@ pub(crate) struct Binner {
 }
 
 impl Binner {
-    /// The rule of `cfg`'s grid; `None` for a grid too large for `u32` cell numbers (invalid,
-    /// so it stays all fill values, as documented).
+    /// The rule of `cfg`'s grid; `None` for a grid too large for `u32` cell numbers or `i32`
+    /// rows and columns (invalid, so it stays all fill values, as documented).
     #[inline(always)]
     pub(crate) fn new(cfg: &GridConfig) -> Option<Binner> {
+        i32::try_from(cfg.rows).ok()?;
+        i32::try_from(cfg.cols).ok()?;
         let (rows, cols) = (cfg.rows as f64, cfg.cols as f64);
         Some(Binner {
             inv_res: 1.0 / cfg.resolution_m,
@@ -289,12 +291,18 @@ impl Binner {
         let tx = x as f64 * self.inv_res + self.half_rows;
         let ty = y as f64 * self.inv_res + self.half_cols;
         let inside = (tx > 0.0) & (tx < self.rows) & (ty > 0.0) & (ty < self.cols);
-        // Saturating casts; inside the grid tx, ty are positive and below rows, cols, so
-        // truncation is floor and the cell number is exact. Outside, the wrapped value is
-        // never used.
-        let cell = (tx as u32)
+        // Inside the grid tx, ty are positive and below rows, cols, so truncation is floor and
+        // the cell number is exact; outside, the wrapped value is never used. Clamped first
+        // (a NaN to 0), the truncations cannot overflow `i32` (`new` checks rows and cols), so
+        // they need not saturate: a saturating `as` is converted lane by lane, this one a whole
+        // vector at once (the binning loops' hot spot).
+        let floor = |t: f64, limit: f64| {
+            // SAFETY: `t.max(0.0).min(limit)` is finite and in 0..=limit <= i32::MAX.
+            unsafe { t.max(0.0).min(limit).to_int_unchecked::<i32>() as u32 }
+        };
+        let cell = floor(tx, self.rows)
             .wrapping_mul(self.cols32)
-            .wrapping_add(ty as u32);
+            .wrapping_add(floor(ty, self.cols));
         if inside {
             cell
         } else {
