@@ -150,23 +150,32 @@ impl Near {
     pub(crate) fn index(points: Vec<[f32; 3]>, radius_m: f64, bucket_m: f64) -> Near {
         let origin_m = -radius_m - bucket_m;
         let side = ((2.0 * (radius_m + bucket_m) / bucket_m).ceil() as usize).clamp(1, 4096);
-        let bucket = |p: &[f32; 3]| -> usize {
-            let b = |v: f32| (((v as f64 - origin_m) / bucket_m) as usize).min(side - 1);
-            b(p[0]) * side + b(p[1])
+        let last = (side - 1) as f64;
+        let bucket = |p: &[f32; 3]| -> u32 {
+            // `(q as usize).min(side - 1)`, with the clamp first (a NaN to 0) so that the
+            // truncation cannot overflow and need not saturate: it then runs on whole vectors.
+            let b = |v: f32| {
+                let q = ((v as f64 - origin_m) / bucket_m).max(0.0).min(last);
+                // SAFETY: q is finite and in 0..=side - 1 <= 4095.
+                unsafe { q.to_int_unchecked::<i32>() as u32 }
+            };
+            b(p[0]) * side as u32 + b(p[1])
         };
+        // Each point's bucket once (two divisions a point, in a loop of its own), then the
+        // counting sort reads them twice.
+        let buckets: Vec<u32> = points.iter().map(bucket).collect();
         let mut starts = vec![0u32; side * side + 1];
-        for p in &points {
-            starts[bucket(p) + 1] += 1;
+        for &b in &buckets {
+            starts[b as usize + 1] += 1;
         }
         for b in 0..side * side {
             starts[b + 1] += starts[b];
         }
         let mut fill = starts.clone();
         let mut order = vec![0u32; points.len()];
-        for (i, p) in points.iter().enumerate() {
-            let b = bucket(p);
-            order[fill[b] as usize] = i as u32;
-            fill[b] += 1;
+        for (i, &b) in buckets.iter().enumerate() {
+            order[fill[b as usize] as usize] = i as u32;
+            fill[b as usize] += 1;
         }
         Near {
             points,
@@ -219,6 +228,43 @@ impl Near {
             for &i in &self.order[lo..hi] {
                 f(&points[i as usize]);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bucket of each point is `((v - origin) / bucket) as usize`, capped at the last
+    /// bucket, in x and y: the rule `for_each_in` looks buckets up by. Points on bucket
+    /// edges, at the radius and past it (a cap), in one index.
+    #[test]
+    fn each_point_is_in_the_bucket_of_the_plain_rule() {
+        let (radius_m, bucket_m) = (0.05, 0.01);
+        let edges = [
+            -0.06f32, -0.05, -0.0499, -0.01, -0.0, 0.0, 0.005, 0.01, 0.03, 0.05, 0.07,
+        ];
+        let points: Vec<[f32; 3]> = edges
+            .iter()
+            .flat_map(|&x| edges.iter().map(move |&y| [x, y, 0.1]))
+            .collect();
+        let near = Near::index(points.clone(), radius_m, bucket_m);
+        let side = near.side;
+        let plain = |v: f32| (((v as f64 - near.origin_m) / bucket_m) as usize).min(side - 1);
+        for b in 0..side * side {
+            for &i in &near.order[near.starts[b] as usize..near.starts[b + 1] as usize] {
+                let p = points[i as usize];
+                assert_eq!(b, plain(p[0]) * side + plain(p[1]), "{p:?}");
+            }
+        }
+        // every point once, in input order within a bucket
+        let mut seen = near.order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..points.len() as u32).collect::<Vec<_>>());
+        for b in 0..side * side {
+            let run = &near.order[near.starts[b] as usize..near.starts[b + 1] as usize];
+            assert!(run.windows(2).all(|w| w[0] < w[1]));
         }
     }
 }
