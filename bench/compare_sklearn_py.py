@@ -101,6 +101,7 @@ def learner_table(n_features, seed):
 
 
 CPU = {}
+IDLE_S = 0.2
 
 
 def best(repeat, f, cpu_key=None):
@@ -110,6 +111,9 @@ def best(repeat, f, cpu_key=None):
     time (a thread that waits for a core costs wall time, not CPU time)."""
     times, cpus, out = [], [], None
     for _ in range(repeat):
+        # Idle first: OpenBLAS's worker threads spin for a while after a call (tens of ms),
+        # and a timed call of the other tool would share the second core with them.
+        time.sleep(IDLE_S)
         c0, t0 = time.process_time(), time.perf_counter()
         out = f()
         times.append(time.perf_counter() - t0)

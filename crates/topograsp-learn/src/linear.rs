@@ -10,6 +10,9 @@
 //! * the kernel is compiled for AVX-512 or AVX2 when the CPU has them (chosen at run time;
 //!   no fused multiply-add is involved, so every build gives the same bits), 8 or 4 of the
 //!   accumulators per instruction;
+//! * the kernel asks for the rows two blocks of four ahead (a prefetch hint): four rows side
+//!   by side are four short streams the hardware prefetcher is slow to follow, and the batch
+//!   is read from memory (1.4-1.5x on the planner-sized batch, docs/benchmarks.md);
 //! * blocks of rows run on both cores for batches worth splitting;
 //! * the finite-value check is fused: a row holding a NaN or an infinity scores NaN or an
 //!   infinity (the weights are finite), so the rows are read once, and only when some score is
@@ -96,6 +99,9 @@ fn rows_avx2(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
 /// Accumulators per row, as [`crate::svm::dot`].
 const ACC: usize = 8;
 
+/// How many blocks of four rows ahead the kernel asks for the rows it will read.
+const PREFETCH_BLOCKS: usize = 2;
+
 #[inline(always)]
 fn rows_body(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
     let w = &w[..nf.min(w.len())];
@@ -103,7 +109,11 @@ fn rows_body(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
     let (wc, wt) = w.split_at(chunks * ACC);
     let mut blocks = rows.chunks_exact(4 * nf);
     let mut o4 = out.chunks_exact_mut(4);
+    let mut ahead = rows.chunks(4 * nf).skip(PREFETCH_BLOCKS);
     for (r4, o) in (&mut blocks).zip(&mut o4) {
+        if let Some(next) = ahead.next() {
+            crate::simd::prefetch(next);
+        }
         let (r0, rest) = r4.split_at(nf);
         let (r1, rest) = rest.split_at(nf);
         let (r2, r3) = rest.split_at(nf);
