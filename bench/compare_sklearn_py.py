@@ -15,7 +15,8 @@ file parsing on either side (unlike compare_sklearn.py, which times the CLI):
 * times: the wall time of `topograsp.Model.train` against `fit` (best of --repeat), and of
   the one scoring call (`decision_function`, or `predict_proba` for knn / tree / forest, as
   compare_sklearn.py) on the test rows and on the planner batch, both called from Python on
-  the same arrays; accuracy and AUROC of both on the test rows;
+  the same arrays, each timed call after a 0.2 s pause and one untimed call (see `best`);
+  accuracy and AUROC of both on the test rows;
 * the planner from a thread pool: N scenes planned by 1 thread and by 2 threads, each with
   RAYON_NUM_THREADS=1 (in a child process), so the figure shows what releasing the GIL gives.
 
@@ -104,16 +105,23 @@ CPU = {}
 IDLE_S = 0.2
 
 
-def best(repeat, f, cpu_key=None):
+def best(repeat, f, cpu_key=None, warm=False):
     """(the smallest wall time of `repeat` calls of f, f's last result). With cpu_key, the
     smallest CPU time of the process over one call (every thread: rayon's and the BLAS's) is
     kept in CPU[cpu_key]: on a machine shared with other work it moves far less than wall
-    time (a thread that waits for a core costs wall time, not CPU time)."""
+    time (a thread that waits for a core costs wall time, not CPU time).
+
+    Each call follows an idle pause: OpenBLAS's worker threads spin for 50-200 ms after a
+    call, and a timed call of the other tool would share the second core with them (measured:
+    topograsp's batch call took 4.2 ms right after numpy's `X @ w`, 2.5 ms after 0.2 s idle).
+    With warm, an untimed call of f comes between the pause and the timed call, so that each
+    tool is timed with its own threads awake, as in a planner's loop of calls (after the
+    pause alone, a VM's idle cores add 0.2-0.3 ms of wake-up to a short call)."""
     times, cpus, out = [], [], None
     for _ in range(repeat):
-        # Idle first: OpenBLAS's worker threads spin for a while after a call (tens of ms),
-        # and a timed call of the other tool would share the second core with them.
         time.sleep(IDLE_S)
+        if warm:
+            f()
         c0, t0 = time.process_time(), time.perf_counter()
         out = f()
         times.append(time.perf_counter() - t0)
@@ -237,10 +245,10 @@ def main():
         tg_fit, model = best(args.repeat, lambda: tg.Model.train(
             xtr, ytr, name, scale="none", **params))
         sk_fit, est = best(args.repeat, lambda: factory().fit(xtr, ytr))
-        tg_pred, s_tg = best(args.repeat, lambda: tg_scores(model, kind, xte))
-        sk_pred, s_sk = best(args.repeat, lambda: sk_scores(est, kind, xte))
-        tg_batch, _ = best(args.repeat, lambda: tg_scores(model, kind, batch), "tg")
-        sk_batch, _ = best(args.repeat, lambda: sk_scores(est, kind, batch), "sk")
+        tg_pred, s_tg = best(args.repeat, lambda: tg_scores(model, kind, xte), warm=True)
+        sk_pred, s_sk = best(args.repeat, lambda: sk_scores(est, kind, xte), warm=True)
+        tg_batch, _ = best(args.repeat, lambda: tg_scores(model, kind, batch), "tg", warm=True)
+        sk_batch, _ = best(args.repeat, lambda: sk_scores(est, kind, batch), "sk", warm=True)
         acc_tg, auc_tg = quality(yte, s_tg, kind)
         acc_sk, auc_sk = quality(yte, s_sk, kind)
         row = {"learner": name, "params": params, "sklearn": skname,
