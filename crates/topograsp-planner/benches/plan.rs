@@ -17,7 +17,6 @@
 //! Run: `cargo bench -p topograsp-planner --bench plan -- --warm-up-time 1 --measurement-time 3`
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -28,9 +27,9 @@ use topograsp_learn::learners::LearnerSpec;
 use topograsp_learn::{Dataset, Scaler};
 use topograsp_planner::{GraspModel, ModelSource, Planner, PlannerConfig};
 
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-}
+#[path = "../tests/support/haf.rs"]
+mod support;
+use support::{haf_dir, haf_libsvm_model};
 
 fn model(env: &str, spec: &str, learner: &str) -> GraspModel {
     if let Ok(p) = std::env::var(env) {
@@ -63,7 +62,7 @@ fn model(env: &str, spec: &str, learner: &str) -> GraspModel {
 }
 
 fn bench(c: &mut Criterion) {
-    let haf = shared().join("haf");
+    let haf = haf_dir();
     let Some(scene) = std::fs::read_dir(&haf).ok().and_then(|d| {
         d.flatten().map(|e| e.path()).find(|p| {
             p.file_name()
@@ -147,24 +146,11 @@ fn bench(c: &mut Criterion) {
     compat_vs_default(c, &cloud.points);
 }
 
-/// The libsvm model on Features.txt, its features read as haf_grasping (`compat`) or as
-/// topograsp reads them.
-fn libsvm_model(compat: bool) -> GraspModel {
-    let haf = shared().join("haf");
-    ModelSource::Libsvm {
-        model: haf.join("compat/model_lin.model"),
-        features: haf.join("Features.txt").to_str().unwrap().to_string(),
-        range: Some(haf.join("range21062012_allfeatures")),
-    }
-    .load(compat)
-    .unwrap()
-}
-
 fn compat_vs_default(c: &mut Criterion, points: &[[f32; 3]]) {
     // haf_grasping's search centre for this scene (haf-results.json).
     let centre_m = [0.134, 0.18, 0.0];
     let default = Planner::new(
-        libsvm_model(false),
+        haf_libsvm_model(false),
         PlannerConfig {
             centre_m,
             ..PlannerConfig::default()
@@ -173,7 +159,7 @@ fn compat_vs_default(c: &mut Criterion, points: &[[f32; 3]]) {
     .unwrap();
     let compat = |show_only_best: bool| {
         Planner::new(
-            libsvm_model(true),
+            haf_libsvm_model(true),
             PlannerConfig {
                 centre_m,
                 haf_show_only_best_grasp: show_only_best,

@@ -11,27 +11,14 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use topograsp_planner::{GraspModel, ModelSource, Planner, PlannerConfig};
+use topograsp_planner::{GraspModel, Planner, PlannerConfig};
 
-fn haf() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/haf")
-}
+#[path = "support/haf.rs"]
+mod support;
+use support::{haf_dir, haf_libsvm_model};
 
 fn golden_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/plan_golden.txt")
-}
-
-/// haf_grasping's libsvm model on Features.txt with its range file, features read its way,
-/// loaded as every front end loads it.
-fn haf_model() -> GraspModel {
-    let haf = haf();
-    ModelSource::Libsvm {
-        model: haf.join("compat/model_lin.model"),
-        features: haf.join("Features.txt").to_str().unwrap().to_string(),
-        range: Some(haf.join("range21062012_allfeatures")),
-    }
-    .load(true)
-    .unwrap()
 }
 
 fn bits(v: f64) -> String {
@@ -90,7 +77,7 @@ fn describe(p: &Planner, points: &[[f32; 3]]) -> String {
 
 #[test]
 fn searches_equal_the_recorded_ones_bit_for_bit() {
-    let haf = haf();
+    let haf = haf_dir();
     assert!(
         haf.exists(),
         "../shared/haf is needed (CI lays it beside the clone)"
@@ -117,9 +104,19 @@ fn searches_equal_the_recorded_ones_bit_for_bit() {
             false,
             false,
         ),
-        ("haf-model-lin-default", haf_model(), false, false),
-        ("haf-model-lin-compat", haf_model(), true, false),
-        ("haf-model-lin-compat-best-only", haf_model(), true, true),
+        (
+            "haf-model-lin-default",
+            haf_libsvm_model(true),
+            false,
+            false,
+        ),
+        ("haf-model-lin-compat", haf_libsvm_model(true), true, false),
+        (
+            "haf-model-lin-compat-best-only",
+            haf_libsvm_model(true),
+            true,
+            true,
+        ),
     ];
     let mut out = String::new();
     for (file, centre) in scenes {
