@@ -70,6 +70,7 @@ fn issue16_run_killed_anywhere_resumes_with_identical_results() {
         assert!(phases.iter().any(|q| q == p), "{p} missing from {phases:?}");
     }
     let expected = comparable(&reference.join("out"));
+    let expected_report = comparable_report(&reference.join("out"));
 
     let mut rng = ChaCha8Rng::seed_from_u64(16);
     let mut kills = vec![0usize; phases.len()];
@@ -122,8 +123,11 @@ fn issue16_run_killed_anywhere_resumes_with_identical_results() {
         let got = comparable(&out);
         assert_eq!(got.0, expected.0, "results.json of chain {chains}");
         assert_eq!(got.1, expected.1, "results.csv of chain {chains}");
-        let report = std::fs::read_to_string(out.join("report.html")).unwrap();
-        assert!(report.trim_end().ends_with("</html>"));
+        assert_eq!(
+            comparable_report(&out),
+            expected_report,
+            "report.html of chain {chains}"
+        );
         check_clean(&out);
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -255,6 +255,7 @@ fn run_stage_shards_then_merge_equal_one_run_and_a_killed_shard_resumes() {
     let exp1 = experiment(one.path());
     ok(&["run", s(&exp1)]);
     let expected = support::comparable(&one.path().join("out"));
+    let expected_report = support::comparable_report(&one.path().join("out"));
 
     let dir = tempfile::tempdir().unwrap();
     let exp = experiment(dir.path());
@@ -330,5 +331,7 @@ fn run_stage_shards_then_merge_equal_one_run_and_a_killed_shard_resumes() {
     };
     assert_eq!(norm(&got.0), norm(&expected.0));
     assert_eq!(got.1, expected.1);
+    // the report too, its table's timing columns and the (timing-dependent) pick aside
+    assert_eq!(support::comparable_report(&o), expected_report);
     support::check_leftovers(&o);
 }

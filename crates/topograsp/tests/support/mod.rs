@@ -181,6 +181,58 @@ fn wait_for_end(mut child: Child, rx: Receiver<String>, log: &mut Vec<String>) -
     Ended::Exited(status, rest)
 }
 
+/// report.html of a finished run with what depends on timing masked, so that two runs of the
+/// same work compare equal: the cells of the results table's timing columns (a header ending
+/// in "(s)" or "(&micro;s)"), the paragraph of the planner pick (the run with the lowest
+/// measured cost per window) and the total time.
+pub fn comparable_report(out: &Path) -> String {
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let cut = |html: &str, from: &str, to: &str| -> (usize, usize) {
+        let a = html
+            .find(from)
+            .unwrap_or_else(|| panic!("no {from:?} in report.html"));
+        let b = a + html[a..].find(to).expect("its end") + to.len();
+        (a, b)
+    };
+    let (a, b) = cut(&html, "<p class=\"pick\">", "</p>");
+    let html = format!("{}<p class=\"pick\">(masked)</p>{}", &html[..a], &html[b..]);
+    let (a, b) = cut(&html, "<table", "</table>");
+    let table = &html[a..b];
+    let head = table.split("</thead>").next().unwrap();
+    let mut heads: Vec<&str> = head.split("</th>").collect();
+    heads.pop(); // after the last header
+    let timing: Vec<bool> = heads
+        .iter()
+        .map(|h| h.ends_with("(s)") || h.ends_with("(&micro;s)"))
+        .collect();
+    assert!(
+        timing.iter().any(|t| *t),
+        "no timing column in report.html's results table"
+    );
+    let mut masked = String::new();
+    for (k, row) in table.split("<tr>").enumerate() {
+        if k > 0 {
+            masked.push_str("<tr>");
+        }
+        let mut cells = row.split("<td");
+        masked.push_str(cells.next().unwrap());
+        for (c, cell) in cells.enumerate() {
+            masked.push_str("<td");
+            match (timing.get(c), cell.find('>'), cell.find("</td>")) {
+                (Some(true), Some(open), Some(close)) => {
+                    masked.push_str(&cell[..=open]);
+                    masked.push_str("(masked)");
+                    masked.push_str(&cell[close..]);
+                }
+                _ => masked.push_str(cell),
+            }
+        }
+    }
+    let html = format!("{}{masked}{}", &html[..a], &html[b..]);
+    let (a, b) = cut(&html, "Total time ", " s.");
+    format!("{}Total time (masked) s.{}", &html[..a], &html[b..])
+}
+
 /// The results of a finished run, as compared: results.json without timings, the cache log,
 /// the entry point and the (timing-dependent) planner pick, pretty-printed; results.csv
 /// without its `*_seconds` columns.
