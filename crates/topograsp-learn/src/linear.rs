@@ -9,7 +9,8 @@
 //!   of each waiting on the adder's latency;
 //! * the kernel is compiled for AVX-512 or AVX2 when the CPU has them (chosen at run time;
 //!   no fused multiply-add is involved, so every build gives the same bits), 8 or 4 of the
-//!   accumulators per instruction;
+//!   accumulators per instruction; the AVX-512 one is written with intrinsics, one register
+//!   per row, as the compiler's own vectorisation of it was half as fast;
 //! * the kernel asks for the rows two blocks of four ahead (a prefetch hint): four rows side
 //!   by side are four short streams the hardware prefetcher is slow to follow, and the batch
 //!   is read from memory (1.4-1.5x on the planner-sized batch, docs/benchmarks.md);
@@ -81,19 +82,74 @@ fn rows_into(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
             return unsafe { rows_avx2(w, b, rows, nf, out) };
         }
     }
-    rows_body(w, b, rows, nf, out)
+    rows_body(w, b, rows, nf, out, sums4)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn rows_avx512(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
-    rows_body(w, b, rows, nf, out)
+    // SAFETY: AVX-512F is enabled here, the only requirement of `sums4_avx512`.
+    rows_body(w, b, rows, nf, out, |wc, r| unsafe { sums4_avx512(wc, r) })
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn rows_avx2(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
-    rows_body(w, b, rows, nf, out)
+    rows_body(w, b, rows, nf, out, sums4)
+}
+
+/// The accumulators of four rows over the whole chunks `wc` of the weights: accumulator `k`
+/// of a row sums `w[c * 8 + k] * x[c * 8 + k]` over the chunks `c` in order, a multiply then
+/// an add (as [`crate::svm::dot`]).
+#[inline(always)]
+fn sums4(wc: &[f64], r: [&[f64]; 4]) -> [[f64; ACC]; 4] {
+    let mut acc = [[0.0f64; ACC]; 4];
+    for (c, wk) in wc.chunks_exact(ACC).enumerate() {
+        let at = c * ACC;
+        for (a, r) in acc.iter_mut().zip(r) {
+            let x = &r[at..at + ACC];
+            for k in 0..ACC {
+                a[k] += wk[k] * x[k];
+            }
+        }
+    }
+    acc
+}
+
+/// [`sums4`] with AVX-512 written out: each row's eight accumulators in one register, the
+/// same multiply then add per lane, so the same bits. The compiler vectorised the portable
+/// loop across the four rows instead, in 128-bit halves with shuffles and spills, at half
+/// the rate.
+///
+/// # Safety
+/// The CPU must have AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn sums4_avx512(wc: &[f64], r: [&[f64]; 4]) -> [[f64; ACC]; 4] {
+    use std::arch::x86_64::{
+        _mm512_add_pd, _mm512_loadu_pd, _mm512_mul_pd, _mm512_setzero_pd, _mm512_storeu_pd,
+    };
+    let n = wc.len() / ACC * ACC;
+    assert!(r.iter().all(|x| x.len() >= n));
+    let mut a = [_mm512_setzero_pd(); 4];
+    let mut at = 0;
+    while at < n {
+        // SAFETY: at + 8 <= n, and every row and `wc` hold at least n values (asserted).
+        unsafe {
+            let w = _mm512_loadu_pd(wc.as_ptr().add(at));
+            for (a, x) in a.iter_mut().zip(r) {
+                *a = _mm512_add_pd(*a, _mm512_mul_pd(w, _mm512_loadu_pd(x.as_ptr().add(at))));
+            }
+        }
+        at += ACC;
+    }
+    let mut out = [[0.0f64; ACC]; 4];
+    for (o, a) in out.iter_mut().zip(a) {
+        // SAFETY: `o` holds eight f64.
+        unsafe { _mm512_storeu_pd(o.as_mut_ptr(), a) };
+    }
+    out
 }
 
 /// Accumulators per row, as [`crate::svm::dot`].
@@ -103,7 +159,10 @@ const ACC: usize = 8;
 const PREFETCH_BLOCKS: usize = 2;
 
 #[inline(always)]
-fn rows_body(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
+fn rows_body<S>(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64], sums: S)
+where
+    S: Fn(&[f64], [&[f64]; 4]) -> [[f64; ACC]; 4],
+{
     let w = &w[..nf.min(w.len())];
     let chunks = w.len() / ACC;
     let (wc, wt) = w.split_at(chunks * ACC);
@@ -117,16 +176,7 @@ fn rows_body(w: &[f64], b: f64, rows: &[f64], nf: usize, out: &mut [f64]) {
         let (r0, rest) = r4.split_at(nf);
         let (r1, rest) = rest.split_at(nf);
         let (r2, r3) = rest.split_at(nf);
-        let mut acc = [[0.0f64; ACC]; 4];
-        for (c, wk) in wc.chunks_exact(ACC).enumerate() {
-            let at = c * ACC;
-            for (a, r) in acc.iter_mut().zip([r0, r1, r2, r3]) {
-                let x = &r[at..at + ACC];
-                for k in 0..ACC {
-                    a[k] += wk[k] * x[k];
-                }
-            }
-        }
+        let acc = sums(wc, [r0, r1, r2, r3]);
         for ((o, a), r) in o.iter_mut().zip(&acc).zip([r0, r1, r2, r3]) {
             *o = finish(a, wt, &r[chunks * ACC..]) + b;
         }
@@ -181,10 +231,25 @@ mod tests {
                 let want = reference(&w, b, &x);
                 let bits = |v: &[f64]| v.iter().map(|s| s.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&got), bits(&want), "nf {nf} n {n}");
-                // The baseline build too.
+                // The baseline build too, and each kernel this CPU has.
                 let mut base = vec![0.0; n];
-                rows_body(&w, b, &x, nf, &mut base);
+                rows_body(&w, b, &x, nf, &mut base, sums4);
                 assert_eq!(bits(&base), bits(&want), "baseline nf {nf} n {n}");
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if std::arch::is_x86_feature_detected!("avx512f") {
+                        let mut v = vec![0.0; n];
+                        // SAFETY: AVX-512F checked just above.
+                        unsafe { rows_avx512(&w, b, &x, nf, &mut v) };
+                        assert_eq!(bits(&v), bits(&want), "avx512 nf {nf} n {n}");
+                    }
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        let mut v = vec![0.0; n];
+                        // SAFETY: AVX2 checked just above.
+                        unsafe { rows_avx2(&w, b, &x, nf, &mut v) };
+                        assert_eq!(bits(&v), bits(&want), "avx2 nf {nf} n {n}");
+                    }
+                }
             }
         }
     }
