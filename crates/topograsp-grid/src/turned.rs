@@ -61,6 +61,20 @@ impl TurnablePoints {
     }
 }
 
+/// The columns of the points in iterator order: a filtered cloud goes straight into columns,
+/// without a list of the kept points first.
+impl FromIterator<[f32; 3]> for TurnablePoints {
+    fn from_iter<I: IntoIterator<Item = [f32; 3]>>(points: I) -> Self {
+        let mut c = TurnablePoints::default();
+        for p in points {
+            c.xs.push(p[0] as f64);
+            c.ys.push(p[1] as f64);
+            c.zs.push(p[2]);
+        }
+        c
+    }
+}
+
 #[derive(Clone, Copy)]
 struct Cols<'a> {
     xs: &'a [f64],
@@ -141,6 +155,23 @@ fn bin_cols_body(p: Cols<'_>, c: f64, s: f64, cfg: &GridConfig, cells: &mut Vec<
 mod tests {
     use super::*;
     use crate::build_grid_turned_into;
+
+    #[test]
+    fn collected_columns_equal_the_columns_of_the_list() {
+        let pts = [
+            [0.5f32, -0.25, 1.0],
+            [f32::NAN, 3.0, -0.0],
+            [1e-30, 2.5, 7.0],
+        ];
+        let (got, want): (TurnablePoints, _) =
+            (pts.iter().copied().collect(), TurnablePoints::new(&pts));
+        let bits64 = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let bits32 = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits64(&got.xs), bits64(&want.xs));
+        assert_eq!(bits64(&got.ys), bits64(&want.ys));
+        assert_eq!(bits32(&got.zs), bits32(&want.zs));
+        assert_eq!(got.len(), 3);
+    }
 
     #[test]
     fn the_same_cells_as_turning_the_triples() {

@@ -83,7 +83,7 @@ impl Near {
             return Near::binning_all(near, radius_m, res);
         }
         let r2 = reach_m * reach_m;
-        let inner: Vec<[f32; 3]> = near
+        let inner: TurnablePoints = near
             .iter()
             .filter(|p| {
                 let (x, y) = (p[0] as f64, p[1] as f64);
@@ -100,7 +100,7 @@ impl Near {
         let a = n * n * max_z;
         let sum_error_m = 8.0 * (2.0 * n + 3.0) * f64::EPSILON / 2.0 * a;
         let mut near = Near::index(near, radius_m, res);
-        near.columns = TurnablePoints::new(&inner);
+        near.columns = inner;
         near.inner = Some(Inner {
             // a scored window's cells are within `reach_m - res`: half a cell of the margin
             // is kept for the rounding of the turn
