@@ -13,7 +13,7 @@
 //!   per row, as the compiler's own vectorisation of it was half as fast;
 //! * the kernel asks for the rows two blocks of four ahead (a prefetch hint): four rows side
 //!   by side are four short streams the hardware prefetcher is slow to follow, and the batch
-//!   is read from memory (1.4-1.5x on the planner-sized batch, docs/benchmarks.md);
+//!   is read from memory (1.2-1.45x on the planner-sized batch, docs/benchmarks.md);
 //! * blocks of rows run on both cores for batches worth splitting;
 //! * the finite-value check is fused: a row holding a NaN or an infinity scores NaN or an
 //!   infinity (the weights are finite), so the rows are read once, and only when some score is
